@@ -1,0 +1,1 @@
+"""The bundled ontology files (package data, read with importlib.resources)."""

@@ -1,0 +1,3 @@
+from pmk_cli.cli import main
+
+main()

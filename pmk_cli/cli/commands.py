@@ -1,0 +1,160 @@
+"""The commands. Each parses its options, calls one core function and returns its Result;
+:func:`options.command` renders it. Core modules are imported inside the commands so that a
+read never pays for the write path's imports."""
+
+from enum import Enum
+from typing import Annotated, Optional
+
+import typer
+
+from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, command
+from pmk_cli.cli.render import progress
+
+app = typer.Typer(help="pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
+                  "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`.",
+                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+query_app = typer.Typer(help="Ask the knowledge base: spatial facts, object features, SPARQL.", no_args_is_help=True)
+ontology_app = typer.Typer(help="Inspect the loaded ontologies.", no_args_is_help=True)
+kb_app = typer.Typer(help="Manage the knowledge base file.", no_args_is_help=True)
+app.add_typer(query_app, name="query")
+app.add_typer(ontology_app, name="ontology")
+app.add_typer(kb_app, name="kb")
+
+
+class Relation(str, Enum):
+    above = "above"
+    behind = "behind"
+    below = "below"
+    contains = "contains"
+    in_front_of = "in_front_of"
+    inside = "inside"
+    left = "left"
+    on = "on"
+    right = "right"
+
+
+class Reasoner(str, Enum):
+    incremental = "incremental"
+    owlrl = "owlrl"
+
+
+@app.command("assert")
+@command
+def assert_(
+    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Scene files (YAML or JSON); '-' reads standard input.")],
+    ontology: OntologyOpt = None,
+    kb: KbOpt = None,
+    max_bytes: Annotated[int, typer.Option("--max-bytes", min=1, help="Largest scene file accepted.")] = 64 * 1024 * 1024,
+    reasoner: Annotated[Reasoner, typer.Option(help="incremental: entailments of the new individuals only; "
+                                                    "owlrl: owlrl's full closure (the slow reference).")] = Reasoner.incremental,
+):
+    """Assert scene files: what perception saw, validated first, all or nothing.
+
+    Example: pmk assert scenes/serve-wineglass.yaml --json
+    """
+    from pmk_cli.core.kb import assert_files
+    from pmk_cli.core.results import Result, Table
+
+    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value)
+    data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
+    table = Table(["asserted", "kb", "spatial facts"], [[", ".join(done.asserted) or "-", done.kb, done.facts]])
+    return Result(data, [table], warnings=done.warnings)
+
+
+@app.command()
+@command
+def retract(
+    ids: Annotated[list[str], typer.Argument(metavar="ID...", help="Ids of asserted individuals.")],
+    kb: KbOpt = None,
+):
+    """Remove what scenes asserted about individuals (ontology knowledge stays).
+
+    Example: pmk retract can01
+    """
+    from pmk_cli.core.kb import retract as do_retract
+    from pmk_cli.core.results import Result, Table
+
+    done = do_retract(kb, ids)
+    return Result({"retracted": done.retracted}, [Table(["retracted"], [[i] for i in done.retracted])])
+
+
+@query_app.command("spatial")
+@command
+def query_spatial(
+    subject: Annotated[Optional[str], typer.Option(help="Only facts about this subject.")] = None,
+    relation: Annotated[Optional[Relation], typer.Option(help="Only this relation.")] = None,
+    object_: Annotated[Optional[str], typer.Option("--object", help="Only facts with this object.")] = None,
+    eps: Annotated[Optional[float], typer.Option(help="Tolerance in metres [default: 0.01].")] = None,
+    frame: Annotated[Optional[str], typer.Option(help="Reference frame: world or a sensor/object id.")] = None,
+    max_distance: Annotated[Optional[float], typer.Option(help="Only pairs whose boxes are at most this far apart (m).")] = None,
+    iri: IriOpt = False,
+    kb: KbOpt = None,
+):
+    """Spatial relations between objects (on, inside, left, right, above, below, behind,
+    in_front_of, contains), computed from their bounding boxes.
+
+    Example: pmk query spatial --relation inside --json
+    """
+    from pmk_cli.core.situation import query_spatial as run
+
+    return run(kb, subject, relation.value if relation else None, object_, eps, frame, max_distance, iri)
+
+
+@query_app.command("features")
+@command
+def query_features(
+    obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. wineglass01.")],
+    iri: IriOpt = False,
+    kb: KbOpt = None,
+):
+    """Everything known and inferred about an object: classes, pose, size, mass, material...
+
+    Example: pmk query features wineglass01 --json
+    """
+    from pmk_cli.core.features import query_features as run
+
+    return run(kb, obj, iri)
+
+
+@query_app.command("sparql")
+@command
+def query_sparql(
+    query: Annotated[str, typer.Argument(metavar="QUERY", help="A SPARQL SELECT or ASK query; '-' reads it from standard input.")],
+    kb: KbOpt = None,
+):
+    """Run SPARQL over the knowledge base (ASK exits 1 when false).
+
+    Example: pmk query sparql 'PREFIX pmk: <https://w3id.org/pmk#> SELECT ?a ?b WHERE { ?a pmk:on ?b }'
+    """
+    import sys
+
+    from pmk_cli.core.sparql import query_sparql as run
+
+    return run(kb, sys.stdin.read() if query == "-" else query)
+
+
+@ontology_app.command("check")
+@command
+def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
+    """Counts, owlrl's consistency problems and the IEEE 1872 alignment (exit 1 if inconsistent).
+
+    Example: pmk ontology check -o ../shared/data/ieee1872-owl/cora.owl
+    """
+    from pmk_cli.core.check import check_ontology
+
+    return check_ontology(kb, ontology or [], progress)
+
+
+@kb_app.command("init")
+@command
+def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None):
+    """Create a knowledge base with the bundled ontologies (plus --ontology files).
+
+    Example: pmk kb init --kb lab.kb
+    """
+    from pmk_cli.core.kb import init_kb
+    from pmk_cli.core.results import Result, Table
+
+    done = init_kb(kb, ontology or [], progress)
+    data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
+    return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])

@@ -1,0 +1,57 @@
+"""Options every command shares, and the decorator that gives every command the same output
+options, the same error handling and the same exit codes."""
+
+import functools
+import inspect
+import sys
+from typing import Annotated, Optional
+
+import typer
+
+from pmk_cli.cli.render import Format, render
+
+KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH",
+                                              help="Knowledge base file [default: ./pmk.kb].")]
+IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
+OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
+                        help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]
+
+_OUTPUT = [
+    inspect.Parameter("json_", inspect.Parameter.KEYWORD_ONLY, default=False,
+                      annotation=Annotated[bool, typer.Option("--json", help="One JSON document on stdout.")]),
+    inspect.Parameter("ndjson", inspect.Parameter.KEYWORD_ONLY, default=False,
+                      annotation=Annotated[bool, typer.Option("--ndjson", help="One JSON object per line.")]),
+]
+
+
+def command(func):
+    """Wrap a command that returns a core Result: add --json/--ndjson, render the result,
+    exit 1 for a "no", and turn every pmk error into its message and exit code."""
+    signature = inspect.signature(func)
+
+    @functools.wraps(func)
+    def wrapper(*args, json_: bool = False, ndjson: bool = False, **kwargs):
+        from pmk_cli.core.errors import PmkError
+
+        fmt = Format.json if json_ else Format.ndjson if ndjson else Format.table
+        try:
+            result = func(*args, **kwargs)
+        except PmkError as exc:
+            sys.stderr.write(f"pmk: error: {exc}\n")
+            raise typer.Exit(exc.exit_code) from None
+        except typer.Exit:
+            raise
+        except KeyboardInterrupt:
+            sys.stderr.write("pmk: interrupted; the knowledge base is unchanged\n")
+            raise typer.Exit(130) from None
+        except Exception as exc:  # a bug: say so in one line, never a traceback
+            sys.stderr.write(f"pmk: internal error: {type(exc).__name__}: {exc}\n"
+                             "pmk: this is a bug in pmk; please report it with the command you ran\n")
+            raise typer.Exit(3) from None
+        render(result, fmt)
+        if result.answer is False:
+            raise typer.Exit(1)
+
+    wrapper.__signature__ = signature.replace(parameters=[*signature.parameters.values(), *_OUTPUT])
+    wrapper.__annotations__ = {**func.__annotations__, **{p.name: p.annotation for p in _OUTPUT}}
+    return wrapper

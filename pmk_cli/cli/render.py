@@ -1,0 +1,86 @@
+"""The one renderer: any core Result as a table, JSON or NDJSON on stdout.
+
+Tables are drawn with rich on a terminal; in a pipe they are plain aligned text, never
+truncated, so `pmk query spatial | grep inside` sees every row. Diagnostics go to stderr.
+"""
+
+import json
+import os
+import sys
+from enum import Enum
+
+from pmk_cli.core.results import Result, Table
+
+
+class Format(str, Enum):
+    table = "table"
+    json = "json"
+    ndjson = "ndjson"
+
+
+def warn(message: str) -> None:
+    sys.stderr.write(f"pmk: {message}\n")
+
+
+def progress(message: str) -> None:
+    """Progress of long work, shown only to a person at a terminal."""
+    if sys.stderr.isatty():
+        sys.stderr.write(f"pmk: {message}\n")
+        sys.stderr.flush()
+
+
+def render(result: Result, fmt: Format) -> None:
+    for message in result.warnings:
+        warn(f"warning: {message}")
+    try:
+        if fmt is Format.json:
+            sys.stdout.write(json.dumps(result.data, indent=2, ensure_ascii=False) + "\n")
+        elif fmt is Format.ndjson:
+            items = result.data if isinstance(result.data, list) else [result.data]
+            sys.stdout.write("".join(json.dumps(i, ensure_ascii=False, separators=(",", ":")) + "\n" for i in items))
+        elif sys.stdout.isatty():
+            _rich(result.tables)
+        else:
+            sys.stdout.write(_plain(result.tables))
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # The reader (`| head`) has had enough: that is not an error.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+
+
+def _text(value: object) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def _plain(tables: list[Table]) -> str:
+    out = []
+    for table in tables:
+        if table.title and len(tables) > 1:
+            out.append(f"# {table.title}")
+        cells = [[_text(v) for v in row] for row in table.rows]
+        widths = [max([len(c)] + [len(r[i]) for r in cells]) for i, c in enumerate(table.columns)]
+        line = lambda row: "  ".join(v.ljust(w) for v, w in zip(row, widths)).rstrip()  # noqa: E731
+        out.append(line(table.columns))
+        out.extend(line(r) for r in cells)
+        if len(tables) > 1:
+            out.append("")
+    return "\n".join(out).rstrip("\n") + "\n"
+
+
+def _rich(tables: list[Table]) -> None:
+    from rich.console import Console
+    from rich.table import Table as RichTable
+
+    console = Console()
+    for table in tables:
+        shown = RichTable(title=table.title, show_lines=False)
+        for column in table.columns:
+            shown.add_column(column, overflow="fold")
+        for row in table.rows:
+            shown.add_row(*[_text(v) for v in row])
+        console.print(shown)

@@ -1,0 +1,1 @@
+"""The pmk core: knowledge base, reasoning and queries. Never imports Typer or rich."""

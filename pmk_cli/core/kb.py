@@ -1,0 +1,484 @@
+"""Writing the knowledge base: ontologies, scene assertions, retractions.
+
+Every write validates everything first, then changes the file in one SQLite transaction, so
+bad input leaves the knowledge base byte for byte as it was. Reasoning happens here and only
+here: the ontology's closure when its files change (owlrl, cached by content), the new
+individuals' entailments on each assert (:mod:`reasoner`), and the situation.
+"""
+
+from __future__ import annotations
+
+import difflib
+import time
+from collections import defaultdict
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pmk_cli.core import ontology as onto
+from pmk_cli.core import reasoner, scene as scenes
+from pmk_cli.core import terms as t
+from pmk_cli.core.errors import InputError, NotFoundError, Problem, UsageError
+from pmk_cli.core.geometry import compose
+from pmk_cli.core.resolve import resolve
+from pmk_cli.core.situation import boxes, facts_to_triples, frame_pose, rects
+from pmk_cli.core.spatial import DEFAULT_EPS, occupancy, relations
+from pmk_cli.core.store import G, Store, kb_path
+from pmk_cli.core.tbox import TBox
+from pmk_cli.core.view import HAS_POSE, HAS_SIZE, View
+
+Progress = Callable[[str], None]
+Triple = tuple[str, str, str]
+SITUATION_SRC = "#situation"
+ONTOLOGY_SRC = "#ontology"
+MASS, CONTENT_MASS, FILLED = t.pmk("mass"), t.pmk("contentMass"), t.pmk("filled")
+REASONERS = ("incremental", "owlrl")
+
+
+@dataclass
+class AssertResult:
+    asserted: list[str]
+    kb: str
+    facts: int = 0
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass
+class RetractResult:
+    retracted: list[str]
+    kb: str
+
+
+@dataclass
+class InitResult:
+    kb: str
+    ontologies: list[str]
+    triples: int
+    seconds: float
+
+
+# ==========================================================================================
+# ontology
+# ==========================================================================================
+def _plan_ontology(store: Store | None, files: Sequence[str]) -> tuple[list[onto.Source], list[dict[str, object]]]:
+    """The ontology sources to (re)load and the knowledge base's new list of sources; no
+    sources when nothing changed."""
+    known = list(store.meta("ontologies", [])) if store else []
+    incoming = ([] if store else onto.bundled_sources()) + [onto.read_source(f) for f in files]
+    changed = [s for s in incoming if not any(k["name"] == s.name and k["sha256"] == s.sha256 for k in known)]
+    if not changed:
+        return [], known
+    names = {s.name for s in changed}
+    listing = [k for k in known if k["name"] not in names]
+    listing += [{"name": s.name, "sha256": s.sha256, "bundled": s.bundled} for s in changed]
+    return changed, listing
+
+
+def _closure(store: Store | None, changed: list[onto.Source], progress: Progress | None) -> onto.Closure:
+    triples: dict[str, list[Triple]] = defaultdict(list)
+    if store:
+        for s, p, o, src in store.graph_rows(G.ONTOLOGY):
+            triples[src].append((s, p, o))
+    for name in [s.name for s in changed]:
+        triples.pop(name, None)
+    triples.update(onto.parse_all(changed))
+    return onto.materialise(dict(triples), progress)
+
+
+def _write_ontology(store: Store, closure: onto.Closure, listing: list[dict[str, object]]) -> None:
+    tb = closure.tbox
+    store.clear(G.ONTOLOGY)
+    store.clear(G.CLOSURE)
+    for name, triples in closure.source.items():
+        store.insert((int(G.ONTOLOGY), s, p, o, name) for s, p, o in triples)
+    source = {tr for triples in closure.source.values() for tr in triples}
+    store.insert((int(G.CLOSURE), s, p, o, "") for s, p, o in _resolve_closure(tb, source, closure.inferred))
+    store.set_meta("ontologies", listing)
+    store.set_meta("tbox", tb.to_json())
+    store.set_meta("single_valued", tb.single_valued)
+    store.set_meta("ontology_errors", closure.errors)
+    store.set_meta("ontology_seconds", round(closure.seconds, 3))
+    store.delete_names(ONTOLOGY_SRC)
+    classes = set(tb.classes)
+    individuals = {s for s, p, o in source | set(closure.inferred) if p == t.TYPE and t.is_iri(s) and s not in classes}
+    store.add_names((t.local_name(s), s, ONTOLOGY_SRC) for s in individuals)
+
+
+def _resolve_closure(tb: TBox, source: set[Triple], inferred: list[Triple]) -> list[Triple]:
+    """The closure with one value per single-valued property of each ontology individual."""
+    own: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    entailed: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    types: dict[str, set[str]] = defaultdict(set)
+    for s, p, o in source:
+        if p in tb.single_set:
+            own[s][p].add(o)
+        elif p == t.TYPE:
+            types[s].add(o)
+    for s, p, o in inferred:
+        if p in tb.single_set:
+            entailed[s][p].add(o)
+        elif p == t.TYPE:
+            types[s].add(o)
+    drop: set[Triple] = set()
+    for s in entailed:
+        winners, _ = resolve(tb, types[s], own.get(s, {}), entailed[s])
+        for p, values in entailed[s].items():
+            drop.update((s, p, v) for v in values if p in own.get(s, {}) or v != winners.get(p))
+    return [tr for tr in inferred if tr not in drop]
+
+
+def load_tbox(store: Store) -> TBox:
+    return TBox.from_json(store.meta("tbox"))  # type: ignore[arg-type]
+
+
+def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Progress | None = None) -> InitResult:
+    target = kb_path(path)
+    if target.exists():
+        raise UsageError(f"{target} already exists", hint="add ontologies with `pmk assert --ontology FILE`, or choose another --kb")
+    start = time.perf_counter()
+    changed, listing = _plan_ontology(None, ontology_files)
+    closure = _closure(None, changed, progress)
+    with Store.create(target) as store:
+        with store.transaction():
+            _write_ontology(store, closure, listing)
+        count = store.count()
+    return InitResult(str(target), [str(k["name"]) for k in listing], count, time.perf_counter() - start)
+
+
+# ==========================================================================================
+# scenes
+# ==========================================================================================
+class _Classes:
+    """Class names of the loaded ontologies: local names and labels, for scene files."""
+
+    def __init__(self, tb: TBox) -> None:
+        self.tb = tb
+        self.by_name: dict[str, set[str]] = defaultdict(set)
+        for c in tb.classes:
+            self.by_name[t.local_name(c)].add(c)
+            for label in tb.labels.get(c, []):
+                self.by_name[label].add(c)
+
+    def find(self, name: str) -> tuple[str | None, str | None]:
+        if name.startswith(("http://", "https://", "urn:")):
+            term = t.iri(name)
+            return (term, None) if term in self.tb.super_sets else (None, f"unknown class IRI '{name}'")
+        found = sorted(self.by_name.get(name, ()))
+        if len(found) == 1:
+            return found[0], None
+        if found:
+            return None, f"class '{name}' is ambiguous: {', '.join(f[1:-1] for f in found)}; give the full IRI"
+        close = difflib.get_close_matches(name, list(self.by_name), n=1)
+        return None, f"unknown class '{name}'" + (f" (did you mean '{close[0]}'?)" if close else "") + \
+            "; classes come from the loaded ontologies (add one with --ontology)"
+
+
+def _kind(tb: TBox, types: set[str]) -> str | None:
+    """The PMK branch an individual belongs to, or None for the WSubject branch."""
+    if t.pmk("WSubject") in types:
+        return None
+    for root in ("Actor", "Sensor", "Workspace", "Action", "Feature", "ContextReasoning"):
+        if t.pmk(root) in types:
+            return root
+    return "something outside the WSubject branch"
+
+
+def _default_size(tb: TBox, types: Iterable[str]) -> bool:
+    return any(tb.has_value.get(r, [None])[0] == HAS_SIZE for c in types for r in tb.superclasses(c))
+
+
+def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: float | None,
+                    pose) -> list[Triple]:
+    lid = t.local_name(x)
+    position, orientation = obj.position, obj.orientation
+    if pose:
+        position, orientation = compose(pose, (position, orientation))
+    pose_node, size_node = t.kb(f"{lid}.pose"), t.kb(f"{lid}.size")
+    out: list[Triple] = []
+    if cls:
+        out.append((x, t.TYPE, cls))
+    out += [(x, HAS_POSE, pose_node), (pose_node, t.TYPE, t.pmk("Pose"))]
+    out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("x", "y", "z"), position)]
+    out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("qx", "qy", "qz", "qw"), orientation)]
+    if obj.size:
+        out += [(x, HAS_SIZE, size_node), (size_node, t.TYPE, t.pmk("Size"))]
+        out += [(size_node, t.pmk(k), t.double(v)) for k, v in zip(("dx", "dy", "dz"), obj.size)]
+    if obj.mass is not None:
+        out.append((x, MASS, t.double(obj.mass)))
+    if obj.filled is not None:
+        out.append((x, FILLED, t.boolean(obj.filled)))
+    if obj.tag is not None:
+        out.append((x, t.pmk("tagId"), t.integer(obj.tag)))
+    if stamp is not None:
+        out.append((x, t.pmk("stamp"), t.double(stamp)))
+    return out
+
+
+def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem]) -> dict[str, list[Triple]]:
+    classes = _Classes(tb)
+    plan: dict[str, list[Triple]] = {}
+    pose = frame_pose(view, sc.frame)
+    if pose is False:
+        problems.append(Problem(sc.file, "", "frame", f"unknown frame '{sc.frame}': the knowledge base knows no pose for it; "
+                                "use 'world' or the id of a sensor or object with a pose"))
+        return plan
+    for obj in sc.objects:
+        where = f"object '{obj.id}'"
+        known = view.store.lookup(obj.id)
+        x = known[0] if known else t.kb(obj.id)
+        old_types = view.types(x) if known else set()
+        if known:
+            kind = _kind(tb, old_types)
+            if kind:
+                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names a {kind} "
+                                        f"({', '.join(sorted(t.local_name(c) for c in view.asserted_types(x)))}); choose another id"))
+                continue
+        cls = None
+        if obj.cls:
+            cls, why = classes.find(obj.cls)
+            if why:
+                problems.append(Problem(sc.file, where, "class", why))
+                continue
+            assert cls is not None
+            if t.pmk("WSubject") not in tb.superclasses(cls):
+                problems.append(Problem(sc.file, where, "class", f"'{obj.cls}' is not in the WSubject branch "
+                                        "(artifacts, their components, collections): robots, sensors and regions are ontology knowledge, not scene objects"))
+                continue
+        elif not known:
+            problems.append(Problem(sc.file, where, "class", f"missing, and '{obj.id}' is not known to the knowledge base; say what it is"))
+            continue
+        else:
+            previous = [o for g, o in view.rows(x, t.TYPE) if g == G.ASSERTED]
+            cls = previous[0] if previous else None
+        if obj.size is None:
+            types = ({cls} if cls else set()) | old_types
+            has_own = view.store.objects(x, HAS_SIZE) and any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
+            if not has_own and not _default_size(tb, types):
+                problems.append(Problem(sc.file, where, "size", f"missing, and class '{t.local_name(cls) if cls else '?'}' has no default size; "
+                                        "give size: [x, y, z] in metres"))
+                continue
+        plan[x] = _object_triples(x, obj, cls, sc.stamp, pose or None)
+    return plan
+
+
+class _KBContext(reasoner.Context):
+    """Reasoner context over the stored graphs, minus the rows being replaced."""
+
+    def __init__(self, store: Store, replaced: set[str]) -> None:
+        self.store = store
+        self.replaced = replaced
+        self._types: dict[str, set[str]] = {}
+        self._rows: dict[tuple[str, str], set[str]] = {}
+
+    def _keep(self, sql: str, args: tuple[str, ...]) -> set[str]:
+        rows = self.store.conn.execute(sql, args).fetchall()
+        return {v for g, src, v in rows if not (g in (G.ASSERTED, G.INFERRED) and src in self.replaced)}
+
+    def types(self, node: str) -> set[str]:
+        if node not in self._types:
+            self._types[node] = self._keep("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (node, t.TYPE))
+        return self._types[node]
+
+    def objects(self, s: str, p: str) -> set[str]:
+        key = (s, p)
+        if key not in self._rows:
+            self._rows[key] = self._keep("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (s, p))
+        return self._rows[key]
+
+    def subjects(self, p: str, o: str) -> set[str]:
+        return self._keep("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o))
+
+
+def _owlrl_entail(store: Store, delta: list[tuple[str, str, str, str]], owner: dict[str, str]) -> reasoner.Entailment:
+    """The reference path: owlrl's full closure of the ontology plus every asserted triple."""
+    import owlrl
+    import rdflib
+
+    lines = [f"{s} {p} {o} ." for _g, s, p, o in store.all_rows() if _g in (G.ONTOLOGY, G.ASSERTED)]
+    lines += [f"{s} {p} {o} ." for s, p, o, _src in delta]
+    graph = rdflib.Graph()
+    graph.parse(data="\n".join(lines), format="nt")
+    base = set(graph)
+    owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
+    result = reasoner.Entailment()
+    for s, p, o in graph:
+        if (s, p, o) in base or isinstance(s, (rdflib.Literal, rdflib.BNode)) or (p == rdflib.OWL.sameAs and s == o):
+            continue
+        triple = (onto.to_nt(s), onto.to_nt(p), onto.to_nt(o))
+        if triple[0] in owner:
+            result.triples[triple] = owner[triple[0]]
+    return result
+
+
+def _reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
+    """INFERRED rows for the planned individuals, one value per single-valued property."""
+    owner: dict[str, str] = {}
+    delta = []
+    for x, triples in plan.items():
+        src = t.local_name(x)
+        for s, p, o in triples:
+            owner.setdefault(s, src)
+            delta.append((s, p, o, src))
+    replaced = set(owner.values())
+    if engine == "incremental" and reasoner.needs_full_closure(tb, [(s, p, o) for s, p, o, _ in delta]):
+        warnings.append("the ontology needs equality or property-chain reasoning for these objects: using owlrl's full closure")
+        engine = "owlrl"
+    if engine == "owlrl":
+        entailment = _owlrl_entail(store, delta, owner)
+    else:
+        entailment = reasoner.entail(tb, delta, _KBContext(store, replaced))
+    warnings.extend(entailment.errors)
+    existing = {(s, p, o) for g, s, p, o in store.rows_for_subjects(list(owner)) if g in (G.ONTOLOGY, G.CLOSURE)}
+    inferred = {tr: src for tr, src in entailment.triples.items() if tr not in existing}
+    by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)
+    for s, p, o in inferred:
+        by_subject[s].append((p, o))
+    rows = []
+    for x, triples in plan.items():
+        rows.extend(_resolve_individual(store, tb, x, triples, by_subject.get(x, []), inferred, warnings))
+    taken = {(s, p, o) for _, s, p, o, _ in rows}
+    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items()
+                if s not in plan and (s, p, o) not in taken)
+    return rows
+
+
+def _resolve_individual(store: Store, tb: TBox, x: str, asserted: list[Triple], mine: list[tuple[str, str]],
+                        inferred: dict[Triple, str], warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
+    src = t.local_name(x)
+    stored = [(g, p, o) for g, s, p, o in store.rows_for_subjects([x]) if g in (G.ONTOLOGY, G.CLOSURE)]
+    own: dict[str, set[str]] = defaultdict(set)
+    entailed: dict[str, set[str]] = defaultdict(set)
+    types = {o for s, p, o in asserted if p == t.TYPE} | {o for p, o in mine if p == t.TYPE}
+    types |= {o for g, p, o in stored if p == t.TYPE}
+    for s, p, o in asserted:
+        if p in tb.single_set:
+            own[p].add(o)
+    for g, p, o in stored:
+        if p in tb.single_set:
+            (own if g == G.ONTOLOGY else entailed)[p].add(o)
+    for p, o in mine:
+        if p in tb.single_set:
+            entailed[p].add(o)
+    winners, conflicts = resolve(tb, types, own, entailed)
+    warnings.extend(f"{src}: {c}" for c in conflicts)
+    rows = []
+    for p, o in mine:
+        if p not in tb.single_set:
+            rows.append((int(G.INFERRED), x, p, o, inferred[(x, p, o)]))
+    # The mass in the object's current state: a filled object carries its content too; a
+    # mass the scene gives is the total and wins.
+    filled = any(p == FILLED and t.value(o) is True for _s, p, o in asserted)
+    scene_mass = any(p == MASS for _s, p, _o in asserted)
+    if filled and not scene_mass and winners.get(MASS):
+        content = winners.get(CONTENT_MASS)
+        if not content:
+            warnings.append(f"{src}: filled, but its class gives no content mass; mass unchanged")
+        winners[MASS] = t.double(t.number(winners[MASS]) + (t.number(content) if content else 0.0))
+        own.pop(MASS, None)
+    for p, o in winners.items():
+        if not own.get(p):
+            rows.append((int(G.INFERRED), x, p, o, src))
+    return rows
+
+
+def _update_situation(store: Store, tb: TBox) -> int:
+    iris: dict[str, str] = {}
+    objs = boxes(store, iris)
+    facts = relations(objs, DEFAULT_EPS)
+    occupied = occupancy(rects(store, iris), objs, facts, DEFAULT_EPS)
+    triples = facts_to_triples(facts, occupied, iris)
+    store.delete_src(G.SITUATION, [SITUATION_SRC])
+    store.delete_src(G.INFERRED, [SITUATION_SRC])
+    store.insert((int(G.SITUATION), s, p, o, SITUATION_SRC) for s, p, o in triples)
+    entailment = reasoner.entail(tb, [(s, p, o, SITUATION_SRC) for s, p, o in triples],
+                                 _KBContext(store, {SITUATION_SRC}))
+    store.insert((int(G.INFERRED), s, p, o, SITUATION_SRC) for (s, p, o) in entailment.triples)
+    store.set_meta("situation", {"eps": DEFAULT_EPS, "objects": len(objs), "facts": len(facts)})
+    return len(facts)
+
+
+def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
+                 max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
+                 engine: str = "incremental") -> AssertResult:
+    if engine not in REASONERS:
+        raise UsageError(f"unknown reasoner '{engine}'; choose one of {', '.join(REASONERS)}")
+    problems: list[Problem] = []
+    parsed: list[scenes.Scene] = []
+    if list(files).count("-") > 1:
+        raise UsageError("'-' (standard input) may be given once")
+    for name in files:
+        try:
+            parsed.append(scenes.parse_scene("<stdin>" if name == "-" else name, scenes.read_bytes(name, max_bytes)))
+        except InputError as exc:
+            problems.extend(exc.problems)
+    if problems:
+        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+    target = kb_path(path)
+    if target.exists():
+        store = Store.open_write(target)
+        try:
+            return _assert_into(store, parsed, ontology_files, progress, engine, creating=False)
+        finally:
+            store.close()
+    with Store.create(target) as store:
+        return _assert_into(store, parsed, ontology_files, progress, engine, creating=True, target=target)
+
+
+def _assert_into(store: Store, parsed: list[scenes.Scene], ontology_files: Sequence[str], progress: Progress | None,
+                 engine: str, creating: bool, target: Path | None = None) -> AssertResult:
+    changed, listing = _plan_ontology(None if creating else store, ontology_files)
+    closure = _closure(None if creating else store, changed, progress) if changed else None
+    warnings: list[str] = []
+    with store.transaction():
+        if closure:
+            _write_ontology(store, closure, listing)
+        tb = load_tbox(store)
+        view = View(store)
+        problems: list[Problem] = []
+        plan: dict[str, list[Triple]] = {}
+        for sc in parsed:
+            plan.update(_plan_scene(view, tb, sc, problems))
+        if problems:
+            raise InputError(problems, hint="fix the listed fields; nothing was written")
+        if closure and not creating:  # the TBox changed: re-reason what was asserted before
+            for src in store.sources(G.ASSERTED):
+                for iri in store.lookup(src):
+                    if iri not in plan:
+                        plan[iri] = [(s, p, o) for g, s, p, o in store.rows_for_subjects([iri, t.kb(f"{src}.pose"), t.kb(f"{src}.size")])
+                                     if g == G.ASSERTED]
+        sources = sorted({t.local_name(x) for x in plan})
+        store.delete_src(G.ASSERTED, sources)
+        store.delete_src(G.INFERRED, sources)
+        if progress and len(plan) > 200:
+            progress(f"reasoning over {len(plan)} individuals ({engine})...")
+        rows = _reason(store, tb, plan, engine, warnings)
+        for x, triples in plan.items():
+            src = t.local_name(x)
+            store.insert((int(G.ASSERTED), s, p, o, src) for s, p, o in triples)
+            store.delete_names(src)
+            store.add_names([(src, x, src)])
+        store.insert(rows)
+        facts = _update_situation(store, tb)
+    kb_file = str(target if target else store.path)
+    asserted = sorted({t.local_name(x) for sc in parsed for x in plan if t.local_name(x) in {o.id for o in sc.objects}})
+    return AssertResult(asserted, kb_file, facts, warnings)
+
+
+def retract(path: str | None, ids: Sequence[str]) -> RetractResult:
+    target = kb_path(path)
+    store = Store.open_write(target)
+    try:
+        asserted = set(store.sources(G.ASSERTED))
+        missing = [i for i in ids if i not in asserted]
+        if missing:
+            raise NotFoundError(f"not asserted: {', '.join(missing)}",
+                                hint="only individuals asserted by a scene can be retracted; ontology knowledge stays")
+        with store.transaction():
+            store.delete_src(G.ASSERTED, list(ids))
+            store.delete_src(G.INFERRED, list(ids))
+            for i in ids:
+                store.delete_names(i)
+            _update_situation(store, load_tbox(store))
+    finally:
+        store.close()
+    return RetractResult(sorted(set(ids)), str(target))

@@ -1,0 +1,151 @@
+"""The situation: which physical objects are where, and the spatial facts between them.
+
+Computed at assertion time from every individual of the WSubject branch that has a pose and a
+size (furniture of the ontology and perceived objects alike) and stored in the SITUATION graph,
+so that `pmk query spatial` is a read. Bulk SQL here: one query per property, not per object.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+from pmk_cli.core import terms as t
+from pmk_cli.core.errors import NotFoundError, UsageError
+from pmk_cli.core.results import Result, Table
+from pmk_cli.core.spatial import DEFAULT_EPS, Box, Fact, Rect
+from pmk_cli.core.store import PRECEDENCE, G, Store, kb_path
+from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
+
+PLACEMENT_REGION = t.pmk("PlacementRegion")
+ON_SURFACE = t.pmk("onSurface")
+RECT_KEYS = ("minX", "maxX", "minY", "maxY")
+
+
+def _best(rows: list[tuple[int, str, str]]) -> dict[str, str]:
+    """subject -> the value of the highest-precedence graph, from (g, s, o) rows."""
+    rank = {g: i for i, g in enumerate(PRECEDENCE)}
+    best: dict[str, tuple[int, str]] = {}
+    for g, s, o in rows:
+        key = (rank[g], o)
+        if s not in best or key < best[s]:
+            best[s] = key
+    return {s: o for s, (_, o) in best.items()}
+
+
+def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...]) -> dict[str, dict[str, float]]:
+    props = {t.pmk(k): k for k in keys}
+    marks = ",".join("?" * len(props))
+    rows = store.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(props)).fetchall()
+    per: dict[tuple[str, str], list[tuple[int, str, str]]] = defaultdict(list)
+    for g, s, p, o in rows:
+        if s in nodes:
+            per[(s, p)].append((g, s, o))
+    out: dict[str, dict[str, float]] = defaultdict(dict)
+    for (s, p), group in per.items():
+        out[s][props[p]] = t.number(_best(group)[s])
+    return out
+
+
+def boxes(store: Store, iris: dict[str, str] | None = None) -> list[Box]:
+    """Every physical object with a pose and a size, sorted by id; ``iris`` collects each
+    box id's IRI term."""
+    def prop_rows(p: str) -> dict[str, str]:
+        return _best(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
+
+    poses, sizes = prop_rows(HAS_POSE), prop_rows(HAS_SIZE)
+    subjects = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
+    candidates = sorted(s for s in poses if s in sizes and s in subjects)
+    pose_nums = _numbers(store, {poses[s] for s in candidates}, POSE_KEYS)
+    size_nums = _numbers(store, {sizes[s] for s in candidates}, SIZE_KEYS)
+    out = []
+    for s in candidates:
+        p, z = pose_nums.get(poses[s], {}), size_nums.get(sizes[s], {})
+        if not all(k in p for k in ("x", "y", "z")) or not all(k in z for k in SIZE_KEYS):
+            continue
+        q = (p.get("qx", 0.0), p.get("qy", 0.0), p.get("qz", 0.0), p.get("qw", 1.0))
+        if iris is not None:
+            iris[t.local_name(s)] = s
+        out.append(Box(t.local_name(s), (p["x"], p["y"], p["z"]), (z["dx"], z["dy"], z["dz"]), q))
+    return out
+
+
+def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
+    regions = sorted(s for _, s in store.subjects(t.TYPE, PLACEMENT_REGION))
+    nums = _numbers(store, set(regions), RECT_KEYS)
+    surfaces = _best(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (ON_SURFACE,)).fetchall())
+    out = []
+    for r in regions:
+        n = nums.get(r, {})
+        if r in surfaces and all(k in n for k in RECT_KEYS):
+            if iris is not None:
+                iris[t.local_name(r)] = r
+            out.append(Rect(t.local_name(r), t.local_name(surfaces[r]), n["minX"], n["maxX"], n["minY"], n["maxY"]))
+    return out
+
+
+def facts_to_triples(facts: list[Fact], occupied: list[tuple[str, str]], iris: dict[str, str]) -> list[tuple[str, str, str]]:
+    out = [(iris[f.subject], t.pmk(f.relation), iris[f.object]) for f in facts]
+    out.extend((iris[o], t.pmk("occupies"), iris[r]) for o, r in occupied if o in iris and r in iris)
+    return out
+
+
+# ---- the read side: `pmk query spatial` -----------------------------------------------------
+def query_spatial(path: str | None, subject: str | None = None, relation: str | None = None,
+                  obj: str | None = None, eps: float | None = None, frame: str | None = None,
+                  max_distance: float | None = None, iri: bool = False) -> Result:
+    """The stored situation, filtered; recomputed from the boxes only when the question
+    differs from what was stored (another eps, frame or distance limit)."""
+    from pmk_cli.core.spatial import RELATIONS
+
+    if relation is not None and relation not in RELATIONS:
+        raise UsageError(f"unknown relation '{relation}'; choose one of {', '.join(RELATIONS)}")
+    if eps is not None and not (eps >= 0 and eps < float("inf")):
+        raise UsageError(f"--eps must be a finite number >= 0, got {eps}")
+    if max_distance is not None and not (max_distance >= 0 and max_distance < float("inf")):
+        raise UsageError(f"--max-distance must be a finite number >= 0, got {max_distance}")
+    store = Store.open_read(kb_path(path))
+    try:
+        view = View(store)
+        want = {name: view.resolve(name) for name in (subject, obj) if name}
+        stored = store.meta("situation", {}) or {}
+        if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
+            names = {t.pmk(r): r for r in RELATIONS}
+            facts = [(s, names[p], o) for s, p, o, _src in store.graph_rows(G.SITUATION) if p in names]
+        else:
+            from pmk_cli.core.spatial import relations
+
+            iris: dict[str, str] = {}
+            objs = boxes(store, iris)
+            pose = None
+            if frame and frame != "world":
+                pose = frame_pose(view, frame)
+                if not pose:
+                    raise NotFoundError(f"unknown frame '{frame}': the knowledge base knows no pose for it",
+                                        hint="use 'world' or the id of a sensor, arm or object with a pose")
+            found = relations(objs, DEFAULT_EPS if eps is None else eps, pose, max_distance)
+            facts = [(iris[f.subject], f.relation, iris[f.object]) for f in found]
+    finally:
+        store.close()
+    if subject:
+        facts = [f for f in facts if f[0] == want[subject]]
+    if obj:
+        facts = [f for f in facts if f[2] == want[obj]]
+    if relation:
+        facts = [f for f in facts if f[1] == relation]
+    name = (lambda term: t.lexical(term)) if iri else t.local_name
+    rows = sorted((name(s), r, name(o)) for s, r, o in facts)
+    data = [{"subject": s, "relation": r, "object": o} for s, r, o in rows]
+    return Result(data, [Table(["subject", "relation", "object"], [list(r) for r in rows])])
+
+
+def frame_pose(view: View, name: str):
+    """The world pose of a frame named by its id or ROS frame_id; None for world, False if unknown."""
+    if name == "world":
+        return None
+    rows = view.store.subjects(t.pmk("frameId"), t.string(name))
+    term = rows[0][1] if rows else None
+    if term is None:
+        matches = view.store.lookup(name)
+        term = matches[0] if len(matches) == 1 else None
+    pose = view.pose(term) if term else None
+    return pose if pose else False

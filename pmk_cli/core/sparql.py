@@ -1,0 +1,68 @@
+"""SPARQL over the knowledge base (SELECT and ASK), with pyoxigraph.
+
+The stored rows are N-Triples terms, so they load into an in-memory Oxigraph store as N-Quads
+with no conversion. The default graph is the union of the named graphs, with one value per
+single-valued property (the one every other pmk answer shows); each named graph is also there
+under its own IRI (store.GRAPH_IRI) for those who want to see what was asserted and inferred.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+from pmk_cli.core.errors import UsageError
+from pmk_cli.core.results import Result, Table
+from pmk_cli.core.store import GRAPH_IRI, PRECEDENCE, G, Store, kb_path
+
+UNION = "https://w3id.org/pmk/graph/union"
+
+
+def _nquads(store: Store) -> str:
+    single = set(store.meta("single_valued", []))
+    rank = {g: i for i, g in enumerate(PRECEDENCE)}
+    best: dict[tuple[str, str], int] = defaultdict(lambda: 99)
+    rows = list(store.all_rows())
+    for g, s, p, o in rows:
+        if p in single:
+            best[(s, p)] = min(best[(s, p)], rank[G(g)])
+    lines = []
+    for g, s, p, o in rows:
+        lines.append(f"{s} {p} {o} <{GRAPH_IRI[G(g)]}> .")
+        if p not in single or rank[G(g)] == best[(s, p)]:
+            lines.append(f"{s} {p} {o} <{UNION}> .")
+    return "\n".join(lines)
+
+
+def query_sparql(path: str | None, query: str) -> Result:
+    import pyoxigraph as ox
+
+    store = Store.open_read(kb_path(path))
+    try:
+        data = _nquads(store)
+    finally:
+        store.close()
+    graph = ox.Store()
+    graph.load(data.encode(), format=ox.RdfFormat.N_QUADS)
+    try:
+        answer = graph.query(query, default_graph=ox.NamedNode(UNION),
+                             named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])
+    except SyntaxError as exc:
+        raise UsageError(f"SPARQL syntax error: {exc}", hint="check the query; prefixes must be declared") from None
+    except (OSError, ValueError) as exc:
+        raise UsageError(f"SPARQL query failed: {exc}") from None
+    if isinstance(answer, ox.QueryBoolean):
+        value = bool(answer)
+        return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
+    if not isinstance(answer, ox.QuerySolutions):
+        raise UsageError("only SELECT and ASK queries are answered", hint="for CONSTRUCT, use `pmk kb export` and a SPARQL tool")
+    names = [v.value for v in answer.variables]
+    out = []
+    for solution in answer:
+        row = {}
+        for name in names:
+            term = solution[name]
+            if term is not None:
+                row[name] = term.value
+        out.append(row)
+    table = Table(names, [[r.get(n, "") for n in names] for r in out])
+    return Result(out, [table])

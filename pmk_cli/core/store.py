@@ -1,0 +1,220 @@
+"""The knowledge base file: an SQLite quad store.
+
+SQLite gives what a knowledge base shared by perception and planners needs without a server:
+atomic transactions, a bounded wait for the write lock, readers that never see half a write,
+and a standard-library import of a few milliseconds. Terms are N-Triples strings (see
+:mod:`terms`). The graphs keep knowledge apart so that a re-assert replaces cleanly:
+
+- ONTOLOGY: the triples of the ontology files, as parsed;
+- CLOSURE: their OWL 2 RL entailments (cached; keyed by the files' content);
+- ASSERTED: what scenes said, one ``src`` per individual;
+- INFERRED: the entailments of the asserted individuals (``src`` = the individual, or
+  ``#situation`` for those of the computed situation);
+- SITUATION: the spatial facts computed from the boxes at assertion time.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import tempfile
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from enum import IntEnum
+from pathlib import Path
+
+from pmk_cli.core.errors import KBError
+
+SCHEMA_VERSION = 1
+
+
+class G(IntEnum):
+    ONTOLOGY = 0
+    CLOSURE = 1
+    ASSERTED = 2
+    INFERRED = 3
+    SITUATION = 4
+
+
+GRAPH_IRI = {g: f"https://w3id.org/pmk/graph/{g.name.lower()}" for g in G}
+# Which graph's value wins for a single-valued property (first wins).
+PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION)
+
+Row = tuple[int, str, str, str, str]  # g, s, p, o, src
+
+_DDL = """
+CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
+                    src TEXT NOT NULL DEFAULT '');
+CREATE INDEX quads_sp ON quads (s, p);
+CREATE INDEX quads_po ON quads (p, o);
+CREATE INDEX quads_gsrc ON quads (g, src);
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
+                    PRIMARY KEY (name, iri, src));
+"""
+
+DEFAULT_KB = "pmk.kb"
+LOCK_TIMEOUT_S = 30.0
+
+
+def kb_path(path: str | os.PathLike[str] | None) -> Path:
+    """--kb, else $PMK_KB, else ./pmk.kb."""
+    chosen = path if path not in (None, "") else os.environ.get("PMK_KB") or DEFAULT_KB
+    return Path(chosen)
+
+
+class Store:
+    """One open knowledge base file."""
+
+    def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool) -> None:
+        self.conn = conn
+        self.path = path
+        self.writable = writable
+
+    # ---- opening ----------------------------------------------------------------------
+    @classmethod
+    def open_read(cls, path: Path) -> Store:
+        if not path.is_file():
+            raise KBError(f"no knowledge base at {path}",
+                          hint="create it with `pmk assert SCENE.yaml` (or `pmk kb init`), "
+                               "or point --kb / PMK_KB at an existing one")
+        try:
+            conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S,
+                                   isolation_level=None)
+            store = cls(conn, path, writable=False)
+            store._check_version()
+        except sqlite3.DatabaseError as exc:
+            raise KBError(f"{path} is not a pmk knowledge base ({exc})",
+                          hint="pass --kb with the path of a knowledge base made by pmk") from None
+        return store
+
+    @classmethod
+    def open_write(cls, path: Path) -> Store:
+        """Open an existing knowledge base for writing."""
+        store = cls.open_read(path)
+        store.conn.close()
+        conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
+        conn.execute("PRAGMA synchronous=FULL")
+        return cls(conn, path, writable=True)
+
+    @classmethod
+    @contextmanager
+    def create(cls, path: Path) -> Iterator[Store]:
+        """Build a new knowledge base beside ``path`` and move it into place only when the
+        block succeeds: a failed first assert leaves no file behind."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        conn = sqlite3.connect(tmp, isolation_level=None)
+        try:
+            conn.executescript(_DDL)
+            store = cls(conn, Path(tmp), writable=True)
+            store.set_meta("schema_version", SCHEMA_VERSION)
+            yield store
+            conn.close()
+            with open(tmp, "rb+") as handle:
+                os.fsync(handle.fileno())
+            if path.exists():
+                raise KBError(f"{path} appeared while it was being created; nothing was changed")
+            os.replace(tmp, path)
+            store.path = path
+        finally:
+            try:
+                conn.close()
+            except sqlite3.Error:
+                pass
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+    def close(self) -> None:
+        self.conn.close()
+
+    def _check_version(self) -> None:
+        version = self.meta("schema_version")
+        if version != SCHEMA_VERSION:
+            raise KBError(f"{self.path} has knowledge-base schema {version!r}; this pmk reads {SCHEMA_VERSION}",
+                          hint="re-create it with this version of pmk")
+
+    # ---- transactions ---------------------------------------------------------------
+    @contextmanager
+    def transaction(self) -> Iterator[None]:
+        """All or nothing: BEGIN IMMEDIATE takes the write lock up front (waiting at most
+        LOCK_TIMEOUT_S), so two writers never interleave."""
+        try:
+            self.conn.execute("BEGIN IMMEDIATE")
+        except sqlite3.OperationalError as exc:
+            raise KBError(f"{self.path} is locked by another pmk process ({exc})",
+                          hint="wait for it to finish and try again") from None
+        try:
+            yield
+        except BaseException:
+            self.conn.execute("ROLLBACK")
+            raise
+        else:
+            self.conn.execute("COMMIT")
+
+    # ---- meta -------------------------------------------------------------------------
+    def meta(self, key: str, default: object = None) -> object:
+        row = self.conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return default if row is None else json.loads(row[0])
+
+    def set_meta(self, key: str, value: object) -> None:
+        self.conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
+                          (key, json.dumps(value, sort_keys=True)))
+
+    # ---- triples ----------------------------------------------------------------------
+    def insert(self, rows: Iterable[Row]) -> None:
+        self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
+
+    def delete_src(self, graph: G, sources: Sequence[str]) -> None:
+        for chunk in _chunks(list(sources), 500):
+            marks = ",".join("?" * len(chunk))
+            self.conn.execute(f"DELETE FROM quads WHERE g = ? AND src IN ({marks})", (int(graph), *chunk))
+
+    def clear(self, graph: G) -> None:
+        self.conn.execute("DELETE FROM quads WHERE g = ?", (int(graph),))
+
+    def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]:
+        """Every (g, s, p, o) whose subject is one of ``subjects``."""
+        out: list[tuple[int, str, str, str]] = []
+        for chunk in _chunks(list(subjects), 500):
+            marks = ",".join("?" * len(chunk))
+            out.extend(self.conn.execute(
+                f"SELECT g, s, p, o FROM quads WHERE s IN ({marks})", chunk).fetchall())
+        return out
+
+    def objects(self, s: str, p: str) -> list[tuple[int, str]]:
+        return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+
+    def subjects(self, p: str, o: str) -> list[tuple[int, str]]:
+        return self.conn.execute("SELECT g, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
+
+    def graph_rows(self, graph: G) -> list[tuple[str, str, str, str]]:
+        return self.conn.execute("SELECT s, p, o, src FROM quads WHERE g = ?", (int(graph),)).fetchall()
+
+    def all_rows(self) -> Iterator[tuple[int, str, str, str]]:
+        yield from self.conn.execute("SELECT g, s, p, o FROM quads")
+
+    def add_names(self, rows: Iterable[tuple[str, str, str]]) -> None:
+        self.conn.executemany("INSERT OR IGNORE INTO names (name, iri, src) VALUES (?, ?, ?)", rows)
+
+    def delete_names(self, src: str) -> None:
+        self.conn.execute("DELETE FROM names WHERE src = ?", (src,))
+
+    def lookup(self, name: str) -> list[str]:
+        return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE name = ?", (name,))})
+
+    def count(self, graph: G | None = None) -> int:
+        if graph is None:
+            return self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
+        return self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
+
+    def sources(self, graph: G) -> list[str]:
+        return [r[0] for r in self.conn.execute(
+            "SELECT DISTINCT src FROM quads WHERE g = ? ORDER BY src", (int(graph),))]
+
+
+def _chunks(items: list[str], size: int) -> Iterator[list[str]]:
+    for start in range(0, len(items), size):
+        yield items[start:start + size]

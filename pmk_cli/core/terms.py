@@ -1,0 +1,155 @@
+"""RDF terms as N-Triples strings.
+
+The knowledge base stores every term in its N-Triples form (``<iri>``, ``_:b``, ``"lex"^^<dt>``)
+so that a read needs neither rdflib nor a parser: decoding a literal is a string split, and the
+stored rows concatenate into valid N-Quads for the SPARQL engine.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+RDF = "http://www.w3.org/1999/02/22-rdf-syntax-ns#"
+RDFS = "http://www.w3.org/2000/01/rdf-schema#"
+OWL = "http://www.w3.org/2002/07/owl#"
+XSD = "http://www.w3.org/2001/XMLSchema#"
+PMK = "https://w3id.org/pmk#"
+IOC = "https://w3id.org/pmk/ioc-lab#"
+KB = "https://w3id.org/pmk/kb#"
+ERRNS = "http://www.daml.org/2002/03/agents/agent-ont#"
+
+TYPE = f"<{RDF}type>"
+SUBCLASS = f"<{RDFS}subClassOf>"
+LABEL = f"<{RDFS}label>"
+THING = f"<{OWL}Thing>"
+NOTHING = f"<{OWL}Nothing>"
+
+_DOUBLE = f"<{XSD}double>"
+_NUMERIC = {f"<{XSD}{t}>" for t in ("double", "decimal", "float", "integer", "int", "long",
+                                     "short", "nonNegativeInteger", "positiveInteger")}
+_BOOLEAN = f"<{XSD}boolean>"
+_INTEGER = f"<{XSD}integer>"
+
+
+def iri(value: str) -> str:
+    return f"<{value}>"
+
+
+def pmk(local: str) -> str:
+    return f"<{PMK}{local}>"
+
+
+def kb(local: str) -> str:
+    return f"<{KB}{local}>"
+
+
+def is_iri(term: str) -> bool:
+    return term.startswith("<")
+
+
+def is_literal(term: str) -> bool:
+    return term.startswith('"')
+
+
+def is_bnode(term: str) -> bool:
+    return term.startswith("_:")
+
+
+def iri_value(term: str) -> str:
+    return term[1:-1]
+
+
+def local_name(term: str) -> str:
+    """``<https://w3id.org/pmk/ioc-lab#PR1>`` -> ``PR1``; a bnode or literal is returned as is."""
+    if not is_iri(term):
+        return term
+    value = term[1:-1]
+    for sep in ("#", "/", ":"):
+        if sep in value:
+            tail = value.rsplit(sep, 1)[1]
+            if tail:
+                return tail
+    return value
+
+
+def _escape(text: str) -> str:
+    return (text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+            .replace("\r", "\\r"))
+
+
+def string(text: str) -> str:
+    return f'"{_escape(text)}"'
+
+
+def double(value: float) -> str:
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite number: {value!r}")
+    return f'"{float(value)!r}"^^{_DOUBLE}'
+
+
+def integer(value: int) -> str:
+    return f'"{int(value)}"^^{_INTEGER}'
+
+
+def boolean(value: bool) -> str:
+    return f'"{"true" if value else "false"}"^^{_BOOLEAN}'
+
+
+_LIT = re.compile(r'^"(.*)"(?:\^\^(<[^>]*>)|@([A-Za-z0-9-]+))?$', re.S)
+_UNESCAPE = re.compile(r'\\(u[0-9A-Fa-f]{4}|U[0-9A-Fa-f]{8}|.)', re.S)
+_SIMPLE = {"t": "\t", "b": "\b", "n": "\n", "r": "\r", "f": "\f", '"': '"', "'": "'", "\\": "\\"}
+
+
+def _unescape(text: str) -> str:
+    if "\\" not in text:
+        return text
+
+    def sub(match: re.Match[str]) -> str:
+        code = match.group(1)
+        if code[0] in "uU" and len(code) > 1:
+            return chr(int(code[1:], 16))
+        return _SIMPLE.get(code, code)
+
+    return _UNESCAPE.sub(sub, text)
+
+
+def literal_parts(term: str) -> tuple[str, str | None, str | None]:
+    """Lexical form, datatype term and language tag of a literal term."""
+    match = _LIT.match(term)
+    if not match:
+        raise ValueError(f"not a literal term: {term!r}")
+    return _unescape(match.group(1)), match.group(2), match.group(3)
+
+
+def value(term: str) -> object:
+    """The Python value of a term: numbers, booleans and strings for literals, the local name
+    for IRIs (what pmk prints), the bnode label otherwise."""
+    if is_literal(term):
+        lexical, datatype, _ = literal_parts(term)
+        if datatype in _NUMERIC:
+            number = float(lexical)
+            if datatype != _DOUBLE and number.is_integer() and "." not in lexical and "e" not in lexical.lower():
+                return int(number)
+            return number
+        if datatype == _BOOLEAN:
+            return lexical in ("true", "1")
+        return lexical
+    return local_name(term)
+
+
+def number(term: str) -> float:
+    """A numeric literal as float; raises ValueError for anything else."""
+    result = value(term)
+    if isinstance(result, bool) or not isinstance(result, (int, float)):
+        raise ValueError(f"not a number: {term}")
+    return float(result)
+
+
+def lexical(term: str) -> str:
+    """SPARQL-style plain string of a term: full IRI, literal's lexical form, bnode label."""
+    if is_iri(term):
+        return term[1:-1]
+    if is_literal(term):
+        return literal_parts(term)[0]
+    return term
