@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from enum import IntEnum
@@ -103,6 +102,8 @@ class Store:
     def create(cls, path: Path) -> Iterator[Store]:
         """Build a new knowledge base beside ``path`` and move it into place only when the
         block succeeds: a failed first assert leaves no file behind."""
+        import tempfile
+
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)

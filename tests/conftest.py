@@ -1,0 +1,61 @@
+"""Shared fixtures: one owlrl materialisation per test session, copied for each test."""
+
+import json
+import shutil
+from importlib.resources import files
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from pmk_cli.cli import app
+from pmk_cli.core.kb import init_kb
+
+SCENES = files("pmk_cli.scenes")
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+IEEE = SHARED / "data" / "ieee1872-owl"
+GOLDEN = Path(__file__).parent / "golden"
+
+
+@pytest.fixture(scope="session")
+def template_kb(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("template") / "pmk.kb"
+    init_kb(str(path))
+    return path
+
+
+@pytest.fixture
+def kb(template_kb, tmp_path) -> Path:
+    path = tmp_path / "pmk.kb"
+    shutil.copy(template_kb, path)
+    return path
+
+
+@pytest.fixture
+def scene_file():
+    def get(name: str) -> str:
+        return str(SCENES / f"{name}.yaml")
+    return get
+
+
+class Run:
+    def __init__(self, kb: Path) -> None:
+        self.kb = kb
+        self.runner = CliRunner()
+
+    def __call__(self, *args: str, input: str | None = None):
+        return self.runner.invoke(app, [*args, "--kb", str(self.kb)], input=input, catch_exceptions=False)
+
+    def json(self, *args: str, input: str | None = None):
+        result = self(*args, "--json", input=input)
+        assert result.exit_code in (0, 1), result.output
+        return json.loads(result.stdout)
+
+
+@pytest.fixture
+def run(kb) -> Run:
+    return Run(kb)
+
+
+def golden(name: str):
+    return json.loads((GOLDEN / name).read_text())

@@ -1,0 +1,165 @@
+"""The command line end to end, through CliRunner: outputs, JSON shapes, exit codes."""
+
+import json
+
+from conftest import golden
+
+
+def test_assert_prints_the_asserted_ids_and_the_kb(run, scene_file):
+    data = run.json("assert", scene_file("serve-wineglass"))
+    assert data["asserted"] == ["can01", "wineglass01"]
+    assert data["kb"] == str(run.kb)
+
+
+def test_spatial_serve_wineglass_matches_golden(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    facts = run.json("query", "spatial")
+    assert facts == golden("serve-wineglass.spatial.json")
+    # the paper's answers (ioc-lab.md)
+    for fact in (("box01", "on", "mainTable"), ("wineglass01", "inside", "box01"),
+                 ("can01", "on", "smallTable"), ("smallTable", "left", "box01")):
+        assert dict(zip(("subject", "relation", "object"), fact)) in facts
+
+
+def test_spatial_serve_coffee_matches_golden(run, scene_file):
+    run("assert", scene_file("serve-coffee"))
+    facts = run.json("query", "spatial")
+    assert facts == golden("serve-coffee.spatial.json")
+    assert {"subject": "cup01", "relation": "inside", "object": "box01"} in facts
+    assert {"subject": "wineglass01", "relation": "on", "object": "smallTable"} in facts
+
+
+def test_features_match_golden(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    assert run.json("query", "features", "wineglass01") == golden("serve-wineglass.wineglass01.json")
+    assert run.json("query", "features", "can01") == golden("serve-wineglass.can01.json")
+
+
+def test_filled_cup_weighs_its_coffee(run, scene_file):
+    run("assert", scene_file("serve-coffee"))
+    cup = run.json("query", "features", "cup01")
+    assert cup["mass"] == 0.25 and cup["filled"] is True and cup["material"] == "ceramic"
+    assert cup["size"] == [0.08, 0.08, 0.1]
+
+
+def test_spatial_filters(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    assert run.json("query", "spatial", "--relation", "inside") == [
+        {"subject": "wineglass01", "relation": "inside", "object": "box01"}]
+    assert run.json("query", "spatial", "--subject", "can01", "--relation", "on") == [
+        {"subject": "can01", "relation": "on", "object": "smallTable"}]
+    objects = {f["subject"] for f in run.json("query", "spatial", "--object", "box01")}
+    assert objects == {"can01", "mainTable", "servingTable", "smallTable", "wineglass01"}
+
+
+def test_spatial_eps_recomputes(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    # with a 3 cm tolerance the glass (bottom at 0.02 m) counts as resting on the main table
+    facts = run.json("query", "spatial", "--subject", "wineglass01", "--eps", "0.03")
+    assert {"subject": "wineglass01", "relation": "on", "object": "mainTable"} in facts
+    assert {"subject": "wineglass01", "relation": "on", "object": "mainTable"} not in run.json("query", "spatial")
+
+
+def test_ndjson_is_one_object_per_line(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    out = run("query", "spatial", "--relation", "on", "--ndjson").stdout.splitlines()
+    assert [json.loads(line)["subject"] for line in out] == ["box01", "can01", "servingTable", "smallTable"]
+
+
+def test_table_in_a_pipe_is_plain_and_complete(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    lines = run("query", "spatial").stdout.splitlines()
+    assert lines[0].split() == ["subject", "relation", "object"]
+    assert len(lines) == 1 + len(golden("serve-wineglass.spatial.json"))
+    assert "wineglass01   inside    box01" in lines
+
+
+def test_assert_from_stdin(run, scene_file):
+    text = open(scene_file("serve-coffee")).read()
+    data = run.json("assert", "-", input=text)
+    assert data["asserted"] == ["cup01", "wineglass01"]
+
+
+def test_reassert_replaces_the_previous_assertion(run, tmp_path):
+    first = tmp_path / "a.yaml"
+    first.write_text("pmk: 1\nobjects:\n  - {id: mug1, class: Cup, pose: {position: [0.4, 0.45, 0.1]}, mass: 0.9}\n")
+    second = tmp_path / "b.yaml"
+    second.write_text("pmk: 1\nobjects:\n  - {id: mug1, pose: {position: [0.4, 0.45, 0.1]}}\n")
+    run("assert", str(first))
+    assert run.json("query", "features", "mug1")["mass"] == 0.9
+    run("assert", str(second))
+    mug = run.json("query", "features", "mug1")
+    assert mug["mass"] == 0.15 and mug["class"] == "Cup"
+
+
+def test_moving_furniture_changes_the_situation(run, tmp_path, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("pmk: 1\nobjects:\n  - {id: box01, pose: {position: [0.40, 0.45, 0.11]}}\n")
+    run("assert", str(moved))
+    facts = run.json("query", "spatial", "--subject", "box01", "--relation", "on")
+    assert facts == [{"subject": "box01", "relation": "on", "object": "servingTable"}]
+
+
+def test_retract(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    assert run.json("retract", "can01") == {"retracted": ["can01"]}
+    subjects = {f["subject"] for f in run.json("query", "spatial")}
+    assert "can01" not in subjects and "wineglass01" in subjects
+    result = run("retract", "can01")
+    assert result.exit_code == 2 and "not asserted: can01" in result.stderr
+
+
+def test_unknown_object_is_exit_2_naming_it(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    result = run("query", "features", "teapot7")
+    assert result.exit_code == 2
+    assert "unknown object 'teapot7'" in result.stderr and result.stdout == ""
+
+
+def test_missing_kb_is_exit_2_with_a_hint(tmp_path):
+    from conftest import Run
+
+    result = Run(tmp_path / "none.kb")("query", "spatial")
+    assert result.exit_code == 2 and "no knowledge base" in result.stderr and "pmk assert" in result.stderr
+
+
+def test_sparql_select_and_ask(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    rows = run.json("query", "sparql", "PREFIX pmk: <https://w3id.org/pmk#> "
+                    "SELECT ?s WHERE { ?s pmk:inside ?o } ORDER BY ?s")
+    assert rows == [{"s": "https://w3id.org/pmk/ioc-lab#wineglass01"}]
+    # one mass per object in the default graph, the instance's own winning
+    masses = run.json("query", "sparql", "PREFIX ioc: <https://w3id.org/pmk/ioc-lab#> PREFIX pmk: <https://w3id.org/pmk#> "
+                      "SELECT ?m WHERE { ioc:can01 pmk:mass ?m }")
+    assert masses == [{"m": "0.55"}]
+    yes = run("query", "sparql", "ASK { ?s <https://w3id.org/pmk#on> <https://w3id.org/pmk/ioc-lab#smallTable> }")
+    assert yes.exit_code == 0 and yes.stdout.strip().endswith("true")
+    no = run("query", "sparql", "ASK { ?s <https://w3id.org/pmk#inside> <https://w3id.org/pmk/ioc-lab#smallTable> }", "--json")
+    assert no.exit_code == 1 and json.loads(no.stdout) is False
+    bad = run("query", "sparql", "SELECT WHERE {")
+    assert bad.exit_code == 2 and "SPARQL" in bad.stderr
+
+
+def test_usage_errors_are_exit_2(run):
+    assert run("query", "spatial", "--relation", "under").exit_code == 2
+    assert run("frobnicate").exit_code == 2
+
+
+def test_ontology_check_on_the_kb(run):
+    data = run.json("ontology", "check")
+    assert data["consistent"] is True
+    standard = {a["class"]: a["standard"] for a in data["alignment"]}
+    assert standard["Robot"] == "http://purl.org/ieee1872-owl/cora-bare#Robot"
+    assert standard["Artifact"] == "http://purl.org/ieee1872-owl/sumo-cora#Artifact"
+
+
+def test_every_command_has_an_example_in_its_help():
+    from typer.testing import CliRunner
+
+    from pmk_cli.cli import app
+
+    for args in (["assert"], ["retract"], ["query", "spatial"], ["query", "features"], ["query", "sparql"],
+                 ["ontology", "check"], ["kb", "init"]):
+        result = CliRunner().invoke(app, [*args, "--help"])
+        assert result.exit_code == 0 and "Example: pmk" in result.stdout, args
