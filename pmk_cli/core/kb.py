@@ -294,10 +294,10 @@ def _owlrl_entail(store: Store, delta: list[tuple[str, str, str, str]], owner: d
     import owlrl
     import rdflib
 
-    lines = [f"{s} {p} {o} ." for _g, s, p, o in store.all_rows() if _g in (G.ONTOLOGY, G.ASSERTED)]
-    lines += [f"{s} {p} {o} ." for s, p, o, _src in delta]
-    graph = rdflib.Graph()
-    graph.parse(data="\n".join(lines), format="nt")
+    replaced = set(owner.values())
+    graph = onto.graph_of([(s, p, o) for g, s, p, o, src in store.conn.execute("SELECT g, s, p, o, src FROM quads")
+                           if g == G.ONTOLOGY or (g == G.ASSERTED and src not in replaced)]
+                          + [(s, p, o) for s, p, o, _src in delta])
     base = set(graph)
     owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
     result = reasoner.Entailment()
@@ -305,8 +305,8 @@ def _owlrl_entail(store: Store, delta: list[tuple[str, str, str, str]], owner: d
         if (s, p, o) in base or isinstance(s, (rdflib.Literal, rdflib.BNode)) or (p == rdflib.OWL.sameAs and s == o):
             continue
         triple = (onto.to_nt(s), onto.to_nt(p), onto.to_nt(o))
-        if triple[0] in owner:
-            result.triples[triple] = owner[triple[0]]
+        if triple[0] in owner or triple[2] in owner:
+            result.triples[triple] = owner.get(triple[0]) or owner[triple[2]]
     return result
 
 

@@ -96,6 +96,28 @@ def to_nt(term: object) -> str:
     raise TypeError(f"not an RDF term: {term!r}")
 
 
+def from_nt(term: str):
+    """An N-Triples term as an rdflib term, keeping blank-node labels (rdflib's own N-Triples
+    parser renames them, which would cut the closure's restrictions off the ontology's)."""
+    from rdflib import BNode, Literal, URIRef
+
+    if t.is_iri(term):
+        return URIRef(term[1:-1])
+    if t.is_bnode(term):
+        return BNode(term[2:])
+    lexical, datatype, lang = t.literal_parts(term)
+    return Literal(lexical, lang=lang, datatype=URIRef(datatype[1:-1]) if datatype else None)
+
+
+def graph_of(triples: Iterable[Triple]):  # -> rdflib.Graph
+    import rdflib
+
+    graph = rdflib.Graph()
+    for s, p, o in triples:
+        graph.add((from_nt(s), from_nt(p), from_nt(o)))
+    return graph
+
+
 def parse(source: Source):  # -> rdflib.Graph
     import rdflib
 
@@ -125,11 +147,7 @@ def materialise(source_triples: dict[str, list[Triple]], progress: Progress | No
     import owlrl
     import rdflib
 
-    graph = rdflib.Graph()
-    lines = []
-    for triples in source_triples.values():
-        lines.extend(f"{s} {p} {o} ." for s, p, o in triples)
-    graph.parse(data="\n".join(lines), format="nt")
+    graph = graph_of(tr for triples in source_triples.values() for tr in triples)
     if progress:
         progress(f"materialising OWL 2 RL closure of {len(graph)} ontology triples (owlrl)...")
     start = time.perf_counter()

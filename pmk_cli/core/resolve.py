@@ -21,10 +21,12 @@ class Choice:
     conflict: tuple[str, ...] = ()  # the other values the most specific classes gave
 
 
-def _beats(tb: TBox, r1: str, r2: str) -> bool:
-    """Restriction r1 is stated on a class strictly more specific than one stating r2."""
-    d1s = tb.declared_by.get(r1, [])
-    d2s = tb.declared_by.get(r2, [])
+def _beats(tb: TBox, types: set[str], r1: str, r2: str) -> bool:
+    """Restriction r1 is stated on a class of the individual strictly more specific than one
+    stating r2. Only the individual's classes count: an equivalent restriction stated on an
+    unrelated class (Wineglass's mass 0.15 is Cup's too) says nothing about specificity."""
+    d1s = [d for d in tb.declared_by.get(r1, []) if d in types]
+    d2s = [d for d in tb.declared_by.get(r2, []) if d in types]
     if d1s and not d2s:
         return True
     return any(tb.is_subclass(d1, d2) and not tb.is_subclass(d2, d1) for d1 in d1s for d2 in d2s)
@@ -36,7 +38,7 @@ def pick_default(tb: TBox, types: set[str], prop: str, values: set[str]) -> Choi
         return Choice(next(iter(values)))
     candidates = [(r, tb.has_value[r][1]) for r in types
                   if r in tb.has_value and tb.has_value[r][0] == prop and tb.has_value[r][1] in values]
-    best = {v for r, v in candidates if not any(_beats(tb, r2, r) for r2, _ in candidates if r2 != r)}
+    best = {v for r, v in candidates if not any(_beats(tb, types, r2, r) for r2, _ in candidates if r2 != r)}
     unexplained = values - {v for _, v in candidates}
     pool = sorted(best | unexplained) or sorted(values)
     return Choice(pool[0], tuple(pool[1:]))

@@ -1,0 +1,58 @@
+"""Properties of the spatial relations (relations.md), over random boxes."""
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pmk_cli.core.geometry import quat_from_rpy
+from pmk_cli.core.spatial import Box, relations
+
+coord = st.floats(-1, 1, allow_nan=False).map(lambda v: round(v, 2))
+extent = st.floats(0.02, 0.6, allow_nan=False).map(lambda v: round(v, 2))
+angle = st.sampled_from([0.0, 0.3, 1.5707963267948966])
+
+
+@st.composite
+def scenes(draw):
+    n = draw(st.integers(2, 7))
+    out = []
+    for i in range(n):
+        q = quat_from_rpy(0.0, 0.0, draw(angle))
+        out.append(Box(f"b{i}", (draw(coord), draw(coord), draw(coord)), (draw(extent), draw(extent), draw(extent)), q))
+    return out
+
+
+CONVERSE = {"above": "below", "below": "above", "inside": "contains", "contains": "inside",
+            "left": "right", "right": "left", "behind": "in_front_of", "in_front_of": "behind"}
+
+
+@settings(max_examples=200, deadline=None)
+@given(scenes())
+def test_converse_pairs_agree(boxes):
+    facts = {(f.subject, f.relation, f.object) for f in relations(boxes)}
+    for s, r, o in facts:
+        if r in CONVERSE:
+            assert (o, CONVERSE[r], s) in facts
+
+
+@settings(max_examples=200, deadline=None)
+@given(scenes())
+def test_on_implies_above_and_nothing_relates_to_itself(boxes):
+    facts = {(f.subject, f.relation, f.object) for f in relations(boxes)}
+    assert all(s != o for s, _, o in facts)
+    assert all((s, "above", o) in facts for s, r, o in facts if r == "on")
+
+
+@settings(max_examples=100, deadline=None)
+@given(scenes(), st.randoms())
+def test_order_of_input_does_not_matter(boxes, rnd):
+    shuffled = list(boxes)
+    rnd.shuffle(shuffled)
+    assert relations(boxes) == relations(shuffled)
+
+
+def test_rotated_box_uses_its_aabb():
+    # a 0.4 x 0.02 plank turned 90 degrees about z spans y, not x
+    plank = Box("plank", (0.0, 0.0, 0.11), (0.4, 0.02, 0.02), quat_from_rpy(0, 0, 1.5707963267948966))
+    table = Box("table", (0.0, 0.0, 0.05), (0.1, 0.5, 0.1), (0, 0, 0, 1))
+    facts = {(f.subject, f.relation, f.object) for f in relations([plank, table])}
+    assert ("plank", "on", "table") in facts
