@@ -8,14 +8,14 @@ from pmk_cli.core.results import Result, Table
 from pmk_cli.core.store import Store, kb_path
 from pmk_cli.core.view import HAS_POSE, View
 
-_SKIP_NAMESPACES = ("http://www.w3.org/2002/07/owl#",)
+OWL_PREFIX = f"<{t.OWL}"
 
 
 def name_of(term: str, iri: bool) -> str:
     return t.lexical(term) if iri and t.is_iri(term) else t.local_name(term)
 
 
-def most_specific(view: View, tb_supers: dict[str, list[str]], classes: list[str]) -> str | None:
+def most_specific(tb_supers: dict[str, list[str]], classes: list[str]) -> str | None:
     for c in classes:
         if all(c == d or d in tb_supers.get(c, ()) for d in classes):
             return c
@@ -28,10 +28,10 @@ def query_features(path: str | None, obj: str, iri: bool = False) -> Result:
         view = View(store)
         x = view.resolve(obj)
         types = view.types(x)
-        named = sorted(c for c in types if t.is_iri(c) and not c.startswith(f"<{_SKIP_NAMESPACES[0]}"))
+        named = sorted(c for c in types if t.is_iri(c) and not c.startswith(OWL_PREFIX))
         asserted = view.asserted_types(x)
         supers = {c: [o for _, o in store.objects(c, t.SUBCLASS)] for c in asserted}
-        cls = most_specific(view, supers, asserted)
+        cls = most_specific(supers, asserted)
         pose = view.pose(x, HAS_POSE)
         size = view.size(x)
         mass = view.number(x, t.pmk("mass"))

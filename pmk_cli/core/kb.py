@@ -252,7 +252,7 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
             cls = previous[0] if previous else None
         if obj.size is None:
             types = ({cls} if cls else set()) | old_types
-            has_own = view.store.objects(x, HAS_SIZE) and any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
+            has_own = any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
             if not has_own and not _default_size(tb, types):
                 problems.append(Problem(sc.file, where, "size", f"missing, and class '{t.local_name(cls) if cls else '?'}' has no default size; "
                                         "give size: [x, y, z] in metres"))
