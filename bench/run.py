@@ -1,10 +1,15 @@
 """Benchmarks (not tests): each figure against its baseline, run side by side, ratios of medians.
 
-    python bench/run.py            # read path + 1,000-object assert vs owlrl (slow: owlrl ~1 min)
-    python bench/run.py --quick    # skip the owlrl baseline
+    python bench/run.py            # read path, and 1,000-object asserts vs owlrl (slow: owlrl ~1 min)
+    python bench/run.py --quick    # skip the owlrl baselines
+
+The read path's ratio is pmk / baseline (lower is better); the asserts' is baseline / pmk, how
+many times faster pmk is. The second assert row loads the IEEE 1872 OWL files from
+../shared/data beside pmk's own ontology, when they are there.
 """
 
 import json
+import os
 import random
 import shutil
 import statistics
@@ -19,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def timed(cmd, n=1, **kw):
+    """Whole-process wall time of each of n runs."""
     out = []
     for _ in range(n):
         start = time.perf_counter()
@@ -30,8 +36,8 @@ def timed(cmd, n=1, **kw):
 def alternate(a, b, n):
     ta, tb = [], []
     for _ in range(n):
-        ta += timed(a)
-        tb += timed(b)
+        ta += timed(a, env=ENV)
+        tb += timed(b, env=ENV)
     return statistics.median(ta), statistics.median(tb)
 
 
@@ -43,34 +49,46 @@ def scene(n, seed=1):
     return json.dumps({"pmk": 1, "objects": objs})
 
 
+IEEE = ROOT.parent / "shared" / "data" / "ieee1872-owl"
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}  # time cached bytecode, as installed
+
+
+def assert_row(tmp, label, ontology_args, quick):
+    """pmk assert of the 1,000-object scene (median of 3) against one owlrl closure of the same input."""
+    template = tmp / f"{label}.kb"
+    subprocess.run(PMK + ["kb", "init", "--kb", str(template)] + ontology_args, check=True, stdout=subprocess.DEVNULL, env=ENV)
+    big = tmp / "big.json"
+    big.write_text(scene(1000))
+    runs = []
+    for i in range(4):  # the first run writes bytecode caches; it is not counted
+        k = tmp / f"{label}{i}.kb"
+        shutil.copy(template, k)
+        runs += timed(PMK + ["assert", str(big), "--kb", str(k)], env=ENV)
+    pmk = statistics.median(runs[1:])
+    if quick:
+        return (f"assert 1,000 objects ({label})", pmk, "(owlrl skipped: --quick)", float("nan"), "")
+    base = timed([sys.executable, str(ROOT / "bench" / "owlrl_closure.py"), str(tmp / f"{label}1.kb")], env=ENV)[0]
+    return (f"assert 1,000 objects ({label})", pmk, "owlrl closure of the same input", base, ">= 50x")
+
+
 def main():
     quick = "--quick" in sys.argv
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         kb = tmp / "cs.kb"
-        subprocess.run(PMK + ["assert", str(ROOT / "scenes/serve-wineglass.yaml"), "--kb", str(kb)], check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(PMK + ["assert", str(ROOT / "scenes/serve-wineglass.yaml"), "--kb", str(kb)], check=True,
+                       stdout=subprocess.DEVNULL, env=ENV)
         a, b = alternate(PMK + ["query", "spatial", "--json", "--kb", str(kb)], [sys.executable, "-c", "import rdflib, numpy"], 15)
         rows.append(("query spatial --json (serve-wineglass)", a, "python -c 'import rdflib, numpy'", b, "<= 0.75"))
-        template = tmp / "t.kb"
-        subprocess.run(PMK + ["kb", "init", "--kb", str(template)], check=True, stdout=subprocess.DEVNULL)
-        big = tmp / "big.json"
-        big.write_text(scene(1000))
-        incr = []
-        for i in range(3):
-            k = tmp / f"i{i}.kb"
-            shutil.copy(template, k)
-            incr += timed(PMK + ["assert", str(big), "--kb", str(k)])
-        if not quick:
-            k = tmp / "owl.kb"
-            shutil.copy(template, k)
-            full = timed(PMK + ["assert", str(big), "--kb", str(k), "--reasoner", "owlrl"])
-            rows.append(("assert 1,000 objects (incremental)", statistics.median(incr), "owlrl full closure, same input", full[0], ">= 50x faster"))
-        else:
-            rows.append(("assert 1,000 objects (incremental)", statistics.median(incr), "(owlrl skipped)", float("nan"), ""))
-    print(f"{'measure':42} {'pmk':>9} {'baseline':>9} {'ratio':>7}  goal    baseline command")
+        rows.append(assert_row(tmp, "bundled ontology", [], quick))
+        if IEEE.is_dir():
+            ieee = [a for f in sorted(IEEE.glob("*.owl")) for a in ("--ontology", str(f))]
+            rows.append(assert_row(tmp, "+ IEEE 1872 union", ieee, quick))
+    print(f"{'measure':44} {'pmk':>9} {'baseline':>9} {'ratio':>7}  goal     baseline")
     for name, a, base, b, goal in rows:
-        print(f"{name:42} {a*1000:8.0f}ms {b*1000:8.0f}ms {a/b:7.3f}  {goal:7} {base}")
+        ratio = f"{a / b:7.3f}" if goal.startswith("<") else f"{b / a:6.1f}x"
+        print(f"{name:44} {a * 1000:7.0f}ms {b * 1000:7.0f}ms {ratio:>7}  {goal:8} {base}")
 
 
 if __name__ == "__main__":

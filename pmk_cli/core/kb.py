@@ -21,15 +21,13 @@ from pmk_cli.core import terms as t
 from pmk_cli.core.errors import InputError, NotFoundError, Problem, UsageError
 from pmk_cli.core.geometry import compose
 from pmk_cli.core.resolve import resolve
-from pmk_cli.core.situation import boxes, facts_to_triples, frame_pose, rects
-from pmk_cli.core.spatial import DEFAULT_EPS, occupancy, relations
-from pmk_cli.core.store import G, Store, kb_path
+from pmk_cli.core.situation import frame_pose, store_situation
+from pmk_cli.core.store import SITUATION_SRC, G, Store, kb_path
 from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, View
 
 Progress = Callable[[str], None]
 Triple = tuple[str, str, str]
-SITUATION_SRC = "#situation"
 ONTOLOGY_SRC = "#ontology"
 MASS, CONTENT_MASS, FILLED = t.pmk("mass"), t.pmk("contentMass"), t.pmk("filled")
 REASONERS = ("incremental", "owlrl")
@@ -262,31 +260,45 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
 
 
 class _KBContext(reasoner.Context):
-    """Reasoner context over the stored graphs, minus the rows being replaced."""
+    """Reasoner context over the stored graphs, minus the rows being replaced. Look-ups are
+    cached, and :meth:`prefetch` loads many nodes in a few queries: a 1,000-object scene
+    otherwise costs thousands of single-row queries."""
 
     def __init__(self, store: Store, replaced: set[str]) -> None:
         self.store = store
         self.replaced = replaced
-        self._types: dict[str, set[str]] = {}
         self._rows: dict[tuple[str, str], set[str]] = {}
+        self._complete: set[str] = set()  # nodes whose every row is in _rows
+        self._subjects: dict[tuple[str, str], set[str]] = {}
 
-    def _keep(self, sql: str, args: tuple[str, ...]) -> set[str]:
-        rows = self.store.conn.execute(sql, args).fetchall()
-        return {v for g, src, v in rows if not (g in (G.ASSERTED, G.INFERRED) and src in self.replaced)}
+    def _kept(self, g: int, src: str) -> bool:
+        return not (g in (G.ASSERTED, G.INFERRED) and src in self.replaced)
 
-    def types(self, node: str) -> set[str]:
-        if node not in self._types:
-            self._types[node] = self._keep("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (node, t.TYPE))
-        return self._types[node]
+    def prefetch(self, nodes: Iterable[str]) -> None:
+        todo = sorted({n for n in nodes if n not in self._complete})
+        for g, s, p, o, src in self.store.quads_for_subjects(todo):
+            if self._kept(g, src):
+                self._rows.setdefault((s, p), set()).add(o)
+        self._complete.update(todo)
 
     def objects(self, s: str, p: str) -> set[str]:
         key = (s, p)
         if key not in self._rows:
-            self._rows[key] = self._keep("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (s, p))
+            if s in self._complete:
+                return set()
+            rows = self.store.conn.execute("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+            self._rows[key] = {o for g, src, o in rows if self._kept(g, src)}
         return self._rows[key]
 
+    def types(self, node: str) -> set[str]:
+        return self.objects(node, t.TYPE)
+
     def subjects(self, p: str, o: str) -> set[str]:
-        return self._keep("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o))
+        key = (p, o)
+        if key not in self._subjects:
+            rows = self.store.conn.execute("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
+            self._subjects[key] = {s for g, src, s in rows if self._kept(g, src)}
+        return self._subjects[key]
 
 
 def _owlrl_entail(store: Store, delta: list[tuple[str, str, str, str]], owner: dict[str, str]) -> reasoner.Entailment:
@@ -326,26 +338,35 @@ def _reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     if engine == "owlrl":
         entailment = _owlrl_entail(store, delta, owner)
     else:
-        entailment = reasoner.entail(tb, delta, _KBContext(store, replaced))
+        context = _KBContext(store, replaced)
+        individuals: dict[str, list[Triple]] = defaultdict(list)
+        for s, p, o, src in delta:
+            individuals[src].append((s, p, o))
+        entailment = reasoner.entail_individuals(tb, individuals, context)
     warnings.extend(entailment.errors)
-    existing = {(s, p, o) for g, s, p, o in store.rows_for_subjects(list(owner)) if g in (G.ONTOLOGY, G.CLOSURE)}
+    stored: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
+    for g, s, p, o in store.rows_for_subjects(list(owner)):
+        if g in (G.ONTOLOGY, G.CLOSURE):
+            stored[s].append((g, p, o))
+    existing = {(s, p, o) for s, rows in stored.items() for _g, p, o in rows}
     inferred = {tr: src for tr, src in entailment.triples.items() if tr not in existing}
     by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)
     for s, p, o in inferred:
         by_subject[s].append((p, o))
     rows = []
     for x, triples in plan.items():
-        rows.extend(_resolve_individual(store, tb, x, triples, by_subject.get(x, []), inferred, warnings))
+        rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings))
     taken = {(s, p, o) for _, s, p, o, _ in rows}
     rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items()
                 if s not in plan and (s, p, o) not in taken)
     return rows
 
 
-def _resolve_individual(store: Store, tb: TBox, x: str, asserted: list[Triple], mine: list[tuple[str, str]],
-                        inferred: dict[Triple, str], warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
+def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
+                        mine: list[tuple[str, str]], inferred: dict[Triple, str],
+                        warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
+    """``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it."""
     src = t.local_name(x)
-    stored = [(g, p, o) for g, s, p, o in store.rows_for_subjects([x]) if g in (G.ONTOLOGY, G.CLOSURE)]
     own: dict[str, set[str]] = defaultdict(set)
     entailed: dict[str, set[str]] = defaultdict(set)
     types = {o for s, p, o in asserted if p == t.TYPE} | {o for p, o in mine if p == t.TYPE}
@@ -382,19 +403,7 @@ def _resolve_individual(store: Store, tb: TBox, x: str, asserted: list[Triple], 
 
 
 def _update_situation(store: Store, tb: TBox) -> int:
-    iris: dict[str, str] = {}
-    objs = boxes(store, iris)
-    facts = relations(objs, DEFAULT_EPS)
-    occupied = occupancy(rects(store, iris), objs, facts, DEFAULT_EPS)
-    triples = facts_to_triples(facts, occupied, iris)
-    store.delete_src(G.SITUATION, [SITUATION_SRC])
-    store.delete_src(G.INFERRED, [SITUATION_SRC])
-    store.insert((int(G.SITUATION), s, p, o, SITUATION_SRC) for s, p, o in triples)
-    entailment = reasoner.entail(tb, [(s, p, o, SITUATION_SRC) for s, p, o in triples],
-                                 _KBContext(store, {SITUATION_SRC}))
-    store.insert((int(G.INFERRED), s, p, o, SITUATION_SRC) for (s, p, o) in entailment.triples)
-    store.set_meta("situation", {"eps": DEFAULT_EPS, "objects": len(objs), "facts": len(facts)})
-    return len(facts)
+    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}))
 
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
@@ -452,11 +461,9 @@ def _assert_into(store: Store, parsed: list[scenes.Scene], ontology_files: Seque
         if progress and len(plan) > 200:
             progress(f"reasoning over {len(plan)} individuals ({engine})...")
         rows = _reason(store, tb, plan, engine, warnings)
-        for x, triples in plan.items():
-            src = t.local_name(x)
-            store.insert((int(G.ASSERTED), s, p, o, src) for s, p, o in triples)
-            store.delete_names(src)
-            store.add_names([(src, x, src)])
+        store.insert((int(G.ASSERTED), s, p, o, t.local_name(x)) for x, triples in plan.items() for s, p, o in triples)
+        store.delete_names_of(sources)
+        store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
         store.insert(rows)
         facts = _update_situation(store, tb)
     kb_file = str(target if target else store.path)

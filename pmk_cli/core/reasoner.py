@@ -14,6 +14,7 @@ tells the caller to run owlrl instead when new triples touch them.
 
 from __future__ import annotations
 
+import os
 from collections import defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -32,6 +33,9 @@ class Context:
     types: Callable[[str], set[str]] = lambda node: set()
     objects: Callable[[str, str], set[str]] = lambda s, p: set()
     subjects: Callable[[str, str], set[str]] = lambda p, o: set()
+
+    def prefetch(self, nodes: Iterable[str]) -> None:
+        """A hint: these nodes' rows will be asked for (a stored context loads them at once)."""
 
 
 @dataclass
@@ -162,3 +166,112 @@ def _property_rules(tb: TBox, s: str, p: str, o: str, src: str, add, types_of, o
         for r in tb.every_by_p.get(p, ()):  # cls-avf, the subject's side
             if r in types_of(s):
                 add((o, TYPE, tb.every[r][1]), src)
+
+
+def property_expansion(tb: TBox, p: str) -> frozenset[tuple[str, bool]] | None:
+    """What prp-spo1, prp-inv1/2 and prp-symp derive from one ``p`` triple, as (q, swapped)
+    pairs, ``(p, False)`` included: s p o gives s q o, or o q s when swapped.
+
+    This lets a caller with many triples of few properties (the situation: 290,000 facts of
+    nine relations) entail them per property instead of per triple. None when p, or a property
+    it implies, fires any other rule (domain, range, transitivity, a restriction on it,
+    equality): those triples need :func:`entail`."""
+    hv_props = {q for q, _ in tb.hv_by_pv}
+    seen: set[tuple[str, bool]] = set()
+    todo = [(p, False)]
+    while todo:
+        q, swapped = todo.pop()
+        if (q, swapped) in seen:
+            continue
+        if (q in tb.domain or q in tb.range or q in tb.transitive_set or q in tb.equality_set
+                or q in hv_props or q in tb.some_by_p or q in tb.every_by_p):
+            return None
+        seen.add((q, swapped))
+        todo.extend((r, swapped) for r in tb.superprops.get(q, ()))
+        todo.extend((r, not swapped) for r in tb.inverses.get(q, ()))
+        if q in tb.symmetric_set:
+            todo.append((q, not swapped))
+    return frozenset(seen)
+
+
+def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context: Context | None = None) -> Entailment:
+    """:func:`entail` for a batch of individuals, each given as src -> its triples (about its
+    own nodes: the subjects of its triples, e.g. an object and its pose node).
+
+    A scene of 1,000 objects has a handful of shapes: "a Cup with a pose node of seven numbers
+    and a size", and so on. Two individuals of one shape, whose triples differ only in their own
+    nodes and in literals no rule reads, have the same entailments up to renaming, so one
+    representative per shape is reasoned over and the rest renamed. When any individual cannot
+    be renamed safely (it mentions another's nodes, or its entailments reach beyond its own
+    nodes, where they could interact: see :func:`_local`), the whole batch goes through
+    :func:`entail`."""
+    owned = {n: src for src, triples in individuals.items() for n, _p, _o in triples}
+    ctx = context or Context()
+
+    def joint() -> Entailment:
+        ctx.prefetch(list(owned) + [o for triples in individuals.values() for _s, _p, o in triples if t.is_iri(o)])
+        return entail(tbox, _flat(individuals), ctx)
+
+    shapes: dict[tuple, list[tuple[str, dict[str, str]]]] = defaultdict(list)
+    inert: dict[str, bool] = {}
+    for src, triples in individuals.items():
+        key = _shape(tbox, src, triples, owned, inert)
+        if key is None:
+            return joint()
+        shape, roles = key
+        shapes[shape].append((src, roles))
+    result = Entailment()
+    for members in shapes.values():
+        rep, rep_roles = members[0]
+        found = entail(tbox, _flat({rep: individuals[rep]}), ctx)
+        if found.errors or not all(_local(tbox, tr, rep_roles, owned) for tr in found.triples):
+            return joint()
+        for src, roles in members:
+            node = {role: n for n, role in roles.items()}
+            rename = {n: node[role] for n, role in rep_roles.items()}
+            for s, p, o in found.triples:
+                result.triples[(rename.get(s, s), p, rename.get(o, o))] = src
+    return result
+
+
+def _local(tb: TBox, triple: Triple, mine: dict[str, str], owned: dict[str, str]) -> bool:
+    """Whether an entailment of one individual stays its own: about its nodes, or pointing at
+    them from a shared node (CanBody componentOf can01) through a non-transitive property, so
+    that no rule can chain it with another individual's."""
+    s, p, o = triple
+    if o in owned and o not in mine:
+        return False
+    return s in mine or (o in mine and p not in tb.transitive_set)
+
+
+def _flat(individuals: dict[str, list[Triple]]) -> list[tuple[str, str, str, str]]:
+    return [(s, p, o, src) for src, triples in individuals.items() for s, p, o in triples]
+
+
+def _shape(tb: TBox, src: str, triples: list[Triple], owned: dict[str, str], inert: dict[str, bool]):
+    """(shape key, own node -> role) of one individual; None when it cannot be renamed. A node's
+    role is what follows the common prefix of the individual's nodes (``>`` for kb:o5,
+    ``.pose>`` for kb:o5.pose), so alike individuals have alike roles."""
+    mine = {s for s, _p, _o in triples}
+    prefix = os.path.commonprefix(sorted(mine)) if len(mine) > 1 else next(iter(mine), "")[:-1]
+    roles = {n: n[len(prefix):] for n in mine}
+    canon = []
+    for s, p, o in triples:
+        if o in mine:
+            o = "@" + roles[o]
+        elif o in owned:
+            return None  # another individual's node: their entailments may interact
+        elif t.is_literal(o):
+            if p not in inert:
+                inert[p] = _inert(tb, p)
+            if inert[p]:
+                o = "?"  # no rule reads this value: individuals differing in it share a shape
+        canon.append(("@" + roles[s], p, o))
+    return tuple(sorted(canon)), roles
+
+
+def _inert(tb: TBox, p: str) -> bool:
+    """No rule copies or compares a value of p (only prp-dom reads p, and it ignores the value)."""
+    return (not tb.superprops.get(p) or set(tb.superprops[p]) <= {p}) and not tb.inverses.get(p) \
+        and p not in tb.symmetric_set and p not in tb.transitive_set and p not in tb.equality_set \
+        and not any(q == p for q, _v in tb.hv_by_pv) and p not in tb.some_by_p and p not in tb.every_by_p

@@ -11,9 +11,11 @@ from collections import defaultdict
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError, UsageError
+from pmk_cli.core.reasoner import Context, entail, property_expansion
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.spatial import DEFAULT_EPS, Box, Fact, Rect
-from pmk_cli.core.store import PRECEDENCE, G, Store, kb_path
+from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, occupancy, relation_pairs
+from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store, kb_path
+from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
 
 PLACEMENT_REGION = t.pmk("PlacementRegion")
@@ -83,10 +85,77 @@ def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
     return out
 
 
-def facts_to_triples(facts: list[Fact], occupied: list[tuple[str, str]], iris: dict[str, str]) -> list[tuple[str, str, str]]:
-    out = [(iris[f.subject], t.pmk(f.relation), iris[f.object]) for f in facts]
-    out.extend((iris[o], t.pmk("occupies"), iris[r]) for o, r in occupied if o in iris and r in iris)
-    return out
+# ---- the write side: computed at assertion time -------------------------------------------
+def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAULT_EPS) -> int:
+    """Recompute the situation from every box and region, with its entailments, and store
+    both packed (see :mod:`store`). Returns the number of computed spatial facts."""
+    import numpy as np
+
+    iris: dict[str, str] = {}
+    objs = boxes(store, iris)
+    pairs = relation_pairs(objs, eps)
+    on = pairs["on"]
+    occupied = occupancy(rects(store, iris), objs, zip(on[0].tolist(), on[1].tolist()), eps)
+    terms = _Terms([iris[b.id] for b in objs])
+    blocks = {terms.id(t.pmk(name)): (i, j) for name, (i, j) in pairs.items()}
+    if occupied:
+        at = {b.id: k for k, b in enumerate(objs)}
+        blocks[terms.id(t.pmk("occupies"))] = (np.array([at[o] for o, _ in occupied]),
+                                               np.array([terms.id(iris[r]) for _, r in occupied]))
+    expansions = {p: property_expansion(tb, terms[p]) for p in blocks}
+    if all(e is not None for e in expansions.values()):
+        derived = [(j, terms.id(q), i) if swapped else (i, terms.id(q), j)
+                   for p, (i, j) in blocks.items() for q, swapped in expansions[p] or ()]
+    else:  # an ontology with rules on the spatial properties beyond sub-property and inverse
+        delta = [(terms[s], terms[p], terms[o], SITUATION_SRC)
+                 for p, (i, j) in blocks.items() for s, o in zip(i.tolist(), j.tolist())]
+        found = np.array([(terms.id(s), terms.id(p), terms.id(o)) for s, p, o in entail(tb, delta, context).triples],
+                         dtype=np.int64).reshape(-1, 3)
+        derived = [(found[:, 0], found[:, 1], found[:, 2])]
+    # Keys only now, when every term has its id: the key's radix is the number of terms.
+    computed = _keys(terms, [(i, p, j) for p, (i, j) in blocks.items()])
+    entailed = np.setdiff1d(_keys(terms, derived), computed, assume_unique=True)
+    store.set_situation(G.SITUATION, terms, _pack(terms, computed))
+    store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
+    facts = sum(len(i) for name, (i, _) in pairs.items())
+    store.set_meta("situation", {"eps": eps, "objects": len(objs), "facts": facts})
+    return facts
+
+
+class _Terms(list):
+    """The packed parts' term list, with an index."""
+
+    def __init__(self, first: list[str]) -> None:
+        super().__init__(first)
+        self._at = {term: k for k, term in enumerate(first)}
+
+    def id(self, term: str) -> int:
+        if term not in self._at:
+            self._at[term] = len(self)
+            self.append(term)
+        return self._at[term]
+
+
+# A triple is packed as one int64 key (s * T + p) * T + o, T = the number of terms (a scene of
+# over a million objects would overflow it: far beyond what the pairwise situation can hold).
+def _keys(terms: _Terms, blocks: list) -> "np.ndarray":
+    import numpy as np
+
+    size = np.int64(max(len(terms), 1))
+    as64 = lambda a: np.asarray(a, dtype=np.int64)  # noqa: E731
+    parts = [(as64(i) * size + as64(p)) * size + as64(j) for i, p, j in blocks]
+    if not parts:
+        return np.zeros(0, dtype=np.int64)
+    keys = np.sort(np.concatenate(parts))  # sort + neighbour test: 5x faster than np.unique's hashing here
+    return keys[np.concatenate(([True], keys[1:] != keys[:-1]))] if len(keys) else keys
+
+
+def _pack(terms: _Terms, keys) -> bytes:
+    import numpy as np
+
+    size = np.int64(max(len(terms), 1))
+    flat = np.stack([keys // (size * size), (keys // size) % size, keys % size], axis=1)
+    return flat.astype("<u4").tobytes()
 
 
 # ---- the read side: `pmk query spatial` -----------------------------------------------------
@@ -109,8 +178,9 @@ def query_spatial(path: str | None, subject: str | None = None, relation: str | 
         want = {name: view.resolve(name) for name in (subject, obj) if name}
         stored = store.meta("situation", {}) or {}
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
-            names = {t.pmk(r): r for r in RELATIONS}
-            facts = [(s, names[p], o) for s, p, o, _src in store.graph_rows(G.SITUATION) if p in names]
+            terms, flat = store.situation_ids(G.SITUATION)
+            names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
+            facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in names]
         else:
             from pmk_cli.core.spatial import relations
 

@@ -8,14 +8,14 @@ so that memory stays O(block x N).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from pmk_cli.core.geometry import Quat, Vec3
 
 RELATIONS = ("above", "behind", "below", "contains", "in_front_of", "inside", "left", "on", "right")
 DEFAULT_EPS = 0.01
-_BLOCK = 256
+_BLOCK = 64  # subjects per block: 64 x N x 3 doubles stay in cache (measured: 256 is 15% slower)
 
 
 @dataclass(frozen=True)
@@ -70,47 +70,76 @@ def _quat_mul(a, b):
                      aw * bw - ax * bx - ay * by - az * bz], -1)
 
 
-def relations(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[Vec3, Quat] | None = None,
-              max_distance: float | None = None) -> list[Fact]:
-    """Every relation of relations.md between distinct boxes, sorted by code point."""
+Pairs = dict[str, tuple["np.ndarray", "np.ndarray"]]
+
+
+def relation_pairs(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[Vec3, Quat] | None = None,
+                   max_distance: float | None = None) -> Pairs:
+    """relation -> (i, j) index arrays into ``boxes``: relation(boxes[i], boxes[j]) holds.
+    Index arrays rather than objects because a big scene has hundreds of thousands of facts."""
     import numpy as np
 
     n = len(boxes)
-    if n < 2:
-        return []
-    lo, hi = aabbs(boxes, frame)
+    found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
+    if n >= 2:
+        lo, hi = aabbs(boxes, frame)
+        for start in range(0, n, _BLOCK):
+            stop = min(start + _BLOCK, n)
+            a_lo, a_hi = lo[start:stop, None, :], hi[start:stop, None, :]
+            near = None if max_distance is None else _near(a_lo, a_hi, lo[None], hi[None], max_distance)
+            for name, holds in _block(a_lo, a_hi, lo[None], hi[None], eps):
+                i, j = np.nonzero(holds if near is None else holds & near)
+                i += start
+                distinct = i != j  # cheaper than masking the diagonal of every matrix
+                found[name][0].append(i[distinct])
+                found[name][1].append(j[distinct])
+    empty = np.zeros(0, dtype=np.int64)
+    pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty)
+             for name, (i, j) in found.items()}
+    for name, converse in _CONVERSES.items():
+        pairs[name] = pairs[converse][::-1]
+    return pairs
+
+
+# below, contains, right and in_front_of are the converses of relations computed anyway, so they
+# are read off those pairs with subject and object swapped: half the work, and converse pairs
+# agree by construction. (relations.md defines below and contains so; right(A,B) and left(B,A)
+# test the same inequality, A.max_y <= B.min_y + eps against B.min_y >= A.max_y - eps, which
+# can differ only when the margin equals eps to the last bit: the spec's permitted tie.)
+_CONVERSES = {"below": "above", "contains": "inside", "right": "left", "in_front_of": "behind"}
+_COMPUTED = tuple(r for r in RELATIONS if r not in _CONVERSES)
+
+
+def _block(a_lo, a_hi, b_lo, b_hi, eps: float):
+    """(relation, boolean matrix) for one block of subjects (a) against every object (b)."""
+    import numpy as np
+
+    within = (a_lo >= b_lo - eps) & (a_hi <= b_hi + eps)      # A within B, per axis
+    overlap = (np.minimum(a_hi, b_hi) - np.maximum(a_lo, b_lo)) > eps
+    ox, oy, oz = overlap[..., 0], overlap[..., 1], overlap[..., 2]
+    within_xy = within[..., 0] & within[..., 1]
+    on = within_xy & (np.abs(a_lo[..., 2] - b_hi[..., 2]) <= eps)
+    yield "on", on
+    yield "inside", within_xy & oz
+    yield "left", ox & oz & (a_lo[..., 1] >= b_hi[..., 1] - eps)
+    yield "above", on | (ox & oy & (a_lo[..., 2] >= b_hi[..., 2] - eps))
+    yield "behind", oy & oz & (a_lo[..., 0] >= b_hi[..., 0] - eps)
+
+
+def _near(a_lo, a_hi, b_lo, b_hi, max_distance: float):
+    import numpy as np
+
+    gap = np.maximum(0.0, np.maximum(a_lo - b_hi, b_lo - a_hi))
+    return np.sqrt((gap ** 2).sum(-1)) <= max_distance
+
+
+def relations(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[Vec3, Quat] | None = None,
+              max_distance: float | None = None) -> list[Fact]:
+    """Every relation of relations.md between distinct boxes, sorted by code point."""
     ids = [b.id for b in boxes]
-    facts: list[Fact] = []
-    for start in range(0, n, _BLOCK):
-        stop = min(start + _BLOCK, n)
-        a_lo, a_hi = lo[start:stop, None, :], hi[start:stop, None, :]
-        b_lo, b_hi = lo[None, :, :], hi[None, :, :]
-        within = (a_lo >= b_lo - eps) & (a_hi <= b_hi + eps)      # A within B, per axis
-        within_t = (b_lo >= a_lo - eps) & (b_hi <= a_hi + eps)    # B within A
-        overlap = (np.minimum(a_hi, b_hi) - np.maximum(a_lo, b_lo)) > eps
-        ox, oy, oz = overlap[..., 0], overlap[..., 1], overlap[..., 2]
-        on = within[..., 0] & within[..., 1] & (np.abs(a_lo[..., 2] - b_hi[..., 2]) <= eps)
-        on_t = within_t[..., 0] & within_t[..., 1] & (np.abs(b_lo[..., 2] - a_hi[..., 2]) <= eps)
-        table = {
-            "on": on,
-            "inside": within[..., 0] & within[..., 1] & oz,
-            "contains": within_t[..., 0] & within_t[..., 1] & oz,
-            "right": ox & oz & (a_hi[..., 1] <= b_lo[..., 1] + eps),
-            "left": ox & oz & (a_lo[..., 1] >= b_hi[..., 1] - eps),
-            "above": on | (ox & oy & (a_lo[..., 2] >= b_hi[..., 2] - eps)),
-            "below": on_t | (ox & oy & (b_lo[..., 2] >= a_hi[..., 2] - eps)),
-            "behind": oy & oz & (a_lo[..., 0] >= b_hi[..., 0] - eps),
-            "in_front_of": oy & oz & (a_hi[..., 0] <= b_lo[..., 0] + eps),
-        }
-        mask_self = np.zeros((stop - start, n), dtype=bool)
-        mask_self[np.arange(stop - start), np.arange(start, stop)] = True
-        keep = ~mask_self
-        if max_distance is not None:
-            gap = np.maximum(0.0, np.maximum(a_lo - b_hi, b_lo - a_hi))
-            keep &= np.sqrt((gap ** 2).sum(-1)) <= max_distance
-        for name, holds in table.items():
-            for i, j in zip(*np.nonzero(holds & keep)):
-                facts.append(Fact(ids[start + i], name, ids[j]))
+    facts = [Fact(ids[i], name, ids[j])
+             for name, (ii, jj) in relation_pairs(boxes, eps, frame, max_distance).items()
+             for i, j in zip(ii.tolist(), jj.tolist())]
     facts.sort(key=lambda f: (f.subject, f.relation, f.object))
     return facts
 
@@ -127,22 +156,23 @@ class Rect:
     max_y: float
 
 
-def occupancy(rects: Sequence[Rect], boxes: Sequence[Box], facts: Sequence[Fact],
+def occupancy(rects: Sequence[Rect], boxes: Sequence[Box], on: Iterable[tuple[int, int]],
               eps: float = DEFAULT_EPS) -> list[tuple[str, str]]:
-    """(object, region) pairs: the object is ``on`` the region's surface and its XY footprint
-    overlaps the rectangle by more than eps on both x and y."""
+    """(object, region) pairs: the object is ``on`` (index pairs into ``boxes``) the region's
+    surface and its XY footprint overlaps the rectangle by more than eps on both x and y."""
     if not rects or not boxes:
         return []
     lo, hi = aabbs(boxes)
     index = {b.id: i for i, b in enumerate(boxes)}
-    on = {(f.subject, f.object) for f in facts if f.relation == "on"}
+    supports: dict[int, list[int]] = {}
+    for i, j in on:
+        supports.setdefault(j, []).append(i)
     out = []
     for rect in rects:
-        for obj, i in index.items():
-            if (obj, rect.surface) not in on:
-                continue
+        surface = index.get(rect.surface)
+        for i in supports.get(surface, []) if surface is not None else []:
             ox = min(hi[i][0], rect.max_x) - max(lo[i][0], rect.min_x)
             oy = min(hi[i][1], rect.max_y) - max(lo[i][1], rect.min_y)
             if ox > eps and oy > eps:
-                out.append((obj, rect.id))
+                out.append((boxes[i].id, rect.id))
     return sorted(out)

@@ -11,6 +11,13 @@ and a standard-library import of a few milliseconds. Terms are N-Triples strings
 - INFERRED: the entailments of the asserted individuals (``src`` = the individual, or
   ``#situation`` for those of the computed situation);
 - SITUATION: the spatial facts computed from the boxes at assertion time.
+
+The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
+for 1,000 objects), so it is not stored as rows: each part (the computed facts, and their
+entailments, which belong to INFERRED) is one blob of little-endian uint32 (s, p, o) indexes
+into a term list. Writing it costs milliseconds instead of seconds, and readers expand it
+without numpy (:mod:`array`). The whole-graph reads (graph_rows, all_rows, count) see it as
+ordinary quads; the per-node look-ups do not, as nothing per node needs the situation.
 """
 
 from __future__ import annotations
@@ -18,6 +25,8 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+import sys
+from array import array
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from enum import IntEnum
@@ -25,7 +34,7 @@ from pathlib import Path
 
 from pmk_cli.core.errors import KBError
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 
 class G(IntEnum):
@@ -41,6 +50,8 @@ GRAPH_IRI = {g: f"https://w3id.org/pmk/graph/{g.name.lower()}" for g in G}
 PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION)
 
 Row = tuple[int, str, str, str, str]  # g, s, p, o, src
+SITUATION_SRC = "#situation"
+SITUATION_PARTS = (G.SITUATION, G.INFERRED)
 
 _DDL = """
 CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
@@ -49,6 +60,7 @@ CREATE INDEX quads_sp ON quads (s, p);
 CREATE INDEX quads_po ON quads (p, o);
 CREATE INDEX quads_gsrc ON quads (g, src);
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE situation (g INTEGER PRIMARY KEY, terms TEXT NOT NULL, triples BLOB NOT NULL);
 CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
                     PRIMARY KEY (name, iri, src));
 """
@@ -178,11 +190,15 @@ class Store:
 
     def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]:
         """Every (g, s, p, o) whose subject is one of ``subjects``."""
-        out: list[tuple[int, str, str, str]] = []
+        return [(g, s, p, o) for g, s, p, o, _src in self.quads_for_subjects(subjects)]
+
+    def quads_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str, str]]:
+        """Every (g, s, p, o, src) whose subject is one of ``subjects``: one query per 500."""
+        out: list[tuple[int, str, str, str, str]] = []
         for chunk in _chunks(list(subjects), 500):
             marks = ",".join("?" * len(chunk))
             out.extend(self.conn.execute(
-                f"SELECT g, s, p, o FROM quads WHERE s IN ({marks})", chunk).fetchall())
+                f"SELECT g, s, p, o, src FROM quads WHERE s IN ({marks})", chunk).fetchall())
         return out
 
     def objects(self, s: str, p: str) -> list[tuple[int, str]]:
@@ -192,10 +208,15 @@ class Store:
         return self.conn.execute("SELECT g, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
 
     def graph_rows(self, graph: G) -> list[tuple[str, str, str, str]]:
-        return self.conn.execute("SELECT s, p, o, src FROM quads WHERE g = ?", (int(graph),)).fetchall()
+        rows = self.conn.execute("SELECT s, p, o, src FROM quads WHERE g = ?", (int(graph),)).fetchall()
+        if graph in SITUATION_PARTS:
+            rows.extend((s, p, o, SITUATION_SRC) for s, p, o in self.situation_triples(graph))
+        return rows
 
     def all_rows(self) -> Iterator[tuple[int, str, str, str]]:
         yield from self.conn.execute("SELECT g, s, p, o FROM quads")
+        for g in SITUATION_PARTS:
+            yield from ((int(g), s, p, o) for s, p, o in self.situation_triples(g))
 
     def add_names(self, rows: Iterable[tuple[str, str, str]]) -> None:
         self.conn.executemany("INSERT OR IGNORE INTO names (name, iri, src) VALUES (?, ?, ?)", rows)
@@ -203,13 +224,46 @@ class Store:
     def delete_names(self, src: str) -> None:
         self.conn.execute("DELETE FROM names WHERE src = ?", (src,))
 
+    def delete_names_of(self, sources: Sequence[str]) -> None:
+        for chunk in _chunks(list(sources), 500):
+            self.conn.execute(f"DELETE FROM names WHERE src IN ({','.join('?' * len(chunk))})", chunk)
+
     def lookup(self, name: str) -> list[str]:
         return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE name = ?", (name,))})
 
     def count(self, graph: G | None = None) -> int:
         if graph is None:
-            return self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
-        return self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
+            rows = self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
+            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation").fetchone()[0]
+        else:
+            rows = self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
+            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ?",
+                                      (int(graph),)).fetchone()[0]
+        return rows + blobs // 12
+
+    # ---- the situation's packed parts -------------------------------------------------
+    def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
+        """Replace one packed part: ``triples`` is little-endian uint32 (s, p, o) indexes
+        into ``terms``."""
+        self.conn.execute("INSERT OR REPLACE INTO situation (g, terms, triples) VALUES (?, ?, ?)",
+                          (int(graph), json.dumps(list(terms)), triples))
+
+    def situation_ids(self, graph: G) -> tuple[list[str], array]:
+        """(terms, flat index array s0, p0, o0, s1, ...) of one packed part."""
+        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ?", (int(graph),)).fetchone()
+        flat = array("I")
+        if row is None:
+            return [], flat
+        if flat.itemsize != 4:  # pragma: no cover - every platform CPython supports has 4-byte unsigned int
+            flat = array("L")
+        flat.frombytes(row[1])
+        if sys.byteorder == "big":  # pragma: no cover
+            flat.byteswap()
+        return json.loads(row[0]), flat
+
+    def situation_triples(self, graph: G) -> list[tuple[str, str, str]]:
+        terms, flat = self.situation_ids(graph)
+        return [(terms[s], terms[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3])]
 
     def sources(self, graph: G) -> list[str]:
         return [r[0] for r in self.conn.execute(

@@ -1,0 +1,141 @@
+"""The fast paths of the reasoner give exactly what the slow ones give.
+
+- entail_individuals (one representative per shape of individual, the rest renamed) against
+  one joint entail over the whole batch;
+- the situation's per-property entailment against owlrl's closure over the same facts.
+"""
+
+import json
+import random
+
+from conftest import Run
+
+from pmk_cli.core import kb as kbmod
+from pmk_cli.core import reasoner
+from pmk_cli.core import scene as scenes
+from pmk_cli.core import terms as t
+from pmk_cli.core.store import G, Store
+from pmk_cli.core.view import View
+
+# A user ontology whose rules read literal values (hasValue on filled) and chain through
+# shared nodes (a transitive part-of): the renaming must not be fooled by either.
+RULES = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix ex: <https://example.org/rules#> .
+ex:FullThing owl:equivalentClass [ a owl:Restriction ; owl:onProperty pmk:filled ; owl:hasValue true ] .
+ex:Heavy owl:equivalentClass [ a owl:Restriction ; owl:onProperty pmk:mass ; owl:hasValue 0.5 ] .
+"""
+CHAIN = """@prefix pmk: <https://w3id.org/pmk#> . @prefix owl: <http://www.w3.org/2002/07/owl#> .
+pmk:componentOf a owl:TransitiveProperty .
+"""
+
+
+def _scene(n: int, seed: int) -> str:
+    rng = random.Random(seed)
+    objects = []
+    for i in range(n):
+        obj = {"id": f"o{i}", "class": rng.choice(["Wineglass", "Can", "Cup", "Box"]),
+               "pose": {"position": [rng.uniform(0.2, 0.7), rng.uniform(-0.7, 0.7), rng.uniform(0.0, 0.3)]}}
+        if rng.random() < 0.3:
+            obj["filled"] = rng.random() < 0.5
+        if rng.random() < 0.3:
+            obj["mass"] = rng.choice([0.5, 0.25])
+        if rng.random() < 0.3:
+            obj["tag"] = rng.randrange(100)
+        objects.append(obj)
+    return json.dumps({"pmk": 1, "objects": objects})
+
+
+def _batch(kb, tmp_path, n=60):
+    path = tmp_path / "gen.json"
+    path.write_text(_scene(n, seed=3))
+    store = Store.open_read(kb)
+    tb = kbmod.load_tbox(store)
+    plan = kbmod._plan_scene(View(store), tb, scenes.parse_scene(str(path), path.read_bytes()), [])
+    individuals = {t.local_name(x): triples for x, triples in plan.items()}
+    return store, tb, individuals
+
+
+def _compare(store, tb, individuals, monkeypatch):
+    calls = []  # how many individuals each entail call reasoned over
+    real = reasoner.entail
+    monkeypatch.setattr(reasoner, "entail", lambda tb, delta, ctx=None: calls.append(len({d[3] for d in delta})) or real(tb, delta, ctx))
+    fast = reasoner.entail_individuals(tb, individuals, kbmod._KBContext(store, set(individuals)))
+    joint = real(tb, reasoner._flat(individuals), kbmod._KBContext(store, set(individuals)))
+    assert fast.triples == joint.triples
+    assert fast.errors == joint.errors
+    return calls
+
+
+def _init(tmp_path, text):
+    onto = tmp_path / "user.ttl"
+    onto.write_text(text)
+    kb = tmp_path / "user.kb"
+    assert Run(kb)("kb", "init", "--ontology", str(onto)).exit_code == 0
+    return kb
+
+
+def test_renamed_entailments_equal_the_joint_closure(tmp_path, monkeypatch):
+    kb = _init(tmp_path, RULES)
+    store, tb, individuals = _batch(kb, tmp_path)
+    calls = _compare(store, tb, individuals, monkeypatch)
+    # the fast path was taken: one individual per call, one call per shape, fewer than 60
+    assert set(calls) == {1} and 4 <= len(calls) < 60
+    full = [x for x, triples in individuals.items() if (f"<{t.KB}{x}>", t.pmk("filled"), t.boolean(True)) in triples]
+    assert full, "the generated scene has filled objects"
+
+
+def test_a_transitive_property_through_shared_nodes_takes_the_joint_path(tmp_path, monkeypatch):
+    kb = _init(tmp_path, CHAIN)
+    store, tb, individuals = _batch(kb, tmp_path, n=20)
+    calls = _compare(store, tb, individuals, monkeypatch)
+    assert calls[-1] == len(individuals)  # representatives first, then the whole batch: they interact
+
+
+NEAR = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+@prefix ex: <https://example.org/near#> .
+pmk:left rdfs:subPropertyOf ex:beside . pmk:right rdfs:subPropertyOf ex:beside .
+pmk:on rdfs:subPropertyOf ex:touches . ex:touches a owl:SymmetricProperty .
+"""
+STACKED = NEAR + """ex:OnSomething owl:equivalentClass [ a owl:Restriction ; owl:onProperty pmk:on ; owl:someValuesFrom ioc:Table ] .
+"""
+
+
+def _situation_vs_owlrl(kb, tmp_path, text, scene_file):
+    import owlrl
+    import rdflib
+
+    onto = tmp_path / "near.ttl"
+    onto.write_text(text)
+    assert Run(kb)("assert", "--ontology", str(onto), scene_file("serve-wineglass")).exit_code == 0
+    store = Store.open_read(kb)
+    facts = {(s, p, o) for s, p, o, _ in store.graph_rows(G.SITUATION)}
+    ours = {(s, p, o) for s, p, o, src in store.graph_rows(G.INFERRED) if src == "#situation"}
+    before = {(s, p, o) for g, s, p, o in store.all_rows() if g in (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)
+              and (g, s, p, o) not in {(int(G.INFERRED), *tr) for tr in ours}}
+    store.close()
+    from pmk_cli.core import ontology as onto_mod
+
+    graph = onto_mod.graph_of(list(before | facts))
+    owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
+    boxes = {s for s, _p, _o in facts} | {o for _s, _p, o in facts}
+    theirs = {(onto_mod.to_nt(s), onto_mod.to_nt(p), onto_mod.to_nt(o)) for s, p, o in graph
+              if isinstance(s, rdflib.URIRef) and onto_mod.to_nt(s) in boxes}
+    same = "<http://www.w3.org/2002/07/owl#sameAs>"  # reflexive sameAs: dropped by design
+    new = {tr for tr in theirs - before - facts if not t.is_bnode(tr[2]) and tr[1] != same}
+    ours = {tr for tr in ours if not t.is_bnode(tr[2])}
+    assert ours == new
+    return ours
+
+
+def test_situation_entailments_per_property_equal_owlrl(kb, tmp_path, scene_file):
+    ours = _situation_vs_owlrl(kb, tmp_path, NEAR, scene_file)
+    beside = t.iri("https://example.org/near#beside")
+    touches = t.iri("https://example.org/near#touches")
+    assert any(p == beside for _s, p, _o in ours) and any(p == touches for _s, p, _o in ours)
+
+
+def test_situation_entailments_through_a_restriction_equal_owlrl(kb, tmp_path, scene_file):
+    ours = _situation_vs_owlrl(kb, tmp_path, STACKED, scene_file)
+    assert ("<https://w3id.org/pmk/ioc-lab#can01>", t.TYPE, t.iri("https://example.org/near#OnSomething")) in ours
