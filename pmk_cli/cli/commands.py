@@ -13,7 +13,7 @@ from pmk_cli.cli.render import progress
 app = typer.Typer(help="pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
                   "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`.",
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
-query_app = typer.Typer(help="Ask the knowledge base: spatial facts, object features, SPARQL.", no_args_is_help=True)
+query_app = typer.Typer(help="Ask the knowledge base: spatial facts, features, placement, constraints, perception, tasks, SPARQL.", no_args_is_help=True)
 ontology_app = typer.Typer(help="Inspect the loaded ontologies.", no_args_is_help=True)
 kb_app = typer.Typer(help="Manage the knowledge base file.", no_args_is_help=True)
 app.add_typer(query_app, name="query")

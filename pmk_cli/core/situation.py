@@ -158,6 +158,18 @@ def _pack(terms: _Terms, keys) -> bytes:
     return flat.astype("<u4").tobytes()
 
 
+def stored_facts(store: Store, predicates: set[str]) -> list[tuple[str, str, str]]:
+    """The stored situation's (s, p, o) terms for the given predicate terms (computed and
+    entailed parts alike), without unpacking the rest."""
+    out: list[tuple[str, str, str]] = []
+    for graph in (G.SITUATION, G.INFERRED):
+        terms, flat = store.situation_ids(graph)
+        want = {k for k, term in enumerate(terms) if term in predicates}
+        if want:
+            out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in want)
+    return out
+
+
 # ---- the read side: `pmk query spatial` -----------------------------------------------------
 def query_spatial(path: str | None, subject: str | None = None, relation: str | None = None,
                   obj: str | None = None, eps: float | None = None, frame: str | None = None,

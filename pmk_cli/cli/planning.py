@@ -1,0 +1,123 @@
+"""The planning commands (issue: reasoning for planning): feasible, reach, and the query
+subcommands placement, constraints, perception and task. Same shape as :mod:`commands`:
+parse, call one core function, return its Result."""
+
+from enum import Enum
+from typing import Annotated, Optional
+
+import typer
+
+from pmk_cli.cli.commands import app, query_app
+from pmk_cli.cli.options import KbOpt, command
+
+RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].")]
+ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. can01.")]
+
+
+class Action(str, Enum):
+    pick = "pick"
+    push = "push"
+    place = "place"
+
+
+@app.command()
+@command
+def feasible(
+    obj: ObjArg,
+    action: Annotated[Optional[Action], typer.Option(help="Ask about one action: exit 1 when it is infeasible.")] = None,
+    robot: RobotOpt = None,
+    arm: Annotated[Optional[str], typer.Option(help="Only this arm.")] = None,
+    kb: KbOpt = None,
+):
+    """Which actions (pick, push, place) the robot can do on an object, per arm, and every
+    reason why not, with its figures.
+
+    Example: pmk feasible can01 --action pick || pmk feasible can01 --action push
+    """
+    from pmk_cli.core.feasibility import feasible as run
+
+    return run(kb, obj, action.value if action else None, robot, arm)
+
+
+@app.command()
+@command
+def reach(
+    obj: Annotated[Optional[str], typer.Argument(metavar="[OBJ]", help="Object id: which arms reach it.")] = None,
+    arm: Annotated[Optional[str], typer.Option(help="With --placement: the arm whose placement regions to list.")] = None,
+    placement: Annotated[bool, typer.Option("--placement", help="List the placement regions --arm reaches.")] = False,
+    robot: Annotated[Optional[str], typer.Option("--robot", help="Only this robot's arms [default: every robot].")] = None,
+    kb: KbOpt = None,
+):
+    """Arm reachability: the arms that reach an object, or the placement regions an arm reaches.
+
+    Example: pmk reach wineglass01 --json; pmk reach --arm yumi_left_arm --placement
+    """
+    from pmk_cli.core.errors import UsageError
+    from pmk_cli.core.reach import reach_object, reach_placement
+
+    if placement:
+        if not arm or obj:
+            raise typer.BadParameter("--placement needs --arm ARM and no OBJ", param_hint="--placement")
+        return reach_placement(kb, arm)
+    if not obj:
+        raise typer.BadParameter("give an object id, or --arm ARM --placement", param_hint="OBJ")
+    if arm:
+        raise UsageError("--arm goes with --placement; to ask whether one arm can act on an object, use `pmk feasible OBJ --arm ARM`")
+    return reach_object(kb, obj, robot)
+
+
+@query_app.command("placement")
+@command
+def query_placement(obj: ObjArg, robot: RobotOpt = None, kb: KbOpt = None):
+    """An object's tagged placement regions: what occupies each, whether it is free, which arms reach it.
+
+    Example: pmk query placement wineglass01 --json
+    """
+    from pmk_cli.core.placement import query_placement as run
+
+    return run(kb, obj, robot)
+
+
+@query_app.command("constraints")
+@command
+def query_constraints(obj: ObjArg, kb: KbOpt = None):
+    """Manipulation constraints for a physics-based planner: material, mass, friction and other
+    interaction parameters, grasp parts (width, approach) and push regions.
+
+    Example: pmk query constraints cup01 --json
+    """
+    from pmk_cli.core.constraints import query_constraints as run
+
+    return run(kb, obj)
+
+
+@query_app.command("perception")
+@command
+def query_perception(
+    robot: RobotOpt = None,
+    obj: Annotated[Optional[str], typer.Option("--object", help="Only the sensors that can observe this object.")] = None,
+    without: Annotated[Optional[list[str]], typer.Option("--without", metavar="SENSOR", help="Leave this sensor out (it failed). Repeatable.")] = None,
+    kb: KbOpt = None,
+):
+    """The sensors the robot has or can use: algorithm, feature of interest, observed properties, range, region.
+
+    Example: pmk query perception --object wineglass01 --without fixedCam
+    """
+    from pmk_cli.core.perception import query_perception as run
+
+    return run(kb, robot, obj, without or [])
+
+
+@query_app.command("task")
+@command
+def query_task(
+    task: Annotated[str, typer.Argument(metavar="TASK", help="Task id, e.g. serveWine.")],
+    kb: KbOpt = None,
+):
+    """A task's sub-tasks in order, with their atomic functions, preconditions and effects.
+
+    Example: pmk query task serveWine --json
+    """
+    from pmk_cli.core.tasks import query_task as run
+
+    return run(kb, task)
