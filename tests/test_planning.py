@@ -161,6 +161,9 @@ def test_state_changes_feasibility(run, tmp_path):
     (("query", "task", "serveTea"), "serveTea"),
     (("query", "task", "can01"), "can01"),
     (("reach", "cup01"), "cup01"),  # known, but not perceived: no pose
+    (("reach",), "object id"),
+    (("reach", "--placement"), "--arm"),
+    (("reach", "can01", "--arm", "yumi_left_arm"), "--placement"),
 ])
 def test_unknown_names_exit_2_naming_them(run, scene_file, args, word):
     run("assert", scene_file("serve-wineglass"))

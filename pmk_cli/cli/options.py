@@ -41,6 +41,9 @@ def command(func):
             raise typer.Exit(exc.exit_code) from None
         except typer.Exit:
             raise
+        except typer.BadParameter as exc:  # a parameter check inside a command: usage, not a bug
+            sys.stderr.write(f"pmk: error: {exc.format_message()}\n")
+            raise typer.Exit(2) from None
         except KeyboardInterrupt:
             sys.stderr.write("pmk: interrupted; the knowledge base is unchanged\n")
             raise typer.Exit(130) from None

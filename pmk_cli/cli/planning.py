@@ -57,10 +57,10 @@ def reach(
 
     if placement:
         if not arm or obj:
-            raise typer.BadParameter("--placement needs --arm ARM and no OBJ", param_hint="--placement")
+            raise UsageError("--placement needs --arm ARM and no OBJ", hint="pmk reach --arm yumi_left_arm --placement")
         return reach_placement(kb, arm)
     if not obj:
-        raise typer.BadParameter("give an object id, or --arm ARM --placement", param_hint="OBJ")
+        raise UsageError("give an object id, or --arm ARM --placement", hint="pmk reach wineglass01")
     if arm:
         raise UsageError("--arm goes with --placement; to ask whether one arm can act on an object, use `pmk feasible OBJ --arm ARM`")
     return reach_object(kb, obj, robot)
