@@ -7,10 +7,10 @@ from __future__ import annotations
 
 from pmk_cli.core.objects import target
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.world import opened
+from pmk_cli.core.world import KB, opened
 
 
-def query_constraints(path: str | None, obj: str) -> Result:
+def query_constraints(path: KB, obj: str) -> Result:
     with opened(path) as world:
         thing = target(world, obj)
     grasp = [{"part": g.label, "id": g.id, "width": g.width, "approach": g.approach} for g in thing.grasp]

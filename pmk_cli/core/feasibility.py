@@ -20,7 +20,7 @@ from pmk_cli.core.errors import UsageError
 from pmk_cli.core.objects import Target, occupants, target
 from pmk_cli.core.reach import arm_reaches_object, arm_reaches_region
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.world import G, Arm, World, fmt, metres, opened
+from pmk_cli.core.world import KB, G, Arm, World, fmt, metres, opened
 
 
 @dataclass
@@ -151,7 +151,7 @@ def _merge(checks: list[ArmCheck]) -> list[str]:
     return out
 
 
-def feasible(path: str | None, obj: str, action: str | None = None, robot: str | None = None,
+def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = None,
              arm: str | None = None) -> Result:
     if action is not None and action not in CHECKS:
         raise UsageError(f"unknown action '{action}'; choose one of {', '.join(CHECKS)}")

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.store import Store, kb_path
-from pmk_cli.core.view import HAS_POSE, View
+from pmk_cli.core.view import HAS_POSE
+from pmk_cli.core.world import KB, opened
 
 OWL_PREFIX = f"<{t.OWL}"
 
@@ -22,10 +22,9 @@ def most_specific(tb_supers: dict[str, list[str]], classes: list[str]) -> str | 
     return classes[0] if classes else None
 
 
-def query_features(path: str | None, obj: str, iri: bool = False) -> Result:
-    store = Store.open_read(kb_path(path))
-    try:
-        view = View(store)
+def query_features(path: KB, obj: str, iri: bool = False) -> Result:
+    with opened(path) as world:
+        store, view = world.store, world.view
         x = view.resolve(obj)
         types = view.types(x)
         named = sorted(c for c in types if t.is_iri(c) and not c.startswith(OWL_PREFIX))
@@ -58,8 +57,6 @@ def query_features(path: str | None, obj: str, iri: bool = False) -> Result:
             "friction": friction,
             "stamp": stamp,
         }
-    finally:
-        store.close()
     rows = [[k, _cell(v)] for k, v in data.items()]
     return Result(data, [Table(["feature", "value"], rows, title=f"features of {data['object']}")])
 

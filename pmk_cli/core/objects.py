@@ -45,6 +45,10 @@ class Target:
 
 
 def target(world: World, name: str) -> Target:
+    return world.memo(("target", name), lambda: _target(world, name))
+
+
+def _target(world: World, name: str) -> Target:
     v = world.view
     term = world.resolve(name)
     parts = []
@@ -62,6 +66,10 @@ def target(world: World, name: str) -> Target:
 
 def occupants(world: World) -> dict[str, list[str]]:
     """region id -> the ids of the objects occupying it (relations.md's occupancy, stored)."""
+    return world.memo("occupants", lambda: _occupants(world))
+
+
+def _occupants(world: World) -> dict[str, list[str]]:
     out: dict[str, list[str]] = {}
     for s, _p, o in stored_facts(world.store, {OCCUPIES}):
         out.setdefault(t.local_name(o), []).append(t.local_name(s))

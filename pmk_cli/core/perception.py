@@ -17,7 +17,7 @@ from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError
 from pmk_cli.core.results import Result, Table
 from pmk_cli.core.situation import stored_facts
-from pmk_cli.core.world import World, metres, opened
+from pmk_cli.core.world import KB, World, metres, opened
 
 SENSOR = t.pmk("Sensor")
 ABOVE = t.pmk("above")
@@ -66,7 +66,7 @@ def _why_not(world: World, s: str, desc: dict[str, object], obj: str, above: set
     return None
 
 
-def query_perception(path: str | None, robot: str | None = None, obj: str | None = None,
+def query_perception(path: KB, robot: str | None = None, obj: str | None = None,
                      without: list[str] | None = None) -> Result:
     with opened(path) as world:
         r = world.robot(robot)

@@ -8,10 +8,10 @@ from pmk_cli.core import terms as t
 from pmk_cli.core.objects import occupants
 from pmk_cli.core.reach import arm_reaches_region
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.world import opened
+from pmk_cli.core.world import KB, opened
 
 
-def query_placement(path: str | None, obj: str, robot: str | None = None) -> Result:
+def query_placement(path: KB, obj: str, robot: str | None = None) -> Result:
     with opened(path) as world:
         term = world.resolve(obj)
         name = t.local_name(term)

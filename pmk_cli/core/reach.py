@@ -11,7 +11,7 @@ from __future__ import annotations
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.world import Arm, Region, World, metres, opened
+from pmk_cli.core.world import KB, Arm, Region, World, metres, opened
 
 
 def point(p) -> str:
@@ -41,7 +41,7 @@ def arm_reaches_region(arm: Arm, region: Region) -> str | None:
     return f"{arm.id} does not reach {region.id} (centre {point(centre)})"
 
 
-def reach_object(path: str | None, obj: str, robot: str | None = None) -> Result:
+def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
     with opened(path) as world:
         term = world.resolve(obj)
         centre = world.centre(term)
@@ -60,7 +60,7 @@ def reach_object(path: str | None, obj: str, robot: str | None = None) -> Result
     return Result(data, [table])
 
 
-def reach_placement(path: str | None, arm_name: str) -> Result:
+def reach_placement(path: KB, arm_name: str) -> Result:
     with opened(path) as world:
         arm = world.arm(arm_name)
         regions = world.regions()

@@ -14,9 +14,10 @@ from pmk_cli.core.errors import NotFoundError, UsageError
 from pmk_cli.core.reasoner import Context, entail, property_expansion
 from pmk_cli.core.results import Result, Table
 from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, occupancy, relation_pairs
-from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store, kb_path
+from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store
 from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
+from pmk_cli.core.world import KB, opened
 
 PLACEMENT_REGION = t.pmk("PlacementRegion")
 ON_SURFACE = t.pmk("onSurface")
@@ -171,7 +172,7 @@ def stored_facts(store: Store, predicates: set[str]) -> list[tuple[str, str, str
 
 
 # ---- the read side: `pmk query spatial` -----------------------------------------------------
-def query_spatial(path: str | None, subject: str | None = None, relation: str | None = None,
+def query_spatial(path: KB, subject: str | None = None, relation: str | None = None,
                   obj: str | None = None, eps: float | None = None, frame: str | None = None,
                   max_distance: float | None = None, iri: bool = False) -> Result:
     """The stored situation, filtered; recomputed from the boxes only when the question
@@ -184,9 +185,8 @@ def query_spatial(path: str | None, subject: str | None = None, relation: str | 
         raise UsageError(f"--eps must be a finite number >= 0, got {eps}")
     if max_distance is not None and not (max_distance >= 0 and max_distance < float("inf")):
         raise UsageError(f"--max-distance must be a finite number >= 0, got {max_distance}")
-    store = Store.open_read(kb_path(path))
-    try:
-        view = View(store)
+    with opened(path) as world:
+        store, view = world.store, world.view
         want = {name: view.resolve(name) for name in (subject, obj) if name}
         stored = store.meta("situation", {}) or {}
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
@@ -206,8 +206,6 @@ def query_spatial(path: str | None, subject: str | None = None, relation: str | 
                                         hint="use 'world' or the id of a sensor, arm or object with a pose")
             found = relations(objs, DEFAULT_EPS if eps is None else eps, pose, max_distance)
             facts = [(iris[f.subject], f.relation, iris[f.object]) for f in found]
-    finally:
-        store.close()
     if subject:
         facts = [f for f in facts if f[0] == want[subject]]
     if obj:

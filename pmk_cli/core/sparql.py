@@ -12,7 +12,8 @@ from collections import defaultdict
 
 from pmk_cli.core.errors import UsageError
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.store import GRAPH_IRI, PRECEDENCE, G, Store, kb_path
+from pmk_cli.core.store import GRAPH_IRI, PRECEDENCE, G, Store
+from pmk_cli.core.world import KB, opened
 
 UNION = "https://w3id.org/pmk/graph/union"
 
@@ -33,16 +34,19 @@ def _nquads(store: Store) -> str:
     return "\n".join(lines)
 
 
-def query_sparql(path: str | None, query: str) -> Result:
+def _graph(store: Store):
     import pyoxigraph as ox
 
-    store = Store.open_read(kb_path(path))
-    try:
-        data = _nquads(store)
-    finally:
-        store.close()
     graph = ox.Store()
-    graph.load(data.encode(), format=ox.RdfFormat.N_QUADS)
+    graph.load(_nquads(store).encode(), format=ox.RdfFormat.N_QUADS)
+    return graph
+
+
+def query_sparql(path: KB, query: str) -> Result:
+    import pyoxigraph as ox
+
+    with opened(path) as world:
+        graph = world.memo("oxigraph", lambda: _graph(world.store))  # loaded once per open KB
     try:
         answer = graph.query(query, default_graph=ox.NamedNode(UNION),
                              named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])

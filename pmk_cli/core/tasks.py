@@ -7,12 +7,12 @@ from __future__ import annotations
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.world import opened
+from pmk_cli.core.world import KB, opened
 
 TASK, SUBTASK = t.pmk("Task"), t.pmk("SubTask")
 
 
-def query_task(path: str | None, task: str) -> Result:
+def query_task(path: KB, task: str) -> Result:
     with opened(path) as world:
         v = world.view
         term = world.resolve(task, "task")

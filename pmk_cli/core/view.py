@@ -20,8 +20,13 @@ WSUBJECT = t.pmk("WSubject")
 
 
 class View:
-    def __init__(self, store: Store) -> None:
+    """Look-ups over one open store. With ``cache``, every (s, p) look-up is remembered: for
+    readers of a knowledge base that does not change under them (one command; the server,
+    which makes a new View after each write)."""
+
+    def __init__(self, store: Store, cache: bool = False) -> None:
         self.store = store
+        self._rows: dict[tuple[str, str], list[tuple[int, str]]] | None = {} if cache else None
 
     @cached_property
     def single_valued(self) -> set[str]:
@@ -48,7 +53,12 @@ class View:
 
     # ---- values -------------------------------------------------------------------------
     def rows(self, s: str, p: str) -> list[tuple[int, str]]:
-        return self.store.objects(s, p)
+        if self._rows is None:
+            return self.store.objects(s, p)
+        key = (s, p)
+        if key not in self._rows:
+            self._rows[key] = self.store.objects(s, p)
+        return self._rows[key]
 
     def values(self, s: str, p: str) -> list[str]:
         """Every value (deduplicated, sorted); for a single-valued property, the winner."""

@@ -9,9 +9,10 @@ every arm of that class).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import TypeVar, Union
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError, UsageError
@@ -22,6 +23,7 @@ from pmk_cli.core.view import View
 ROBOT, ARM = t.pmk("Robot"), t.pmk("Arm")
 PLACEMENT_REGION = t.pmk("PlacementRegion")
 G = 9.81  # m/s^2, for the force that slides an object: friction x mass x g
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -92,22 +94,35 @@ class Region:
         return ((self.min_x + self.max_x) / 2, (self.min_y + self.max_y) / 2, self.z)
 
 
+KB = Union[str, None, "World"]  # what every query function takes: a path (None: the default) or an open World
+
+
 @contextmanager
-def opened(path: str | None) -> Iterator[World]:
-    """The world of the knowledge base at ``path`` (read-only), closed afterwards."""
-    store = Store.open_read(kb_path(path))
+def opened(kb: KB) -> Iterator[World]:
+    """The world of the knowledge base at path ``kb`` (read-only), closed afterwards; an open
+    World (the server's, loaded once) is used as it is."""
+    if isinstance(kb, World):
+        yield kb
+        return
+    store = Store.open_read(kb_path(kb))
     try:
-        yield World(View(store))
+        yield World(View(store, cache=True))
     finally:
         store.close()
 
 
 class World:
-    """Typed look-ups over one open knowledge base."""
+    """Typed look-ups over one open knowledge base, remembered while it is open."""
 
     def __init__(self, view: View) -> None:
         self.view = view
         self.store = view.store
+        self._memo: dict[object, object] = {}
+
+    def memo(self, key: object, make: Callable[[], T]) -> T:
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]  # type: ignore[return-value]
 
     # ---- robots and arms -------------------------------------------------------------
     def robot_terms(self) -> list[str]:
@@ -115,6 +130,9 @@ class World:
 
     def robot(self, name: str | None) -> Robot:
         """The robot named, or the only one; a clear error when there are several."""
+        return self.memo(("robot", name), lambda: self._find_robot(name))
+
+    def _find_robot(self, name: str | None) -> Robot:
         if name is None:
             terms = self.robot_terms()
             if not terms:
@@ -179,6 +197,9 @@ class World:
         return aabb(pose[0], size, pose[1])[1][2]
 
     def region(self, term: str) -> Region | None:
+        return self.memo(("region", term), lambda: self._region(term))
+
+    def _region(self, term: str) -> Region | None:
         v = self.view
         nums = [v.number(term, t.pmk(k)) for k in ("minX", "maxX", "minY", "maxY")]
         if any(n is None for n in nums):
@@ -188,7 +209,7 @@ class World:
                       *nums, self.top(surface) if surface else None)  # type: ignore[arg-type]
 
     def regions(self) -> list[Region]:
-        terms = sorted({s for _, s in self.view.store.subjects(t.TYPE, PLACEMENT_REGION)})
+        terms = self.memo("regions", lambda: sorted({s for _, s in self.view.store.subjects(t.TYPE, PLACEMENT_REGION)}))
         return [r for r in (self.region(x) for x in terms) if r]
 
     def tagged_regions(self, obj: str) -> list[Region]:
