@@ -121,3 +121,63 @@ def query_task(
     from pmk_cli.core.tasks import query_task as run
 
     return run(kb, task)
+
+
+class Planner(str, Enum):
+    pyperplan = "pyperplan"
+    fd = "fd"
+
+
+@app.command()
+@command
+def plan(
+    task: Annotated[str, typer.Argument(metavar="TASK", help="The task: serveWine, serveCan, or their class, serve.")],
+    obj: ObjArg,
+    to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.")],
+    robot: RobotOpt = None,
+    planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk[fd]\").")] = Planner.pyperplan,
+    kb: KbOpt = None,
+):
+    """Plan the task from the current situation with a real planner; each step says which arm,
+    from where to where, and how (grasp part, push). Exit 1, with the reasons, when there is no plan.
+
+    Example: pmk plan serve wineglass01 --to PR5
+    """
+    from pmk_cli.core.plan import plan as run
+
+    return run(kb, task, obj, to, robot, planner.value)
+
+
+pddl_app = typer.Typer(help="PDDL for external planners: the domain, and the problem of the current situation.", no_args_is_help=True)
+app.add_typer(pddl_app, name="pddl")
+
+
+@pddl_app.command("domain")
+@command
+def pddl_domain(kb: KbOpt = None):
+    """The PDDL domain: one action per operator of the ontology (pick, place, push).
+
+    Example: pmk pddl domain > domain.pddl
+    """
+    from pmk_cli.core.pddl import pddl_domain as run
+
+    return run(kb)
+
+
+@pddl_app.command("problem")
+@command
+def pddl_problem(
+    task: Annotated[str, typer.Option("--task", help="The task: serve, serveWine, serveCan.")],
+    obj: Annotated[str, typer.Option("--object", metavar="OBJ", help="The object to move.")],
+    to: Annotated[str, typer.Option("--to", metavar="REGION", help="Where it must end.")],
+    robot: RobotOpt = None,
+    kb: KbOpt = None,
+):
+    """The PDDL problem of the current situation: arms, regions, reach, occupancy, what each arm
+    can grasp or push, tagged regions.
+
+    Example: pmk pddl problem --task serve --object wineglass01 --to PR5 > problem.pddl
+    """
+    from pmk_cli.core.pddl import pddl_problem as run
+
+    return run(kb, task, obj, to, robot)

@@ -38,6 +38,8 @@ def render(result: Result, fmt: Format) -> None:
         elif fmt is Format.ndjson:
             items = result.data if isinstance(result.data, list) else [result.data]
             sys.stdout.write("".join(json.dumps(i, ensure_ascii=False, separators=(",", ":")) + "\n" for i in items))
+        elif result.text is not None:
+            sys.stdout.write(result.text)
         elif sys.stdout.isatty():
             _rich(result.tables)
         else:

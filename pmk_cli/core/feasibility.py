@@ -39,7 +39,7 @@ class ArmCheck:
         if self.regions:
             out["regions"] = self.regions
         if self.force is not None:
-            out["force"] = round(self.force, 4)
+            out["force"] = self.force
         return out
 
 
@@ -82,16 +82,19 @@ def _reach(world: World, obj: Target, arm: Arm, check: ArmCheck) -> None:
         check.reasons.append(why)
 
 
-def check_pick(world: World, obj: Target, arm: Arm) -> ArmCheck:
+def can_hold(obj: Target, arm: Arm) -> ArmCheck:
+    """Whether the arm could hold the object wherever it is: a part that fits, the mass within
+    the payload. What the PDDL problem calls (graspable ?object ?arm)."""
     check = ArmCheck(arm.id, False)
     _grasp(obj, arm, check)
     _payload(obj, arm, check)
-    _reach(world, obj, arm, check)
     check.feasible = not check.reasons
     return check
 
 
-def check_push(world: World, obj: Target, arm: Arm) -> ArmCheck:
+def can_push(obj: Target, arm: Arm) -> ArmCheck:
+    """Whether the arm could slide the object: a push region, the force within the gripper's
+    push force. What the PDDL problem calls (pushable ?object ?arm)."""
     check = ArmCheck(arm.id, False)
     gripper = arm.gripper
     if not obj.push:
@@ -105,15 +108,26 @@ def check_push(world: World, obj: Target, arm: Arm) -> ArmCheck:
         if check.force > gripper.max_push_force:
             check.reasons.append(f"sliding it takes {check.force:.2f} N (friction {metres(obj.friction)} x {fmt(obj.mass, 'kg')} x {G}), "
                                  f"over the {fmt(gripper.max_push_force, 'N')} push force")
+    check.feasible = not check.reasons
+    return check
+
+
+def check_pick(world: World, obj: Target, arm: Arm) -> ArmCheck:
+    check = can_hold(obj, arm)
+    _reach(world, obj, arm, check)
+    check.feasible = not check.reasons
+    return check
+
+
+def check_push(world: World, obj: Target, arm: Arm) -> ArmCheck:
+    check = can_push(obj, arm)
     _reach(world, obj, arm, check)
     check.feasible = not check.reasons
     return check
 
 
 def check_place(world: World, obj: Target, arm: Arm) -> ArmCheck:
-    check = ArmCheck(arm.id, False)
-    _grasp(obj, arm, check)
-    _payload(obj, arm, check)
+    check = can_hold(obj, arm)
     regions = world.tagged_regions(obj.term)
     if not regions:
         check.reasons.append(f"{obj.id} has no tagged placement region")

@@ -62,7 +62,8 @@ def _plan_ontology(store: Store | None, files: Sequence[str]) -> tuple[list[onto
     """The ontology sources to (re)load and the knowledge base's new list of sources; no
     sources when nothing changed."""
     known = list(store.meta("ontologies", [])) if store else []
-    incoming = ([] if store else onto.bundled_sources()) + [onto.read_source(f) for f in files]
+    # The bundled files too: a newer pmk with a changed ontology re-closes it on the next write.
+    incoming = onto.bundled_sources() + [onto.read_source(f) for f in files]
     changed = [s for s in incoming if not any(k["name"] == s.name and k["sha256"] == s.sha256 for k in known)]
     if not changed:
         return [], known

@@ -23,6 +23,7 @@ class Result:
     tables: list[Table] = field(default_factory=list)
     answer: bool | None = None
     warnings: list[str] = field(default_factory=list)
+    text: str | None = None  # printed as it is instead of the tables (a PDDL file, say)
 
     @property
     def is_list(self) -> bool:
