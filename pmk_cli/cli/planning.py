@@ -181,3 +181,35 @@ def pddl_problem(
     from pmk_cli.core.pddl import pddl_problem as run
 
     return run(kb, task, obj, to, robot)
+
+
+@app.command()
+def serve(
+    kb: KbOpt = None,
+    http: Annotated[Optional[int], typer.Option("--http", metavar="PORT", help="Serve HTTP on 127.0.0.1:PORT instead of stdin (0: any free port).")] = None,
+):
+    """Answer JSON-lines requests on stdin, one response line each, the knowledge base loaded once.
+
+    A request: {"id": 1, "query": "reach", "args": {"object": "wineglass01"}}; queries are the
+    CLI's (spatial, features, sparql, feasible, reach, reach_placement, placement, constraints,
+    perception, task, plan, pddl_domain, pddl_problem, assert, retract, ping).
+
+    Example: echo '{"id": 1, "query": "reach", "args": {"object": "wineglass01"}}' | pmk serve
+    """
+    import sys
+
+    from pmk_cli.cli.render import progress
+    from pmk_cli.core.errors import PmkError
+    from pmk_cli.core.server import serve_http, serve_lines
+
+    try:
+        if http is not None:
+            serve_http(kb, http, ready=lambda port: sys.stderr.write(f"pmk: serving http://127.0.0.1:{port}/ (POST JSON lines)\n") or sys.stderr.flush())
+        else:
+            progress("serving JSON lines on stdin; end of input (Ctrl-D) stops")
+            serve_lines(kb, sys.stdin, sys.stdout)
+    except PmkError as exc:
+        sys.stderr.write(f"pmk: error: {exc}\n")
+        raise typer.Exit(exc.exit_code) from None
+    except KeyboardInterrupt:
+        raise typer.Exit(0) from None

@@ -416,9 +416,25 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
     parsed: list[scenes.Scene] = []
     if list(files).count("-") > 1:
         raise UsageError("'-' (standard input) may be given once")
+    sources = []
     for name in files:
         try:
-            parsed.append(scenes.parse_scene("<stdin>" if name == "-" else name, scenes.read_bytes(name, max_bytes)))
+            sources.append(("<stdin>" if name == "-" else name, scenes.read_bytes(name, max_bytes)))
+        except InputError as exc:
+            problems.extend(exc.problems)
+    if problems:
+        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+    return assert_data(path, sources, ontology_files, progress, engine)
+
+
+def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
+                progress: Progress | None = None, engine: str = "incremental") -> AssertResult:
+    """Assert scene documents given as (name, YAML or JSON bytes): what the server receives."""
+    problems: list[Problem] = []
+    parsed: list[scenes.Scene] = []
+    for name, data in sources:
+        try:
+            parsed.append(scenes.parse_scene(name, data))
         except InputError as exc:
             problems.extend(exc.problems)
     if problems:
