@@ -14,8 +14,9 @@ from pmk_cli.core.server import Server, serve_http
 
 def _serve(kb, lines: list[str]) -> list[dict]:
     env = {**os.environ, "PMK_KB": str(kb)}
+    # cwd away from the source tree, so the installed package (with its ontology data) runs
     out = subprocess.run([sys.executable, "-m", "pmk_cli", "serve"], input="\n".join(lines) + "\n",
-                         capture_output=True, text=True, env=env, timeout=120)
+                         capture_output=True, text=True, env=env, timeout=120, cwd=kb.parent)
     assert out.returncode == 0, out.stderr
     return [json.loads(line) for line in out.stdout.splitlines()]
 
