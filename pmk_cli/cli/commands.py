@@ -38,27 +38,63 @@ class Reasoner(str, Enum):
     owlrl = "owlrl"
 
 
+class InputFormat(str, Enum):
+    auto = "auto"
+    scene = "scene"
+    bag = "bag"
+    alvar = "alvar"
+    apriltag = "apriltag"
+    detection3d = "detection3d"
+    tf = "tf"
+
+
 @app.command("assert")
 @command
 def assert_(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Scene files (YAML or JSON); '-' reads standard input.")],
+    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Scene files (YAML or JSON), ROS echo dumps or bags; '-' reads standard input.")],
     ontology: OntologyOpt = None,
     kb: KbOpt = None,
+    fmt: Annotated[InputFormat, typer.Option("--format", help="What the files are [default: detected].")] = InputFormat.auto,
+    topic: Annotated[Optional[list[str]], typer.Option("--topic", help="Bags: read only this topic. Repeatable.")] = None,
+    sensor: Annotated[Optional[str], typer.Option(help="Detections: the sensor (id or frame_id) they come from, whatever their frame_id says.")] = None,
+    min_score: Annotated[Optional[float], typer.Option(help="Detections: skip those scored below this.")] = None,
+    strict: Annotated[bool, typer.Option("--strict", help="Detections: an unknown tag or class is an error, not a skip.")] = False,
+    force: Annotated[bool, typer.Option("--force", help="Detections: assert those outside the sensor's range or observed region.")] = False,
+    mount_pose: Annotated[Optional[str], typer.Option(metavar="X,Y,Z[,QX,QY,QZ,QW]", help="Detections of a mounted sensor: the world pose of the part it is on.")] = None,
     max_bytes: Annotated[int, typer.Option("--max-bytes", min=1, help="Largest scene file accepted.")] = 64 * 1024 * 1024,
     reasoner: Annotated[Reasoner, typer.Option(help="incremental: entailments of the new individuals only; "
                                                     "owlrl: owlrl's full closure (the slow reference).")] = Reasoner.incremental,
 ):
-    """Assert scene files: what perception saw, validated first, all or nothing.
+    """Assert what perception saw: scene files, ROS messages (rostopic/ros2 topic echo dumps of
+    AlvarMarkers, AprilTagDetectionArray, Detection3DArray, TFMessage) or bags; validated first, all or nothing.
 
-    Example: pmk assert scenes/serve-wineglass.yaml --json
+    Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
     """
     from pmk_cli.core.kb import assert_files
+    from pmk_cli.core.perceive import Options
     from pmk_cli.core.results import Result, Table
 
-    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value)
+    opts = Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose))
+    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts)
     data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
+    if done.perception is not None:
+        data["perception"] = done.perception
     table = Table(["asserted", "kb", "spatial facts"], [[", ".join(done.asserted) or "-", done.kb, done.facts]])
     return Result(data, [table], warnings=done.warnings)
+
+
+def _pose_option(text: Optional[str]):
+    if text is None:
+        return None
+    from pmk_cli.core.errors import UsageError
+
+    try:
+        nums = [float(v) for v in text.split(",")]
+    except ValueError:
+        nums = []
+    if len(nums) not in (3, 7) or not all(abs(v) < float("inf") for v in nums):
+        raise UsageError(f"--mount-pose takes x,y,z or x,y,z,qx,qy,qz,qw (metres), got '{text}'")
+    return (tuple(nums[:3]), tuple(nums[3:]) if len(nums) == 7 else (0.0, 0.0, 0.0, 1.0))
 
 
 @app.command()

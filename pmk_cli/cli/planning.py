@@ -213,3 +213,20 @@ def serve(
         raise typer.Exit(exc.exit_code) from None
     except KeyboardInterrupt:
         raise typer.Exit(0) from None
+
+
+@query_app.command("temporal")
+@command
+def query_temporal(
+    at: Annotated[Optional[float], typer.Option("--at", metavar="T", help="The facts that held at time T (seconds).")] = None,
+    allen: Annotated[Optional[tuple[str, str]], typer.Option("--allen", metavar="E1 E2", help="The Allen relation between two episodes.")] = None,
+    kb: KbOpt = None,
+):
+    """Episodes of the spatial facts over stamped assertions (start, end), the facts at a time,
+    or the Allen relation (before, meets, overlaps, during, ...) between two episodes.
+
+    Example: pmk query temporal --at 12.5 --json
+    """
+    from pmk_cli.core.temporal import query_temporal as run
+
+    return run(kb, at, allen)

@@ -41,6 +41,12 @@ def query_features(path: KB, obj: str, iri: bool = False) -> Result:
         components = view.values(x, t.pmk("hasComponent"))
         friction = view.number(x, t.pmk("friction"))
         stamp = view.number(x, t.pmk("stamp"))
+        pose_node = view.value(x, HAS_POSE)
+        provenance = None
+        if pose_node and view.value(pose_node, t.pmk("origin")):
+            sensor, process = view.value(pose_node, t.pmk("observedBy")), view.value(pose_node, t.pmk("observedWith"))
+            provenance = {"sensor": name_of(sensor, iri) if sensor else None, "process": name_of(process, iri) if process else None,
+                          "stamp": view.number(pose_node, t.pmk("stamp")), "origin": t.value(view.value(pose_node, t.pmk("origin")))}
         data = {
             "object": name_of(x, iri),
             "class": name_of(cls, iri) if cls else None,
@@ -56,8 +62,11 @@ def query_features(path: KB, obj: str, iri: bool = False) -> Result:
             "components": sorted(name_of(c, iri) for c in components),
             "friction": friction,
             "stamp": stamp,
+            "provenance": provenance,
         }
-    rows = [[k, _cell(v)] for k, v in data.items()]
+    rows = [[k, _cell(v)] for k, v in data.items() if k != "provenance"]
+    if provenance:
+        rows += [[f"provenance {k}", _fmt(v)] for k, v in provenance.items()]
     return Result(data, [Table(["feature", "value"], rows, title=f"features of {data['object']}")])
 
 

@@ -21,7 +21,9 @@ from pmk_cli.core import terms as t
 from pmk_cli.core.errors import InputError, NotFoundError, Problem, UsageError
 from pmk_cli.core.geometry import compose
 from pmk_cli.core.resolve import resolve
-from pmk_cli.core.situation import frame_pose, store_situation
+from pmk_cli.core import temporal
+from pmk_cli.core.perceive import Interpreter, Options
+from pmk_cli.core.situation import boxes, frame_pose, store_situation
 from pmk_cli.core.store import SITUATION_SRC, G, Store, kb_path
 from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, View
@@ -39,6 +41,7 @@ class AssertResult:
     kb: str
     facts: int = 0
     warnings: list[str] = field(default_factory=list)
+    perception: dict[str, object] | None = None  # messages read, detections, skipped: for ROS input
 
 
 @dataclass
@@ -210,6 +213,15 @@ def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: flo
         out.append((x, t.pmk("tagId"), t.integer(obj.tag)))
     if stamp is not None:
         out.append((x, t.pmk("stamp"), t.double(stamp)))
+    src = obj.source
+    if src:  # provenance, on the pose it is about
+        if src.sensor:
+            out.append((pose_node, t.pmk("observedBy"), src.sensor))
+        if src.process:
+            out.append((pose_node, t.pmk("observedWith"), src.process))
+        if src.stamp is not None:
+            out.append((pose_node, t.pmk("stamp"), t.double(src.stamp)))
+        out.append((pose_node, t.pmk("origin"), t.string(src.origin)))
     return out
 
 
@@ -409,27 +421,23 @@ def _update_situation(store: Store, tb: TBox) -> int:
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
-                 engine: str = "incremental") -> AssertResult:
+                 engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
+                 perception: Options | None = None) -> AssertResult:
+    """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`)."""
+    from pmk_cli.core import inputs
+
     if engine not in REASONERS:
         raise UsageError(f"unknown reasoner '{engine}'; choose one of {', '.join(REASONERS)}")
-    problems: list[Problem] = []
-    parsed: list[scenes.Scene] = []
-    if list(files).count("-") > 1:
-        raise UsageError("'-' (standard input) may be given once")
-    sources = []
-    for name in files:
-        try:
-            sources.append(("<stdin>" if name == "-" else name, scenes.read_bytes(name, max_bytes)))
-        except InputError as exc:
-            problems.extend(exc.problems)
-    if problems:
-        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
-    return assert_data(path, sources, ontology_files, progress, engine)
+    read = inputs.read(list(files), fmt, list(topics) or None, max_bytes)
+    if progress and sum(len(m) for _, m in read.messages) > 1000:
+        progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
+    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options())
 
 
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
-                progress: Progress | None = None, engine: str = "incremental") -> AssertResult:
-    """Assert scene documents given as (name, YAML or JSON bytes): what the server receives."""
+                progress: Progress | None = None, engine: str = "incremental",
+                messages: Sequence[tuple[str, list]] = (), perception: Options | None = None) -> AssertResult:
+    """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
     for name, data in sources:
@@ -439,30 +447,88 @@ def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology
             problems.extend(exc.problems)
     if problems:
         raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine)
     target = kb_path(path)
     if target.exists():
         store = Store.open_write(target)
         try:
-            return _assert_into(store, parsed, ontology_files, progress, engine, creating=False)
+            return _assert_into(store, job, creating=False)
         finally:
             store.close()
     with Store.create(target) as store:
-        return _assert_into(store, parsed, ontology_files, progress, engine, creating=True, target=target)
+        return _assert_into(store, job, creating=True, target=target)
 
 
-def _assert_into(store: Store, parsed: list[scenes.Scene], ontology_files: Sequence[str], progress: Progress | None,
-                 engine: str, creating: bool, target: Path | None = None) -> AssertResult:
-    changed, listing = _plan_ontology(None if creating else store, ontology_files)
-    closure = _closure(None if creating else store, changed, progress) if changed else None
+@dataclass
+class _Job:
+    scenes: list[scenes.Scene]
+    messages: list[tuple[str, list]]  # (name, [ros.messages.Message]): interpreted once the ontology is loaded
+    perception: Options
+    ontology_files: Sequence[str]
+    progress: Progress | None
+    engine: str
+
+
+def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
+    """The messages as scenes, with the timeline of what moved, and the perception report."""
+    timeline, reports = [], []
+    interpreter = Interpreter(view, _DetectorClasses(view, tb), job.perception)
+    for name, messages in job.messages:
+        seen = interpreter.read(messages, name, problems)
+        if seen.scene:
+            job.scenes.append(seen.scene)
+        timeline.extend(seen.timeline)
+        reports.append(seen.report)
+        for skip in seen.report.skipped:
+            warnings.append(f"{skip['source']}: message {skip['message']}, {skip['field']}: {skip['reason']}; not asserted")
+        if seen.report.low_score:
+            warnings.append(f"{name}: {seen.report.low_score} detections under --min-score {job.perception.min_score} skipped")
+    merged = {"messages": sum(r.messages for r in reports), "detections": sum(r.detections for r in reports),
+              "asserted": sum(r.asserted for r in reports), "low_score": sum(r.low_score for r in reports),
+              "skipped": [s for r in reports for s in r.skipped]}
+    return timeline, merged
+
+
+class _DetectorClasses:
+    """Detector class ids to classes: pmk:detectorLabel, else a class's name or label, any case."""
+
+    def __init__(self, view: View, tb: TBox) -> None:
+        self.exact = _Classes(tb)
+        self.folded: dict[str, set[str]] = defaultdict(set)
+        for name, classes in self.exact.by_name.items():
+            self.folded[name.lower()].update(classes)
+        self.mapped: dict[str, set[str]] = defaultdict(set)
+        for _g, c in view.store.subjects_with(t.pmk("detectorLabel")):
+            for label in view.values(c, t.pmk("detectorLabel")):
+                self.mapped[str(t.value(label)).lower()].add(c)
+
+    def find(self, name: str) -> tuple[str | None, str | None]:
+        for table in (self.mapped, self.folded):
+            found = sorted(table.get(name.lower(), ()))
+            if len(found) == 1:
+                return found[0], None
+            if found:
+                return None, f"ambiguous: {', '.join(t.local_name(c) for c in found)}"
+        return self.exact.find(name)
+
+
+def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = None) -> AssertResult:
+    changed, listing = _plan_ontology(None if creating else store, job.ontology_files)
+    closure = _closure(None if creating else store, changed, job.progress) if changed else None
     warnings: list[str] = []
+    perception = None
     with store.transaction():
         if closure:
             _write_ontology(store, closure, listing)
         tb = load_tbox(store)
         view = View(store)
         problems: list[Problem] = []
+        timeline: list = []
+        scene_files = len(job.scenes)
+        if job.messages:
+            timeline, perception = _perceive(view, tb, job, problems, warnings)
         plan: dict[str, list[Triple]] = {}
-        for sc in parsed:
+        for sc in job.scenes:
             plan.update(_plan_scene(view, tb, sc, problems))
         if problems:
             raise InputError(problems, hint="fix the listed fields; nothing was written")
@@ -472,20 +538,33 @@ def _assert_into(store: Store, parsed: list[scenes.Scene], ontology_files: Seque
                     if iri not in plan:
                         plan[iri] = [(s, p, o) for g, s, p, o in store.rows_for_subjects([iri, t.kb(f"{src}.pose"), t.kb(f"{src}.size")])
                                      if g == G.ASSERTED]
+        stamped = [sc for sc in job.scenes[:scene_files] if sc.stamp is not None]  # perceived ones are in the timeline
+        before_iris: dict[str, str] = {}
+        before = boxes(store, before_iris) if timeline or stamped else []
         sources = sorted({t.local_name(x) for x in plan})
         store.delete_src(G.ASSERTED, sources)
         store.delete_src(G.INFERRED, sources)
-        if progress and len(plan) > 200:
-            progress(f"reasoning over {len(plan)} individuals ({engine})...")
-        rows = _reason(store, tb, plan, engine, warnings)
+        if job.progress and len(plan) > 200:
+            job.progress(f"reasoning over {len(plan)} individuals ({job.engine})...")
+        rows = _reason(store, tb, plan, job.engine, warnings)
         store.insert((int(G.ASSERTED), s, p, o, t.local_name(x)) for x, triples in plan.items() for s, p, o in triples)
         store.delete_names_of(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
         store.insert(rows)
         facts = _update_situation(store, tb)
+        if timeline or stamped:
+            iris: dict[str, str] = dict(before_iris)
+            after = boxes(store, iris)
+            by_name = {b.id: b for b in after}
+            steps = list(timeline)
+            for sc in stamped:  # a scene file: its objects where they are now
+                ids = [x for x in plan if t.local_name(x) in {o.id for o in sc.objects}]
+                steps.append((sc.stamp, {x: (by_name[t.local_name(x)].center, by_name[t.local_name(x)].orientation)
+                                         for x in ids if t.local_name(x) in by_name}))
+            warnings.extend(temporal.record(store, before, after, iris, steps))
     kb_file = str(target if target else store.path)
-    asserted = sorted({t.local_name(x) for sc in parsed for x in plan if t.local_name(x) in {o.id for o in sc.objects}})
-    return AssertResult(asserted, kb_file, facts, warnings)
+    asserted = sorted({t.local_name(x) for sc in job.scenes for x in plan if t.local_name(x) in {o.id for o in sc.objects}})
+    return AssertResult(asserted, kb_file, facts, warnings, perception)
 
 
 def retract(path: str | None, ids: Sequence[str]) -> RetractResult:

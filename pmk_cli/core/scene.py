@@ -28,6 +28,16 @@ _YAML11_FLOAT = re.compile(r"^[-+]?[0-9]+(\.[0-9]*)?[eE][-+]?[0-9]+$")
 
 
 @dataclass(frozen=True)
+class Provenance:
+    """Where a perceived pose came from: recorded on the pose node (pmk:observedBy ...)."""
+
+    sensor: str | None  # IRI terms
+    process: str | None
+    stamp: float | None
+    origin: str  # file, topic and message index
+
+
+@dataclass(frozen=True)
 class SceneObject:
     id: str
     cls: str | None
@@ -38,6 +48,7 @@ class SceneObject:
     filled: bool | None
     tag: int | None
     index: int
+    source: Provenance | None = None
 
 
 @dataclass(frozen=True)

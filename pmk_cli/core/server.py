@@ -94,6 +94,8 @@ QUERIES: dict[str, Query] = {
     "pddl_domain": Query(lambda kb, a: _q("pddl", "pddl_domain")(kb)),
     "pddl_problem": Query(lambda kb, a: _q("pddl", "pddl_problem")(kb, a["task"], a["object"], a["to"], a.get("robot")),
                           ("task", "object", "to"), ("robot",)),
+    "temporal": Query(lambda kb, a: _q("temporal", "query_temporal")(kb, a.get("at"), tuple(_strings(a["allen"], "allen")) if "allen" in a else None),
+                      optional=("at", "allen")),
     "assert": Query(_assert, optional=("scene", "files", "ontology"), writes=True),
     "retract": Query(_retract, ("ids",), writes=True),
 }

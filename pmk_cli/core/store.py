@@ -10,7 +10,9 @@ and a standard-library import of a few milliseconds. Terms are N-Triples strings
 - ASSERTED: what scenes said, one ``src`` per individual;
 - INFERRED: the entailments of the asserted individuals (``src`` = the individual, or
   ``#situation`` for those of the computed situation);
-- SITUATION: the spatial facts computed from the boxes at assertion time.
+- SITUATION: the spatial facts computed from the boxes at assertion time;
+- TEMPORAL: episodes of those facts over stamped assertions (table ``episodes``: one row per
+  interval a fact held, ``end`` NULL while it still holds), seen as pmk:Episode triples.
 
 The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
 for 1,000 objects), so it is not stored as rows: each part (the computed facts, and their
@@ -34,7 +36,7 @@ from pathlib import Path
 
 from pmk_cli.core.errors import KBError
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 
 class G(IntEnum):
@@ -43,11 +45,12 @@ class G(IntEnum):
     ASSERTED = 2
     INFERRED = 3
     SITUATION = 4
+    TEMPORAL = 5
 
 
 GRAPH_IRI = {g: f"https://w3id.org/pmk/graph/{g.name.lower()}" for g in G}
 # Which graph's value wins for a single-valued property (first wins).
-PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION)
+PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION, G.TEMPORAL)
 
 Row = tuple[int, str, str, str, str]  # g, s, p, o, src
 SITUATION_SRC = "#situation"
@@ -61,6 +64,9 @@ CREATE INDEX quads_po ON quads (p, o);
 CREATE INDEX quads_gsrc ON quads (g, src);
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE situation (g INTEGER PRIMARY KEY, terms TEXT NOT NULL, triples BLOB NOT NULL);
+CREATE TABLE episodes (id INTEGER PRIMARY KEY AUTOINCREMENT, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
+                       start REAL NOT NULL, "end" REAL);
+CREATE INDEX episodes_open ON episodes ("end");
 CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
                     PRIMARY KEY (name, iri, src));
 """
@@ -201,6 +207,9 @@ class Store:
                 f"SELECT g, s, p, o, src FROM quads WHERE s IN ({marks})", chunk).fetchall())
         return out
 
+    def subjects_with(self, p: str) -> list[tuple[int, str]]:
+        return self.conn.execute("SELECT g, s FROM quads WHERE p = ?", (p,)).fetchall()
+
     def objects(self, s: str, p: str) -> list[tuple[int, str]]:
         return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
 
@@ -217,6 +226,35 @@ class Store:
         yield from self.conn.execute("SELECT g, s, p, o FROM quads")
         for g in SITUATION_PARTS:
             yield from ((int(g), s, p, o) for s, p, o in self.situation_triples(g))
+        yield from ((int(G.TEMPORAL), s, p, o) for s, p, o in self.episode_triples())
+
+    # ---- episodes ---------------------------------------------------------------------
+    def episodes(self, open_only: bool = False) -> list[tuple[int, str, str, str, float, float | None]]:
+        where = ' WHERE "end" IS NULL' if open_only else ""
+        return self.conn.execute(f'SELECT id, s, p, o, start, "end" FROM episodes{where} ORDER BY id').fetchall()
+
+    def open_episodes(self, rows: Iterable[tuple[str, str, str, float]]) -> None:
+        self.conn.executemany("INSERT INTO episodes (s, p, o, start) VALUES (?, ?, ?, ?)", rows)
+
+    def close_episodes(self, ids: Iterable[int], end: float) -> None:
+        self.conn.executemany('UPDATE episodes SET "end" = ? WHERE id = ?', [(end, i) for i in ids])
+
+    def last_stamp(self) -> float | None:
+        row = self.conn.execute('SELECT MAX(MAX(start, COALESCE("end", start))) FROM episodes').fetchone()
+        return row[0] if row else None
+
+    def episode_triples(self) -> Iterator[tuple[str, str, str]]:
+        from pmk_cli.core import terms as t
+
+        for i, s, p, o, start, end in self.episodes():
+            node = t.kb(f"episode-{i}")
+            yield node, t.TYPE, t.pmk("Episode")
+            yield node, t.pmk("episodeSubject"), s
+            yield node, t.pmk("episodeRelation"), p
+            yield node, t.pmk("episodeObject"), o
+            yield node, t.pmk("start"), t.double(start)
+            if end is not None:
+                yield node, t.pmk("end"), t.double(end)
 
     def add_names(self, rows: Iterable[tuple[str, str, str]]) -> None:
         self.conn.executemany("INSERT OR IGNORE INTO names (name, iri, src) VALUES (?, ?, ?)", rows)
@@ -239,7 +277,10 @@ class Store:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
             blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ?",
                                       (int(graph),)).fetchone()[0]
-        return rows + blobs // 12
+        episodes = 0
+        if graph in (None, G.TEMPORAL):
+            episodes = sum(5 + (e is not None) for e in (r[0] for r in self.conn.execute('SELECT "end" FROM episodes')))
+        return rows + blobs // 12 + episodes
 
     # ---- the situation's packed parts -------------------------------------------------
     def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
