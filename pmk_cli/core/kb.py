@@ -472,6 +472,7 @@ class _Job:
 def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
     """The messages as scenes, with the timeline of what moved, and the perception report."""
     timeline, reports = [], []
+    view = View(view.store, cache=True)  # nothing is written while messages are interpreted
     interpreter = Interpreter(view, _DetectorClasses(view, tb), job.perception)
     for name, messages in job.messages:
         seen = interpreter.read(messages, name, problems)

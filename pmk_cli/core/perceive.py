@@ -80,6 +80,7 @@ class Interpreter:
         self.view, self.classes, self.opts = view, classes, opts
         self.sensors: dict[str, _Sensor | None] = {}
         self.flange: dict[str, Pose] = {}  # mounted parts' latest poses seen in TF
+        self.sizes: dict[str, tuple[float, float, float] | None] = {}
         tags: dict[int, list[str]] = defaultdict(list)
         for _g, s in view.store.subjects_with(t.pmk("tagId")):
             value = view.value(s, t.pmk("tagId"))
@@ -123,7 +124,9 @@ class Interpreter:
                     report.skip(msg, det, why)
                 return None
             term, cls = matches[0], None
-            size = self.view.size(term)
+            if term not in self.sizes:
+                self.sizes[term] = self.view.size(term)
+            size = self.sizes[term]
             if size is None:
                 problems.append(Problem(msg.source, where, f"{det.field}.id", f"{t.local_name(term)} has no size: its box centre is unknown"))
                 return None

@@ -40,19 +40,27 @@ def record(store: Store, before: list[Box], after: list[Box], iris: dict[str, st
     state = {b.id: b for b in before if b.id in sizes}
     names = {iri: name for name, iri in iris.items()}
     current = {(s, p, o): i for i, s, p, o, _start, _end in store.episodes(open_only=True)}
+    facts: set[tuple[str, str, str]] | None = None
     for stamp, poses in sorted(steps, key=lambda s: s[0]):
         if last is not None and stamp < last:
             warnings.append(f"stamp {stamp} is older than the latest episode change ({last}): not added to the episodes")
             continue
+        moved = False
         for iri, (position, orientation) in poses.items():
             name = names.get(iri)
             if name in sizes:
-                state[name] = Box(name, position, sizes[name].size, orientation)
-        facts = _facts(sorted(state.values(), key=lambda b: b.id), iris)
-        store.close_episodes([i for f, i in current.items() if f not in facts], stamp)
-        store.open_episodes([(s, p, o, stamp) for s, p, o in sorted(facts - set(current))])
-        current = {(s, p, o): i for i, s, p, o, _start, _end in store.episodes(open_only=True)}
+                box = Box(name, position, sizes[name].size, orientation)
+                moved = moved or state.get(name) != box
+                state[name] = box
         last = stamp
+        if not moved and facts is not None:  # a message that moves nothing changes no fact
+            continue
+        facts = _facts(sorted(state.values(), key=lambda b: b.id), iris)
+        ended, started = [i for f, i in current.items() if f not in facts], sorted(facts - set(current))
+        if ended or started:
+            store.close_episodes(ended, stamp)
+            store.open_episodes([(s, p, o, stamp) for s, p, o in started])
+            current = {(s, p, o): i for i, s, p, o, _start, _end in store.episodes(open_only=True)}
     return warnings
 
 

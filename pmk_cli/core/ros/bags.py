@@ -50,17 +50,6 @@ def is_bag(path: Path) -> bool:
     return path.suffix == ".bag" or (path.is_dir() and (path / "metadata.yaml").exists()) or path.suffix in (".mcap", ".db3")
 
 
-def _plain(value: object) -> object:
-    """A deserialised message as the dict an echo dump would give."""
-    if hasattr(value, "__dataclass_fields__"):
-        return {k: _plain(getattr(value, k)) for k in value.__dataclass_fields__ if k != "__msgtype__"}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if hasattr(value, "tolist"):  # numpy arrays (covariances, id lists)
-        return value.tolist()
-    return value
-
-
 def read(path: Path, topics: list[str] | None, fmt: str | None) -> list[Message]:
     _rosbags()
     from rosbags.highlevel import AnyReader
@@ -81,7 +70,7 @@ def read(path: Path, topics: list[str] | None, fmt: str | None) -> list[Message]
             for k, (conn, _ts, raw) in enumerate(reader.messages(connections=conns)):
                 source = f"{name} {conn.topic}"
                 try:
-                    msg = _plain(reader.deserialize(raw, conn.msgtype))
+                    msg = reader.deserialize(raw, conn.msgtype)  # read as it is: no dict conversion
                     read = FORMATS[fmt or readable[conn.msgtype]][0](msg, source, k)  # type: ignore[arg-type]
                     if topics and conn.topic not in topics:  # a transform topic read for its frames only
                         read = Message(read.source, read.index, read.stamp, read.frame, (), read.transforms)

@@ -44,12 +44,26 @@ class Bad(Exception):
         self.message = message
 
 
+_MISSING = object()
+
+
+def _field(d: object, key: str, default: object = None) -> object:
+    """A field of a message: a dict (echo dumps) or a deserialised message object (bags), read
+    alike so that bag messages need no conversion."""
+    if isinstance(d, dict):
+        return d.get(key, default)
+    if hasattr(d, "__dataclass_fields__"):
+        value = getattr(d, key, default)
+        return value.tolist() if hasattr(value, "tolist") else value  # numpy arrays of numbers
+    return default
+
+
 def _get(d: object, path: str, field: str) -> object:
     cur = d
     for key in path.split("."):
-        if not isinstance(cur, dict) or key not in cur:
+        cur = _field(cur, key, _MISSING)
+        if cur is _MISSING:
             raise Bad(f"{field}.{path}" if field else path, "missing")
-        cur = cur[key]
     return cur
 
 
@@ -76,18 +90,18 @@ def _quat(d: object, path: str, field: str) -> Quat:
 
 
 def stamp(header: object, field: str) -> float | None:
-    st = header.get("stamp") if isinstance(header, dict) else None
-    if not isinstance(st, dict):
+    st = _field(header, "stamp")
+    if st is None:
         return None
-    secs = st.get("secs", st.get("sec"))
-    nsecs = st.get("nsecs", st.get("nanosec", 0))
+    secs = _field(st, "secs", _field(st, "sec"))
+    nsecs = _field(st, "nsecs", _field(st, "nanosec", 0))
     if secs is None:
         return None
     return _num(secs, f"{field}.stamp.sec") + _num(nsecs, f"{field}.stamp.nanosec") * 1e-9
 
 
 def _frame(header: object, field: str, default: str = "") -> str:
-    frame = header.get("frame_id", default) if isinstance(header, dict) else default
+    frame = _field(header, "frame_id", default)
     if not isinstance(frame, str):
         raise Bad(f"{field}.frame_id", f"must be a string, got {frame!r}")
     return frame.lstrip("/")
@@ -99,7 +113,7 @@ def _pose(d: object, field: str) -> tuple[Vec3, Quat]:
 
 def alvar(msg: dict, source: str, index: int) -> Message:
     """ar_track_alvar_msgs/AlvarMarkers: markers[].id, .confidence, .pose (PoseStamped)."""
-    header = msg.get("header", {})
+    header = _field(msg, "header", {})
     frame = _frame(header, "header")
     markers = _get(msg, "markers", "")
     if not isinstance(markers, list):
@@ -112,16 +126,17 @@ def alvar(msg: dict, source: str, index: int) -> Message:
             raise Bad(f"{f}.id", f"must be an integer, got {tag!r}")
         pose_stamped = _get(m, "pose", f)
         position, orientation = _pose(_get(pose_stamped, "pose", f"{f}.pose"), f"{f}.pose.pose")
-        conf = m.get("confidence") if isinstance(m, dict) else None
+        conf = _field(m, "confidence")
         out.append(Detection(tag, None, None, None if conf is None else _num(conf, f"{f}.confidence"), position, orientation,
-                             None, _frame(pose_stamped.get("header", {}), f"{f}.pose.header", frame) or _frame(m.get("header", {}), f"{f}.header", frame), f))
+                             None, _frame(_field(pose_stamped, "header", {}), f"{f}.pose.header", frame)
+                             or _frame(_field(m, "header", {}), f"{f}.header", frame), f))
     return Message(source, index, stamp(header, "header"), frame, tuple(out))
 
 
 def apriltag(msg: dict, source: str, index: int) -> Message:
     """apriltag_ros/AprilTagDetectionArray (ROS 1): detections[].id and .size are lists (a
     bundle has several), .pose a PoseWithCovarianceStamped in the camera's optical frame."""
-    header = msg.get("header", {})
+    header = _field(msg, "header", {})
     frame = _frame(header, "header")
     dets = _get(msg, "detections", "")
     if not isinstance(dets, list):
@@ -136,14 +151,14 @@ def apriltag(msg: dict, source: str, index: int) -> Message:
         pws = _get(d, "pose", f)
         position, orientation = _pose(_get(pws, "pose.pose", f"{f}.pose"), f"{f}.pose.pose.pose")
         out.append(Detection(ids[0], None, None, None, position, orientation, None,
-                             _frame(pws.get("header", {}), f"{f}.pose.header", frame), f))
+                             _frame(_field(pws, "header", {}), f"{f}.pose.header", frame), f))
     return Message(source, index, stamp(header, "header"), frame, tuple(out))
 
 
 def detection3d(msg: dict, source: str, index: int) -> Message:
     """vision_msgs/Detection3DArray (ROS 2): results[].hypothesis.class_id / .score, bbox.center
     (a Pose) and bbox.size, in the header's frame; the best-scoring hypothesis names the class."""
-    header = msg.get("header", {})
+    header = _field(msg, "header", {})
     frame = _frame(header, "header")
     dets = _get(msg, "detections", "")
     if not isinstance(dets, list):
@@ -156,8 +171,8 @@ def detection3d(msg: dict, source: str, index: int) -> Message:
             raise Bad(f"{f}.results", "must be a non-empty list of hypotheses")
         best = None
         for j, r in enumerate(results):
-            hyp = _get(r, "hypothesis", f"{f}.results[{j}]") if isinstance(r, dict) and "hypothesis" in r else r  # ROS 1 style: flat
-            label = _get(hyp, "class_id" if isinstance(hyp, dict) and "class_id" in hyp else "id", f"{f}.results[{j}]")
+            hyp = _field(r, "hypothesis") or r  # ROS 1 vision_msgs: flat id / score
+            label = _get(hyp, "class_id" if _field(hyp, "class_id") is not None else "id", f"{f}.results[{j}]")
             score = _num(_get(hyp, "score", f"{f}.results[{j}]"), f"{f}.results[{j}].score")
             if best is None or score > best[1]:
                 best = (str(label), score)
@@ -166,9 +181,9 @@ def detection3d(msg: dict, source: str, index: int) -> Message:
         size = _vec(d, "bbox.size", f)
         if any(v <= 0 for v in size):
             raise Bad(f"{f}.bbox.size", f"must be positive, got {list(size)}")
-        instance = d.get("id") if isinstance(d, dict) else None
+        instance = _field(d, "id")
         out.append(Detection(None, best[0], str(instance) if instance not in (None, "") else None, best[1], position, orientation,
-                             size, _frame(d.get("header", {}), f"{f}.header", frame), f))  # type: ignore[arg-type]
+                             size, _frame(_field(d, "header", {}), f"{f}.header", frame), f))  # type: ignore[arg-type]
     return Message(source, index, stamp(header, "header"), frame, tuple(out))
 
 
