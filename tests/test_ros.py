@@ -258,3 +258,40 @@ def test_allen_relations(a, b, name):
     from pmk_cli.core.temporal import allen
 
     assert allen(a, b) == name
+
+
+TF_ECHO = """transforms:
+  -
+    header:
+      seq: 0
+      stamp:
+        secs: 50
+        nsecs: 0
+      frame_id: "fixed_cam_optical_frame"
+    child_frame_id: "ar_marker_1"
+    transform:
+      translation:
+        x: -0.05
+        y: 0.35
+        z: 0.8
+      rotation:
+        x: 1.0
+        y: 0.0
+        z: 0.0
+        w: 0.0
+---
+"""
+
+
+def test_tf_echo_markers(run, tmp_path):
+    result = run("assert", _echo(tmp_path, TF_ECHO), "--json")
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["asserted"] == ["wineglass01"]
+    assert _close(_features(run, "wineglass01")["position"], WINEGLASS)
+
+
+def test_outside_the_observed_region_is_reported(run, tmp_path):
+    beyond = ONE_TAG.replace("x: -0.05", "x: 0.40")  # world x 0.85: past the main table's far edge (0.75)
+    result = run("assert", _echo(tmp_path, beyond), "--json")
+    assert json.loads(result.stdout)["asserted"] == []
+    assert "outside mainTable, the region fixedCam observes" in result.stderr
