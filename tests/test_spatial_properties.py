@@ -56,3 +56,33 @@ def test_rotated_box_uses_its_aabb():
     table = Box("table", (0.0, 0.0, 0.05), (0.1, 0.5, 0.1), (0, 0, 0, 1))
     facts = {(f.subject, f.relation, f.object) for f in relations([plank, table])}
     assert ("plank", "on", "table") in facts
+
+
+def _as_set(pairs):
+    return {(name, i, j) for name, (ii, jj) in pairs.items() for i, j in zip(ii.tolist(), jj.tolist())}
+
+
+@settings(max_examples=150, deadline=None)
+@given(scenes(), st.sampled_from([0.0, 0.01, 0.05]), st.sampled_from([None, 0.0, 0.3]))
+def test_sweep_equals_dense_on_random_scenes(boxes, eps, max_distance):
+    from pmk_cli.core.spatial import relation_pairs
+
+    dense = relation_pairs(boxes, eps, max_distance=max_distance, dense=True)
+    sweep = relation_pairs(boxes, eps, max_distance=max_distance, dense=False)
+    assert _as_set(sweep) == _as_set(dense)
+
+
+def test_sweep_equals_dense_on_1000_objects():
+    import random
+
+    from pmk_cli.core.spatial import relation_pairs
+
+    rng = random.Random(11)
+    for spread in (1.0, 8.0):  # crowded (300,000 facts) and spread out
+        boxes = [Box(f"b{i}", (rng.uniform(0, spread), rng.uniform(0, spread), rng.choice([0.05, 0.1, rng.uniform(0, 0.5)])),
+                     (rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.3), rng.uniform(0.02, 0.3)),
+                     quat_from_rpy(0.0, 0.0, rng.uniform(0, 3)) if rng.random() < 0.3 else (0.0, 0.0, 0.0, 1.0))
+                 for i in range(1000)]
+        dense = relation_pairs(boxes, dense=True)
+        sweep = relation_pairs(boxes, dense=False)
+        assert _as_set(sweep) == _as_set(dense) and len(_as_set(dense)) > 1000

@@ -559,12 +559,14 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
             by_name = {b.id: b for b in after}
             steps = list(timeline)
             for sc in stamped:  # a scene file: its objects where they are now
-                ids = [x for x in plan if t.local_name(x) in {o.id for o in sc.objects}]
+                in_scene = {o.id for o in sc.objects}
+                ids = [x for x in plan if t.local_name(x) in in_scene]
                 steps.append((sc.stamp, {x: (by_name[t.local_name(x)].center, by_name[t.local_name(x)].orientation)
                                          for x in ids if t.local_name(x) in by_name}))
             warnings.extend(temporal.record(store, before, after, iris, steps))
     kb_file = str(target if target else store.path)
-    asserted = sorted({t.local_name(x) for sc in job.scenes for x in plan if t.local_name(x) in {o.id for o in sc.objects}})
+    named = {o.id for sc in job.scenes for o in sc.objects}
+    asserted = sorted({t.local_name(x) for x in plan} & named)
     return AssertResult(asserted, kb_file, facts, warnings, perception)
 
 

@@ -74,31 +74,82 @@ Pairs = dict[str, tuple["np.ndarray", "np.ndarray"]]
 
 
 def relation_pairs(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[Vec3, Quat] | None = None,
-                   max_distance: float | None = None) -> Pairs:
+                   max_distance: float | None = None, dense: bool | None = None) -> Pairs:
     """relation -> (i, j) index arrays into ``boxes``: relation(boxes[i], boxes[j]) holds.
-    Index arrays rather than objects because a big scene has hundreds of thousands of facts."""
+    Index arrays rather than objects because a big scene has hundreds of thousands of facts.
+
+    Every relation needs the two boxes' ranges to meet (within eps) on two axes: x and y (on,
+    inside, above), x and z (left, right), y and z (behind, in front of). So the pairs are
+    found by sort-and-sweep on x (and on y for behind), O(N log N + pairs), and only those
+    are tested. Small scenes are tested densely, block by block (``dense`` forces either)."""
     import numpy as np
 
     n = len(boxes)
     found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
     if n >= 2:
         lo, hi = aabbs(boxes, frame)
-        for start in range(0, n, _BLOCK):
-            stop = min(start + _BLOCK, n)
-            a_lo, a_hi = lo[start:stop, None, :], hi[start:stop, None, :]
-            near = None if max_distance is None else _near(a_lo, a_hi, lo[None], hi[None], max_distance)
-            for name, holds in _block(a_lo, a_hi, lo[None], hi[None], eps):
-                i, j = np.nonzero(holds if near is None else holds & near)
-                i += start
-                distinct = i != j  # cheaper than masking the diagonal of every matrix
-                found[name][0].append(i[distinct])
-                found[name][1].append(j[distinct])
+        if dense if dense is not None else n <= _DENSE_UP_TO:
+            blocks = ((lo[a:a + _BLOCK, None, :], hi[a:a + _BLOCK, None, :], lo[None], hi[None], a, None)
+                      for a in range(0, n, _BLOCK))
+            for a_lo, a_hi, b_lo, b_hi, start, _ in blocks:
+                near = None if max_distance is None else _near(a_lo, a_hi, b_lo, b_hi, max_distance)
+                for name, holds in _block(a_lo, a_hi, b_lo, b_hi, eps):
+                    i, j = np.nonzero(holds if near is None else holds & near)
+                    i += start
+                    distinct = i != j  # cheaper than masking the diagonal of every matrix
+                    found[name][0].append(i[distinct])
+                    found[name][1].append(j[distinct])
+        else:
+            # x meets: on, inside, above need y to meet too, left z; y meets: behind needs z
+            for axis, others, names in ((0, (1, 2), ("on", "inside", "left", "above")), (1, (2,), ("behind",))):
+                for a, b in _sweep(lo, hi, axis, eps):
+                    meet = np.zeros(len(a), dtype=bool)
+                    for k in others:  # one column at a time: cheap, and drops most candidates
+                        meet |= (lo[a, k] <= hi[b, k] + eps) & (lo[b, k] <= hi[a, k] + eps)
+                    a, b = a[meet], b[meet]
+                    a_lo, a_hi, b_lo, b_hi = lo[a], hi[a], lo[b], hi[b]
+                    near = None if max_distance is None else _near(a_lo, a_hi, b_lo, b_hi, max_distance)
+                    for (i, j), args in (((a, b), (a_lo, a_hi, b_lo, b_hi)), ((b, a), (b_lo, b_hi, a_lo, a_hi))):
+                        for name, holds in _block(*args, eps):
+                            if name in names:
+                                keep = holds if near is None else holds & near
+                                found[name][0].append(i[keep])
+                                found[name][1].append(j[keep])
     empty = np.zeros(0, dtype=np.int64)
     pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty)
              for name, (i, j) in found.items()}
     for name, converse in _CONVERSES.items():
         pairs[name] = pairs[converse][::-1]
     return pairs
+
+
+_DENSE_UP_TO = 512  # measured: below this the dense blocks are as fast as the sweep's bookkeeping
+_CHUNK = 1 << 21  # candidate pairs per step of the sweep: bounded memory on crowded scenes
+
+
+def _sweep(lo, hi, axis: int, eps: float):
+    """Chunks of (i, j), each unordered pair once, i != j, of the boxes whose ranges on ``axis``
+    meet within eps: sorted by their low end, box k meets every later box whose low end is at
+    most its high end + eps."""
+    import numpy as np
+
+    n = len(lo)
+    order = np.argsort(lo[:, axis], kind="stable")
+    low, high = lo[order, axis], hi[order, axis]
+    ends = np.searchsorted(low, high + eps, side="right")
+    counts = np.maximum(ends - np.arange(1, n + 1), 0)
+    total = np.cumsum(counts)
+    start = 0
+    while start < n:
+        # as many boxes as keep the chunk's pairs under _CHUNK (at least one box)
+        stop = max(int(np.searchsorted(total, (total[start - 1] if start else 0) + _CHUNK, side="right")), start + 1)
+        c = counts[start:stop]
+        k = np.repeat(np.arange(start, stop), c)
+        first = np.repeat(np.cumsum(c) - c, c)
+        m = k + 1 + (np.arange(len(k)) - first)
+        if len(k):
+            yield order[k], order[m]
+        start = stop
 
 
 # below, contains, right and in_front_of are the converses of relations computed anyway, so they
