@@ -163,3 +163,27 @@ def test_every_command_has_an_example_in_its_help():
                  ["ontology", "check"], ["kb", "init"]):
         result = CliRunner().invoke(app, [*args, "--help"])
         assert result.exit_code == 0 and "Example: pmk" in result.stdout, args
+
+
+def test_read_commands_import_neither_rdflib_owlrl_nor_numpy(run, scene_file, tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    run("assert", scene_file("serve-wineglass"))
+    for args in (["query", "spatial"], ["query", "spatial", "--subject", "can01"], ["query", "features", "can01"],
+                 ["feasible", "can01"], ["reach", "wineglass01"], ["query", "placement", "wineglass01"],
+                 ["query", "constraints", "cup01"], ["query", "perception"], ["query", "task", "serveWine"],
+                 ["query", "temporal"]):
+        out = subprocess.run([sys.executable, "-X", "importtime", "-m", "pmk_cli", *args, "--kb", str(run.kb)],
+                             capture_output=True, text=True, cwd=tmp_path, env={**os.environ})
+        assert out.returncode == 0, out.stderr
+        imported = {line.rsplit("|", 1)[-1].strip().split(".")[0] for line in out.stderr.splitlines() if line.startswith("import time:")}
+        assert not imported & {"rdflib", "owlrl", "numpy", "pyoxigraph"}, (args, imported & {"rdflib", "owlrl", "numpy", "pyoxigraph"})
+
+
+def test_spatial_subject_filter_reads_the_same_facts(run, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    every = run.json("query", "spatial")
+    for name in ("box01", "can01", "mainTable", "wineglass01"):
+        assert run.json("query", "spatial", "--subject", name) == [f for f in every if f["subject"] == name]

@@ -7,6 +7,7 @@ so that `pmk query spatial` is a read. Bulk SQL here: one query per property, no
 
 from __future__ import annotations
 
+import bisect
 from collections import defaultdict
 
 from pmk_cli.core import terms as t
@@ -192,7 +193,13 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
             terms, flat = store.situation_ids(G.SITUATION)
             names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
-            facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in names]
+            lo, hi = 0, len(flat) // 3
+            if subject:  # the triples are sorted by subject index: read only that subject's run
+                sid = {term: k for k, term in enumerate(terms)}.get(want[subject], -1)
+                lo = bisect.bisect_left(range(hi), sid, key=lambda k: flat[3 * k])
+                hi = bisect.bisect_right(range(hi), sid, lo=lo, key=lambda k: flat[3 * k])
+            part = flat[3 * lo:3 * hi]
+            facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in names]
         else:
             from pmk_cli.core.spatial import relations
 
