@@ -187,3 +187,62 @@ def test_spatial_subject_filter_reads_the_same_facts(run, scene_file):
     every = run.json("query", "spatial")
     for name in ("box01", "can01", "mainTable", "wineglass01"):
         assert run.json("query", "spatial", "--subject", name) == [f for f in every if f["subject"] == name]
+
+
+def test_reasserting_a_few_objects_gives_the_full_recomputation(run, scene_file, tmp_path, template_kb, monkeypatch):
+    """The incremental situation (only the moved boxes' relations recomputed) equals a fresh one."""
+    import shutil
+
+    from pmk_cli.core import situation
+
+    calls = []
+    real = situation._recompute_changed
+    monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)  # this small scene takes the incremental path too
+    monkeypatch.setattr(situation, "_recompute_changed", lambda *a: calls.append(1) or real(*a))
+
+    run("assert", scene_file("serve-wineglass"))
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("pmk: 1\nobjects:\n  - {id: can01, class: Can, pose: {position: [0.40, 0.06, 0.175]}}\n"
+                     "  - {id: cup01, class: Cup, pose: {position: [0.33, 0.45, 0.10]}}\n")
+    run("assert", str(moved))
+    run("retract", "wineglass01")
+    fresh = tmp_path / "fresh.kb"
+    shutil.copy(template_kb, fresh)
+    both = tmp_path / "both.yaml"
+    both.write_text("pmk: 1\nobjects:\n  - {id: can01, class: Can, pose: {position: [0.40, 0.06, 0.175]}}\n"
+                    "  - {id: cup01, class: Cup, pose: {position: [0.33, 0.45, 0.10]}}\n")
+    from conftest import Run
+
+    Run(fresh)("assert", str(both))
+    assert run.json("query", "spatial") == Run(fresh).json("query", "spatial")
+    assert run.json("query", "placement", "cup01") == Run(fresh).json("query", "placement", "cup01")
+    assert {"subject": "can01", "relation": "on", "object": "smallTable"} in run.json("query", "spatial", "--subject", "can01")
+    assert len(calls) >= 2  # the re-assert and the retract were incremental
+
+
+def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb):
+    import json
+    import random
+    import shutil
+
+    from conftest import Run
+
+    rng = random.Random(5)
+    objs = [{"id": f"o{i}", "class": rng.choice(["Wineglass", "Can", "Cup", "Box"]),
+             "pose": {"position": [round(rng.uniform(0.2, 0.7), 2), round(rng.uniform(-0.7, 0.7), 2), round(rng.uniform(0.0, 0.3), 2)]}}
+            for i in range(120)]
+    kb, fresh = tmp_path / "a.kb", tmp_path / "b.kb"
+    shutil.copy(template_kb, kb)
+    shutil.copy(template_kb, fresh)
+    (tmp_path / "all.json").write_text(json.dumps({"pmk": 1, "objects": objs}))
+    Run(kb)("assert", str(tmp_path / "all.json"))
+    for o in objs[:9]:
+        o["pose"]["position"][1] = round(o["pose"]["position"][1] + 0.05, 2)
+    (tmp_path / "moved.json").write_text(json.dumps({"pmk": 1, "objects": objs[:9]}))
+    Run(kb)("assert", str(tmp_path / "moved.json"))
+    Run(kb)("retract", "o100", "o101")
+    (tmp_path / "final.json").write_text(json.dumps({"pmk": 1, "objects": [o for o in objs if o["id"] not in ("o100", "o101")]}))
+    Run(fresh)("assert", str(tmp_path / "final.json"))
+    assert Run(kb).json("query", "spatial") == Run(fresh).json("query", "spatial")
+    assert Run(kb).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }") == \
+        Run(fresh).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }")

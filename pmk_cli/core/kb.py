@@ -415,8 +415,9 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
     return rows
 
 
-def _update_situation(store: Store, tb: TBox) -> int:
-    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}))
+def _update_situation(store: Store, tb: TBox, changed: set[str] | None = None) -> int:
+    """``changed``: the individuals whose boxes may differ (None: the ontology changed, all may)."""
+    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}), changed=changed)
 
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
@@ -552,7 +553,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         store.delete_names_of(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
         store.insert(rows)
-        facts = _update_situation(store, tb)
+        facts = _update_situation(store, tb, None if closure else set(plan))
         if timeline or stamped:
             iris: dict[str, str] = dict(before_iris)
             after = boxes(store, iris)
@@ -580,11 +581,12 @@ def retract(path: str | None, ids: Sequence[str]) -> RetractResult:
             raise NotFoundError(f"not asserted: {', '.join(missing)}",
                                 hint="only individuals asserted by a scene can be retracted; ontology knowledge stays")
         with store.transaction():
+            gone = {iri for i in ids for iri in store.lookup(i)}
             store.delete_src(G.ASSERTED, list(ids))
             store.delete_src(G.INFERRED, list(ids))
             for i in ids:
                 store.delete_names(i)
-            _update_situation(store, load_tbox(store))
+            _update_situation(store, load_tbox(store), gone)
     finally:
         store.close()
     return RetractResult(sorted(set(ids)), str(target))

@@ -14,7 +14,7 @@ from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError, UsageError
 from pmk_cli.core.reasoner import Context, entail, property_expansion
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, occupancy, relation_pairs
+from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, aabbs, occupancy, pairs_against, pairs_of
 from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store
 from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
@@ -50,15 +50,16 @@ def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...]) -> dict[str, 
     return out
 
 
-def boxes(store: Store, iris: dict[str, str] | None = None) -> list[Box]:
-    """Every physical object with a pose and a size, sorted by id; ``iris`` collects each
-    box id's IRI term."""
+def boxes(store: Store, iris: dict[str, str] | None = None, subjects: set[str] | None = None) -> list[Box]:
+    """Every physical object with a pose and a size (or those of ``subjects``), sorted by id;
+    ``iris`` collects each box id's IRI term."""
     def prop_rows(p: str) -> dict[str, str]:
         return _best(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
 
     poses, sizes = prop_rows(HAS_POSE), prop_rows(HAS_SIZE)
-    subjects = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
-    candidates = sorted(s for s in poses if s in sizes and s in subjects)
+    only = subjects
+    wsubjects = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
+    candidates = sorted(s for s in poses if s in sizes and s in wsubjects and (only is None or s in only))
     pose_nums = _numbers(store, {poses[s] for s in candidates}, POSE_KEYS)
     size_nums = _numbers(store, {sizes[s] for s in candidates}, SIZE_KEYS)
     out = []
@@ -88,20 +89,34 @@ def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
 
 
 # ---- the write side: computed at assertion time -------------------------------------------
-def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAULT_EPS) -> int:
-    """Recompute the situation from every box and region, with its entailments, and store
-    both packed (see :mod:`store`). Returns the number of computed spatial facts."""
+INCREMENTAL_SHARE = 0.25  # recompute only the changed boxes when they are at most this share of all
+def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAULT_EPS,
+                    changed: set[str] | None = None) -> int:
+    """Compute the situation from every box and region, with its entailments, and store both
+    packed (see :mod:`store`). With ``changed`` (the IRIs just asserted or retracted), and the
+    boxes of the last computation stored, only the changed boxes' relations are recomputed:
+    re-asserting a few moved objects costs in proportion to them. Returns the number of
+    computed spatial facts."""
     import numpy as np
 
     iris: dict[str, str] = {}
-    objs = boxes(store, iris)
-    pairs = relation_pairs(objs, eps)
+    known = store.boxes()
+    meta = store.meta("situation", {}) or {}
+    if changed is not None and known is not None and meta.get("eps") == eps and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
+        box_terms, lo, hi, pairs = _recompute_changed(store, known, changed, eps, iris)
+    else:
+        objs = boxes(store, iris)
+        box_terms = [iris[b.id] for b in objs]
+        lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+        pairs = pairs_of(lo, hi, eps)
+    store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
+    ids = [t.local_name(x) for x in box_terms]
     on = pairs["on"]
-    occupied = occupancy(rects(store, iris), objs, zip(on[0].tolist(), on[1].tolist()), eps)
-    terms = _Terms([iris[b.id] for b in objs])
+    occupied = occupancy(rects(store, iris), ids, lo, hi, zip(on[0].tolist(), on[1].tolist()), eps)
+    terms = _Terms(box_terms)
     blocks = {terms.id(t.pmk(name)): (i, j) for name, (i, j) in pairs.items()}
     if occupied:
-        at = {b.id: k for k, b in enumerate(objs)}
+        at = {b: k for k, b in enumerate(ids)}
         blocks[terms.id(t.pmk("occupies"))] = (np.array([at[o] for o, _ in occupied]),
                                                np.array([terms.id(iris[r]) for _, r in occupied]))
     expansions = {p: property_expansion(tb, terms[p]) for p in blocks}
@@ -120,8 +135,42 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
-    store.set_meta("situation", {"eps": eps, "objects": len(objs), "facts": facts})
+    store.set_meta("situation", {"eps": eps, "objects": len(box_terms), "facts": facts})
     return facts
+
+
+def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: set[str], eps: float, iris: dict[str, str]):
+    """Boxes and relation pairs after ``changed`` moved (or appeared, or went): the stored
+    relations among the others are kept, the changed boxes' are computed against all."""
+    import numpy as np
+
+    old_terms, blob = known
+    old = np.frombuffer(blob, dtype="<f8").reshape(-1, 6)
+    keep = np.array([k for k, x in enumerate(old_terms) if x not in changed], dtype=np.int64)
+    fresh = boxes(store, iris, subjects=changed)
+    for k in keep:  # iris of the kept boxes, for the regions' surfaces
+        iris.setdefault(t.local_name(old_terms[k]), old_terms[k])
+    if fresh:
+        f_lo, f_hi = aabbs(fresh)
+    else:
+        f_lo = f_hi = np.zeros((0, 3))
+    lo = np.concatenate([old[keep, :3], f_lo])
+    hi = np.concatenate([old[keep, 3:], f_hi])
+    box_terms = [old_terms[k] for k in keep] + [iris[b.id] for b in fresh]
+    # the kept facts: both ends kept, renumbered
+    renumber = np.full(len(old_terms), -1, dtype=np.int64)
+    renumber[keep] = np.arange(len(keep))
+    terms, flat = store.situation_ids(G.SITUATION)
+    triples = np.frombuffer(flat.tobytes(), dtype=np.uint32).reshape(-1, 3).astype(np.int64) if len(flat) else np.zeros((0, 3), np.int64)
+    pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps)
+    n_old = len(old_terms)
+    for name in pairs:
+        p = terms.index(t.pmk(name)) if t.pmk(name) in terms else -1
+        rows = triples[(triples[:, 1] == p) & (triples[:, 0] < n_old) & (triples[:, 2] < n_old)]
+        s, o = renumber[rows[:, 0]], renumber[rows[:, 2]]
+        ok = (s >= 0) & (o >= 0)
+        pairs[name] = (np.concatenate([s[ok], pairs[name][0]]), np.concatenate([o[ok], pairs[name][1]]))
+    return box_terms, lo, hi, pairs
 
 
 class _Terms(list):

@@ -82,12 +82,19 @@ def relation_pairs(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[
     inside, above), x and z (left, right), y and z (behind, in front of). So the pairs are
     found by sort-and-sweep on x (and on y for behind), O(N log N + pairs), and only those
     are tested. Small scenes are tested densely, block by block (``dense`` forces either)."""
+    if len(boxes) < 2:
+        return pairs_of(None, None, eps, max_distance, dense)
+    lo, hi = aabbs(boxes, frame)
+    return pairs_of(lo, hi, eps, max_distance, dense)
+
+
+def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None, dense: bool | None = None) -> Pairs:
+    """:func:`relation_pairs` over AABB arrays (N x 3)."""
     import numpy as np
 
-    n = len(boxes)
+    n = 0 if lo is None else len(lo)
     found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
     if n >= 2:
-        lo, hi = aabbs(boxes, frame)
         if dense if dense is not None else n <= _DENSE_UP_TO:
             blocks = ((lo[a:a + _BLOCK, None, :], hi[a:a + _BLOCK, None, :], lo[None], hi[None], a, None)
                       for a in range(0, n, _BLOCK))
@@ -118,6 +125,39 @@ def relation_pairs(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[
     empty = np.zeros(0, dtype=np.int64)
     pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty)
              for name, (i, j) in found.items()}
+    for name, converse in _CONVERSES.items():
+        pairs[name] = pairs[converse][::-1]
+    return pairs
+
+
+def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS) -> Pairs:
+    """The relations between the boxes ``rows`` (indexes, the ones that moved) and every box,
+    both ways, each ordered pair once: O(len(rows) x N), for re-asserting a few objects."""
+    import numpy as np
+
+    rows = np.asarray(rows, dtype=np.int64)
+    n = len(lo)
+    found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
+    moving = np.zeros(n, dtype=bool)
+    moving[rows] = True
+    for start in range(0, len(rows), _BLOCK):
+        r = rows[start:start + _BLOCK]
+        # r against everything, and everything that did not move against r
+        for sub, args in (((r, None), (lo[r, None, :], hi[r, None, :], lo[None], hi[None])),
+                          ((None, r), (lo[:, None, :], hi[:, None, :], lo[None, r], hi[None, r]))):
+            for name, holds in _block(*args, eps):
+                i, j = np.nonzero(holds)
+                if sub[0] is not None:
+                    i = r[i]
+                else:
+                    j = r[j]
+                    keep = ~moving[i]
+                    i, j = i[keep], j[keep]
+                distinct = i != j
+                found[name][0].append(i[distinct])
+                found[name][1].append(j[distinct])
+    empty = np.zeros(0, dtype=np.int64)
+    pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty) for name, (i, j) in found.items()}
     for name, converse in _CONVERSES.items():
         pairs[name] = pairs[converse][::-1]
     return pairs
@@ -207,14 +247,14 @@ class Rect:
     max_y: float
 
 
-def occupancy(rects: Sequence[Rect], boxes: Sequence[Box], on: Iterable[tuple[int, int]],
+def occupancy(rects: Sequence[Rect], ids: Sequence[str], lo, hi, on: Iterable[tuple[int, int]],
               eps: float = DEFAULT_EPS) -> list[tuple[str, str]]:
-    """(object, region) pairs: the object is ``on`` (index pairs into ``boxes``) the region's
-    surface and its XY footprint overlaps the rectangle by more than eps on both x and y."""
-    if not rects or not boxes:
+    """(object, region) pairs: the object is ``on`` (index pairs into ``ids``) the region's
+    surface and its XY footprint (its AABB ``lo``/``hi``) overlaps the rectangle by more than
+    eps on both x and y."""
+    if not rects or not len(ids):
         return []
-    lo, hi = aabbs(boxes)
-    index = {b.id: i for i, b in enumerate(boxes)}
+    index = {b: i for i, b in enumerate(ids)}
     supports: dict[int, list[int]] = {}
     for i, j in on:
         supports.setdefault(j, []).append(i)
@@ -225,5 +265,5 @@ def occupancy(rects: Sequence[Rect], boxes: Sequence[Box], on: Iterable[tuple[in
             ox = min(hi[i][0], rect.max_x) - max(lo[i][0], rect.min_x)
             oy = min(hi[i][1], rect.max_y) - max(lo[i][1], rect.min_y)
             if ox > eps and oy > eps:
-                out.append((boxes[i].id, rect.id))
+                out.append((ids[i], rect.id))
     return sorted(out)

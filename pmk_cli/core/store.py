@@ -55,6 +55,7 @@ PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION, G.TEMP
 Row = tuple[int, str, str, str, str]  # g, s, p, o, src
 SITUATION_SRC = "#situation"
 SITUATION_PARTS = (G.SITUATION, G.INFERRED)
+BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
 
 _DDL = """
 CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
@@ -272,7 +273,7 @@ class Store:
     def count(self, graph: G | None = None) -> int:
         if graph is None:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
-            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation").fetchone()[0]
+            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g >= 0").fetchone()[0]
         else:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
             blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ?",
@@ -288,6 +289,16 @@ class Store:
         into ``terms``."""
         self.conn.execute("INSERT OR REPLACE INTO situation (g, terms, triples) VALUES (?, ?, ?)",
                           (int(graph), json.dumps(list(terms)), triples))
+
+    def set_boxes(self, terms: Sequence[str], aabbs: bytes) -> None:
+        """The AABBs the situation was computed from (little-endian float64 lo x y z, hi x y z
+        per box), so that re-asserting a few objects recomputes only their relations."""
+        self.conn.execute("INSERT OR REPLACE INTO situation (g, terms, triples) VALUES (?, ?, ?)",
+                          (BOXES_ROW, json.dumps(list(terms)), aabbs))
+
+    def boxes(self) -> tuple[list[str], bytes] | None:
+        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ?", (BOXES_ROW,)).fetchone()
+        return (json.loads(row[0]), row[1]) if row else None
 
     def situation_ids(self, graph: G) -> tuple[list[str], array]:
         """(terms, flat index array s0, p0, o0, s1, ...) of one packed part."""
