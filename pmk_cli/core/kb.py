@@ -24,7 +24,7 @@ from pmk_cli.core.resolve import resolve
 from pmk_cli.core import temporal
 from pmk_cli.core.perceive import Interpreter, Options
 from pmk_cli.core.situation import boxes, frame_pose, store_situation
-from pmk_cli.core.store import SITUATION_SRC, G, Store, kb_path
+from pmk_cli.core.store import SITUATION_SRC, G, KBAppeared, Store, kb_path
 from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, View
 
@@ -450,14 +450,17 @@ def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology
         raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
     job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine)
     target = kb_path(path)
-    if target.exists():
-        store = Store.open_write(target)
+    if not target.exists():
         try:
-            return _assert_into(store, job, creating=False)
-        finally:
-            store.close()
-    with Store.create(target) as store:
-        return _assert_into(store, job, creating=True, target=target)
+            with Store.create(target) as store:
+                return _assert_into(store, job, creating=True, target=target)
+        except KBAppeared:  # two first asserts at once: this one goes into what the other made
+            pass
+    store = Store.open_write(target)
+    try:
+        return _assert_into(store, job, creating=False)
+    finally:
+        store.close()
 
 
 @dataclass
@@ -473,12 +476,13 @@ class _Job:
 def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
     """The messages as scenes, with the timeline of what moved, and the perception report."""
     timeline, reports = [], []
+    perceived: list[scenes.Scene] = []
     view = View(view.store, cache=True)  # nothing is written while messages are interpreted
     interpreter = Interpreter(view, _DetectorClasses(view, tb), job.perception)
     for name, messages in job.messages:
         seen = interpreter.read(messages, name, problems)
         if seen.scene:
-            job.scenes.append(seen.scene)
+            perceived.append(seen.scene)
         timeline.extend(seen.timeline)
         reports.append(seen.report)
         for skip in seen.report.skipped:
@@ -488,7 +492,7 @@ def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings
     merged = {"messages": sum(r.messages for r in reports), "detections": sum(r.detections for r in reports),
               "asserted": sum(r.asserted for r in reports), "low_score": sum(r.low_score for r in reports),
               "skipped": [s for r in reports for s in r.skipped]}
-    return timeline, merged
+    return timeline, merged, perceived
 
 
 class _DetectorClasses:
@@ -526,11 +530,12 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         view = View(store)
         problems: list[Problem] = []
         timeline: list = []
-        scene_files = len(job.scenes)
+        all_scenes = list(job.scenes)  # the job may be retried: it is not changed
         if job.messages:
-            timeline, perception = _perceive(view, tb, job, problems, warnings)
+            timeline, perception, perceived = _perceive(view, tb, job, problems, warnings)
+            all_scenes += perceived
         plan: dict[str, list[Triple]] = {}
-        for sc in job.scenes:
+        for sc in all_scenes:
             plan.update(_plan_scene(view, tb, sc, problems))
         if problems:
             raise InputError(problems, hint="fix the listed fields; nothing was written")
@@ -540,7 +545,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
                     if iri not in plan:
                         plan[iri] = [(s, p, o) for g, s, p, o in store.rows_for_subjects([iri, t.kb(f"{src}.pose"), t.kb(f"{src}.size")])
                                      if g == G.ASSERTED]
-        stamped = [sc for sc in job.scenes[:scene_files] if sc.stamp is not None]  # perceived ones are in the timeline
+        stamped = [sc for sc in job.scenes if sc.stamp is not None]  # the perceived ones are in the timeline
         before_iris: dict[str, str] = {}
         before = boxes(store, before_iris) if timeline or stamped else []
         sources = sorted({t.local_name(x) for x in plan})
@@ -566,7 +571,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
                                          for x in ids if t.local_name(x) in by_name}))
             warnings.extend(temporal.record(store, before, after, iris, steps))
     kb_file = str(target if target else store.path)
-    named = {o.id for sc in job.scenes for o in sc.objects}
+    named = {o.id for sc in all_scenes for o in sc.objects}
     asserted = sorted({t.local_name(x) for x in plan} & named)
     return AssertResult(asserted, kb_file, facts, warnings, perception)
 

@@ -7,6 +7,7 @@ them: commands that read the knowledge base never come here.
 from __future__ import annotations
 
 import hashlib
+import re
 import importlib.resources
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -55,6 +56,9 @@ def bundled_sources(names: Iterable[str] = BUNDLED) -> list[Source]:
 
 
 def read_source(path: str) -> Source:
+    if "://" in path:
+        raise OntologyError(f"{path}: pmk reads ontology files, it does not fetch URLs",
+                            hint="download the file and pass its path (owl:imports are never fetched either)")
     file = Path(path)
     try:
         data = file.read_bytes()
@@ -118,9 +122,37 @@ def graph_of(triples: Iterable[Triple]):  # -> rdflib.Graph
     return graph
 
 
+_ENTITY = re.compile(rb"<!ENTITY\s+(%\s*)?[^\s>]+\s+(SYSTEM|PUBLIC|\"[^\"]*\"|'[^']*')", re.I)
+
+
+def _unsafe_entities(data: bytes) -> str | None:
+    """Why the file's DTD entities are refused, or None. rdflib's RDF/XML parser expands them:
+    nested ones grow exponentially (a nine-level "billion laughs" file kept it busy for over a
+    minute) and external ones read other files. Plain namespace shorthands, as Protege writes
+    (<!ENTITY owl "http://www.w3.org/2002/07/owl#">), are kept: they expand linearly."""
+    if b"<!ENTITY" not in data and b"<!entity" not in data:
+        return None
+    found = list(_ENTITY.finditer(data))
+    if len(found) != len(re.findall(rb"<!ENTITY", data, re.I)):
+        return "an entity declaration pmk cannot check"
+    for m in found:
+        if m.group(1):
+            return "a parameter entity"
+        value = m.group(2)
+        if value.upper() in (b"SYSTEM", b"PUBLIC"):
+            return "an external entity (SYSTEM or PUBLIC)"
+        if b"&" in value or b"%" in value:
+            return "an entity that refers to other entities"
+    return None
+
+
 def parse(source: Source):  # -> rdflib.Graph
     import rdflib
 
+    why = _unsafe_entities(source.data) if source.fmt == "xml" else None
+    if why:
+        raise OntologyError(f"{source.name}: {why} in the DTD is not accepted",
+                            hint="expand the entities in the file, or export it as Turtle")
     graph = rdflib.Graph()
     try:
         graph.parse(data=source.data, format=source.fmt)

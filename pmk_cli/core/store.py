@@ -30,11 +30,15 @@ import sqlite3
 import sys
 from array import array
 from collections.abc import Iterable, Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from enum import IntEnum
 from pathlib import Path
 
 from pmk_cli.core.errors import KBError
+
+
+class KBAppeared(KBError):
+    """Another process created the knowledge base first: retry on the existing one."""
 
 SCHEMA_VERSION = 3
 
@@ -73,7 +77,58 @@ CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEF
 """
 
 DEFAULT_KB = "pmk.kb"
-LOCK_TIMEOUT_S = 30.0
+LOCK_TIMEOUT_S = float(os.environ.get("PMK_LOCK_TIMEOUT", "30"))
+
+
+_HELD: dict[str, int] = {}  # locks this process holds (a transaction inside a locked create)
+
+
+@contextmanager
+def write_lock(kb: Path) -> Iterator[None]:
+    """One writer at a time, across processes: an fcntl lock on ``<kb>.lock``, waited for at
+    most LOCK_TIMEOUT_S; the holder writes who it is there, so a timeout can say who holds it.
+    (SQLite's own lock would serialise writers too, but cannot say who holds it.)"""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: SQLite's lock alone
+        yield
+        return
+    import sys
+    import time
+
+    lock = kb.with_name(kb.name + ".lock")
+    key = str(lock.resolve())
+    if _HELD.get(key):
+        _HELD[key] += 1
+        try:
+            yield
+        finally:
+            _HELD[key] -= 1
+        return
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        deadline = time.monotonic() + LOCK_TIMEOUT_S
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() > deadline:
+                    holder = os.pread(fd, 1000, 0).decode("utf-8", errors="replace").strip() or "another process"
+                    raise KBError(f"{kb} is being written by {holder}; gave up after {LOCK_TIMEOUT_S:g} s",
+                                  hint="wait for it to finish (PMK_LOCK_TIMEOUT sets the wait), or stop that process") from None
+                time.sleep(0.02)
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"pid {os.getpid()} ({' '.join(sys.argv[:3])}) since {time.strftime('%H:%M:%S')}".encode(), 0)
+        _HELD[key] = 1
+        try:
+            yield
+        finally:
+            _HELD.pop(key, None)
+            os.ftruncate(fd, 0)
+            fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
 
 
 def kb_path(path: str | os.PathLike[str] | None) -> Path:
@@ -85,11 +140,11 @@ def kb_path(path: str | os.PathLike[str] | None) -> Path:
 class Store:
     """One open knowledge base file."""
 
-    def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool) -> None:
+    def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool, lock: bool = True) -> None:
         self.conn = conn
         self.path = path
         self.writable = writable
-
+        self.lock = lock  # False while it is a private temporary file being created
     # ---- opening ----------------------------------------------------------------------
     @classmethod
     def open_read(cls, path: Path) -> Store:
@@ -129,14 +184,14 @@ class Store:
         conn = sqlite3.connect(tmp, isolation_level=None)
         try:
             conn.executescript(_DDL)
-            store = cls(conn, Path(tmp), writable=True)
+            store = cls(conn, Path(tmp), writable=True, lock=False)
             store.set_meta("schema_version", SCHEMA_VERSION)
             yield store
             conn.close()
             with open(tmp, "rb+") as handle:
                 os.fsync(handle.fileno())
             if path.exists():
-                raise KBError(f"{path} appeared while it was being created; nothing was changed")
+                raise KBAppeared(f"{path} appeared while it was being created; nothing was changed")
             os.replace(tmp, path)
             store.path = path
         finally:
@@ -161,18 +216,19 @@ class Store:
     def transaction(self) -> Iterator[None]:
         """All or nothing: BEGIN IMMEDIATE takes the write lock up front (waiting at most
         LOCK_TIMEOUT_S), so two writers never interleave."""
-        try:
-            self.conn.execute("BEGIN IMMEDIATE")
-        except sqlite3.OperationalError as exc:
-            raise KBError(f"{self.path} is locked by another pmk process ({exc})",
-                          hint="wait for it to finish and try again") from None
-        try:
-            yield
-        except BaseException:
-            self.conn.execute("ROLLBACK")
-            raise
-        else:
-            self.conn.execute("COMMIT")
+        with write_lock(self.path) if self.lock else nullcontext():
+            try:
+                self.conn.execute("BEGIN IMMEDIATE")
+            except sqlite3.OperationalError as exc:
+                raise KBError(f"{self.path} is locked by another process ({exc})",
+                              hint="wait for it to finish and try again") from None
+            try:
+                yield
+            except BaseException:
+                self.conn.execute("ROLLBACK")
+                raise
+            else:
+                self.conn.execute("COMMIT")
 
     # ---- meta -------------------------------------------------------------------------
     def meta(self, key: str, default: object = None) -> object:
