@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pmk_cli.core import terms as t
-from pmk_cli.core.situation import stored_facts
+from pmk_cli.core.situation import stored_facts, stored_occupancy
 from pmk_cli.core.world import World
 
 OCCUPIES = t.pmk("occupies")
@@ -71,6 +71,9 @@ def occupants(world: World) -> dict[str, list[str]]:
 
 def _occupants(world: World) -> dict[str, list[str]]:
     out: dict[str, list[str]] = {}
-    for s, _p, o in stored_facts(world.store, {OCCUPIES}):
+    pairs = stored_occupancy(world.store)
+    if pairs is None:
+        pairs = [(s, o) for s, _p, o in stored_facts(world.store, {OCCUPIES})]
+    for s, o in pairs:
         out.setdefault(t.local_name(o), []).append(t.local_name(s))
     return {r: sorted(objs) for r, objs in out.items()}

@@ -144,7 +144,7 @@ def _location(world: World, term: str, occupied_by: dict[str, list[str]]) -> str
     regions = sorted(r for r, objs in occupied_by.items() if name in objs)
     if regions:
         return regions[0]
-    facts = world.memo("in-on", lambda: stored_facts(world.store, {INSIDE, ON}))
+    facts = stored_facts(world.store, {INSIDE, ON}, subject=term)
     for rel in (INSIDE, ON):
         holders = sorted(t.local_name(o) for s, p, o in facts if s == term and p == rel)
         if holders:

@@ -82,7 +82,7 @@ def query_perception(path: KB, robot: str | None = None, obj: str | None = None,
         described = [(s, _describe(world, s)) for s in sensors]
         target = world.resolve(obj) if obj else None
         if target:
-            above = {(s, o) for s, _p, o in stored_facts(world.store, {ABOVE})}
+            above = {(s, o) for s, _p, o in stored_facts(world.store, {ABOVE}, subject=target)}
             kept = []
             for s, d in described:
                 why = _why_not(world, s, d, target, above)

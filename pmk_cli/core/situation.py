@@ -136,6 +136,7 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
     store.set_meta("situation", {"eps": eps, "objects": len(box_terms), "facts": facts})
+    store.set_meta("occupancy", sorted([iris[o], iris[r]] for o, r in occupied))  # small, read without the blob
     return facts
 
 
@@ -209,16 +210,34 @@ def _pack(terms: _Terms, keys) -> bytes:
     return flat.astype("<u4").tobytes()
 
 
-def stored_facts(store: Store, predicates: set[str]) -> list[tuple[str, str, str]]:
+def stored_facts(store: Store, predicates: set[str], subject: str | None = None) -> list[tuple[str, str, str]]:
     """The stored situation's (s, p, o) terms for the given predicate terms (computed and
-    entailed parts alike), without unpacking the rest."""
+    entailed parts alike); with ``subject``, only that subject's run of each part is read
+    (the parts are sorted by subject), so the answer costs no more on a huge scene."""
     out: list[tuple[str, str, str]] = []
     for graph in (G.SITUATION, G.INFERRED):
         terms, flat = store.situation_ids(graph)
         want = {k for k, term in enumerate(terms) if term in predicates}
-        if want:
-            out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in want)
+        if not want:
+            continue
+        lo, hi = _run(terms, flat, subject) if subject else (0, len(flat) // 3)
+        part = flat[3 * lo:3 * hi]
+        out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in want)
     return out
+
+
+def _run(terms: list[str], flat, subject: str) -> tuple[int, int]:
+    """The triple range [lo, hi) of ``subject`` in a packed part sorted by subject index."""
+    n = len(flat) // 3
+    sid = {term: k for k, term in enumerate(terms)}.get(subject, -1)
+    lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
+    return lo, bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
+
+
+def stored_occupancy(store: Store) -> list[tuple[str, str]] | None:
+    """(object, region) IRI terms of the stored occupancy; None for a KB that predates it."""
+    rows = store.meta("occupancy")
+    return None if rows is None else [(o, r) for o, r in rows]  # type: ignore[union-attr]
 
 
 # ---- the read side: `pmk query spatial` -----------------------------------------------------
@@ -242,11 +261,8 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
             terms, flat = store.situation_ids(G.SITUATION)
             names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
-            lo, hi = 0, len(flat) // 3
-            if subject:  # the triples are sorted by subject index: read only that subject's run
-                sid = {term: k for k, term in enumerate(terms)}.get(want[subject], -1)
-                lo = bisect.bisect_left(range(hi), sid, key=lambda k: flat[3 * k])
-                hi = bisect.bisect_right(range(hi), sid, lo=lo, key=lambda k: flat[3 * k])
+            # the triples are sorted by subject index: with --subject, read only that subject's run
+            lo, hi = _run(terms, flat, want[subject]) if subject else (0, len(flat) // 3)
             part = flat[3 * lo:3 * hi]
             facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in names]
         else:
