@@ -8,7 +8,7 @@ under its own IRI (store.GRAPH_IRI) for those who want to see what was asserted 
 
 from __future__ import annotations
 
-from collections import defaultdict
+import re
 
 from pmk_cli.core.errors import UsageError
 from pmk_cli.core.results import Result, Table
@@ -18,27 +18,35 @@ from pmk_cli.core.world import KB, opened
 UNION = "https://w3id.org/pmk/graph/union"
 
 
-def _nquads(store: Store) -> str:
+def _nquads(store: Store, named: bool = True) -> str:
+    """The KB as N-Quads: the union graph (one value per single-valued property) and, when
+    ``named``, every named graph too. The union is loaded as the default graph, not computed
+    by the engine, because it must hide the class defaults an instance's own value replaced."""
     single = set(store.meta("single_valued", []))
-    rank = {g: i for i, g in enumerate(PRECEDENCE)}
-    best: dict[tuple[str, str], int] = defaultdict(lambda: 99)
+    rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
+    best: dict[tuple[str, str], int] = {}
     rows = list(store.all_rows())
     for g, s, p, o in rows:
         if p in single:
-            best[(s, p)] = min(best[(s, p)], rank[G(g)])
-    lines = []
-    for g, s, p, o in rows:
-        lines.append(f"{s} {p} {o} <{GRAPH_IRI[G(g)]}> .")
-        if p not in single or rank[G(g)] == best[(s, p)]:
-            lines.append(f"{s} {p} {o} <{UNION}> .")
+            key, r = (s, p), rank[g]
+            if r < best.get(key, 99):
+                best[key] = r
+    union = f"<{UNION}> ."
+    lines = [f"{s} {p} {o} {union}" for g, s, p, o in rows if p not in single or rank[g] == best[(s, p)]]
+    if named:
+        iris = {int(g): f"<{GRAPH_IRI[g]}> ." for g in G}
+        lines.extend(f"{s} {p} {o} {iris[g]}" for g, s, p, o in rows)
     return "\n".join(lines)
 
 
-def _graph(store: Store):
+_NAMES_GRAPHS = re.compile(r"\b(GRAPH|FROM)\b", re.I)
+
+
+def _graph(store: Store, named: bool):
     import pyoxigraph as ox
 
     graph = ox.Store()
-    graph.load(_nquads(store).encode(), format=ox.RdfFormat.N_QUADS)
+    graph.load(_nquads(store, named).encode(), format=ox.RdfFormat.N_QUADS)
     return graph
 
 
@@ -46,7 +54,9 @@ def query_sparql(path: KB, query: str) -> Result:
     import pyoxigraph as ox
 
     with opened(path) as world:
-        graph = world.memo("oxigraph", lambda: _graph(world.store))  # loaded once per open KB
+        # The named graphs only for a query that names graphs: half the loading otherwise.
+        named = bool(_NAMES_GRAPHS.search(query))
+        graph = world.memo(("oxigraph", named), lambda: _graph(world.store, named))  # loaded once per open KB
     try:
         answer = graph.query(query, default_graph=ox.NamedNode(UNION),
                              named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])
