@@ -79,15 +79,29 @@ def main():
         kb = tmp / "cs.kb"
         subprocess.run(PMK + ["assert", str(ROOT / "scenes/serve-wineglass.yaml"), "--kb", str(kb)], check=True,
                        stdout=subprocess.DEVNULL, env=ENV)
-        a, b = alternate(PMK + ["query", "spatial", "--json", "--kb", str(kb)], [sys.executable, "-c", "import rdflib, numpy"], 15)
-        rows.append(("query spatial --json (serve-wineglass)", a, "python -c 'import rdflib, numpy'", b, "<= 0.75"))
+        base = [sys.executable, "-c", "import rdflib, numpy"]
+        for label, args in (("query spatial --json", ["query", "spatial"]), ("query features can01 --json", ["query", "features", "can01"]),
+                            ("feasible can01 --json", ["feasible", "can01"]), ("reach wineglass01 --json", ["reach", "wineglass01"])):
+            a, b = alternate(PMK + args + ["--json", "--kb", str(kb)], base, 11)
+            rows.append((f"{label} (serve-wineglass)", a, "python -c 'import rdflib, numpy'", b, "<= 0.6"))
+        if IEEE.is_dir():
+            ieee_kb = tmp / "ieee.kb"
+            subprocess.run(PMK + ["kb", "init", "--kb", str(ieee_kb)] + [x for f in sorted(IEEE.glob("*.owl")) for x in ("--ontology", str(f))],
+                           check=True, stdout=subprocess.DEVNULL, env=ENV)
+            subprocess.run(PMK + ["assert", str(ROOT / "scenes/serve-wineglass.yaml"), "--kb", str(ieee_kb)], check=True,
+                           stdout=subprocess.DEVNULL, env=ENV)
+            query = "SELECT ?r WHERE { ?r a <http://purl.org/ieee1872-owl/cora-bare#Robot> }"
+            a, b = alternate(PMK + ["query", "sparql", query, "--json", "--kb", str(ieee_kb)], base, 11)
+            rows.append(("query sparql, IEEE 1872 union KB", a, "python -c 'import rdflib, numpy'", b, "<= 0.6"))
+            rows.append(("query sparql, IEEE 1872 union KB", a, "SWI-Prolog semweb, the issue's figure", 0.23, "beat it"))
         rows.append(assert_row(tmp, "bundled ontology", [], quick))
         if IEEE.is_dir():
             ieee = [a for f in sorted(IEEE.glob("*.owl")) for a in ("--ontology", str(f))]
             rows.append(assert_row(tmp, "+ IEEE 1872 union", ieee, quick))
     print(f"{'measure':44} {'pmk':>9} {'baseline':>9} {'ratio':>7}  goal     baseline")
+    rows = [(n, a, base, b, goal.replace(">= 50x", ">= 50x (issue 2), >= 100x (issue 6)")) for n, a, base, b, goal in rows]
     for name, a, base, b, goal in rows:
-        ratio = f"{a / b:7.3f}" if goal.startswith("<") else f"{b / a:6.1f}x"
+        ratio = f"{a / b:7.3f}" if goal.startswith("<") or goal == "beat it" else f"{b / a:6.1f}x"
         print(f"{name:44} {a * 1000:7.0f}ms {b * 1000:7.0f}ms {ratio:>7}  {goal:8} {base}")
 
 

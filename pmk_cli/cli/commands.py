@@ -194,3 +194,46 @@ def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None):
     done = init_kb(kb, ontology or [], progress)
     data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
     return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])
+
+
+@kb_app.command("check")
+@command
+def kb_check(kb: KbOpt = None):
+    """Verify the knowledge base: SQLite integrity, schema, asserted individuals, packed situation (exit 1 if damaged).
+
+    Example: pmk kb check --kb lab.kb
+    """
+    from pmk_cli.core.backup import check_kb
+
+    return check_kb(kb)
+
+
+@kb_app.command("export")
+@command
+def kb_export(
+    out: Annotated[Optional[str], typer.Option("--out", "-O", metavar="FILE", help="Write here (atomically) instead of stdout.")] = None,
+    fmt: Annotated[str, typer.Option("--format", help="nquads or trig.")] = "nquads",
+    kb: KbOpt = None,
+):
+    """Back the knowledge base up as N-Quads (or TriG): ontology, closure, asserted, inferred, episodes.
+
+    Example: pmk kb export --out lab.nq
+    """
+    from pmk_cli.core.backup import export_kb
+
+    return export_kb(kb, out, fmt)
+
+
+@kb_app.command("import")
+@command
+def kb_import(
+    source: Annotated[str, typer.Argument(metavar="FILE", help="A file written by `pmk kb export` (N-Quads).")],
+    kb: KbOpt = None,
+):
+    """Restore a backup into a new knowledge base (--kb must not exist); the situation is recomputed.
+
+    Example: pmk kb import lab.nq --kb restored.kb
+    """
+    from pmk_cli.core.backup import import_kb
+
+    return import_kb(kb, source)

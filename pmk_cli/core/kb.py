@@ -181,7 +181,7 @@ def _kind(tb: TBox, types: set[str]) -> str | None:
         return None
     for root in ("Actor", "Sensor", "Workspace", "Action", "Feature", "ContextReasoning"):
         if t.pmk(root) in types:
-            return root
+            return f"{'an' if root[0] in 'AEIOU' else 'a'} {root}"
     return "something outside the WSubject branch"
 
 
@@ -241,7 +241,7 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
         if known:
             kind = _kind(tb, old_types)
             if kind:
-                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names a {kind} "
+                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names {kind} "
                                         f"({', '.join(sorted(t.local_name(c) for c in view.asserted_types(x)))}); choose another id"))
                 continue
         cls = None

@@ -7,18 +7,22 @@ so that `pmk query spatial` is a read. Bulk SQL here: one query per property, no
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import bisect
 from collections import defaultdict
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError, UsageError
-from pmk_cli.core.reasoner import Context, entail, property_expansion
 from pmk_cli.core.results import Result, Table
 from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, aabbs, occupancy, pairs_against, pairs_of
 from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store
-from pmk_cli.core.tbox import TBox
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
 from pmk_cli.core.world import KB, opened
+
+if TYPE_CHECKING:  # the reasoner is the write path's: not imported by a read
+    from pmk_cli.core.reasoner import Context
+    from pmk_cli.core.tbox import TBox
 
 PLACEMENT_REGION = t.pmk("PlacementRegion")
 ON_SURFACE = t.pmk("onSurface")
@@ -98,6 +102,8 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     re-asserting a few moved objects costs in proportion to them. Returns the number of
     computed spatial facts."""
     import numpy as np
+
+    from pmk_cli.core.reasoner import entail, property_expansion
 
     iris: dict[str, str] = {}
     known = store.boxes()

@@ -152,6 +152,8 @@ class Store:
             raise KBError(f"no knowledge base at {path}",
                           hint="create it with `pmk assert SCENE.yaml` (or `pmk kb init`), "
                                "or point --kb / PMK_KB at an existing one")
+        if Path(f"{path}-journal").exists():
+            cls._recover(path)
         try:
             conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S,
                                    isolation_level=None)
@@ -161,6 +163,19 @@ class Store:
             raise KBError(f"{path} is not a pmk knowledge base ({exc})",
                           hint="pass --kb with the path of a knowledge base made by pmk") from None
         return store
+
+    @staticmethod
+    def _recover(path: Path) -> None:
+        """A writer was killed mid-transaction and left a hot journal: a read-only connection
+        cannot roll it back, so roll it back here (under the write lock), restoring the state
+        before that write."""
+        with write_lock(path):
+            try:
+                conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
+                conn.execute("SELECT COUNT(*) FROM meta").fetchone()  # any read rolls a hot journal back
+                conn.close()
+            except sqlite3.DatabaseError:
+                pass  # not ours to mend; the open below says what is wrong
 
     @classmethod
     def open_write(cls, path: Path) -> Store:

@@ -153,3 +153,20 @@ def lexical(term: str) -> str:
     if is_literal(term):
         return literal_parts(term)[0]
     return term
+
+
+_TERM = re.compile(r'\s*(<[^>\s]*>|_:[^\s]+|"(?:[^"\\]|\\.)*"(?:@[A-Za-z0-9-]+|\^\^<[^>\s]*>)?)')
+
+
+def split_nquad(line: str) -> tuple[str, str, str, str]:
+    """(s, p, o, graph) terms of one N-Quads line, as pmk writes them; ValueError otherwise."""
+    out, pos = [], 0
+    for _ in range(4):
+        m = _TERM.match(line, pos)
+        if not m:
+            raise ValueError(f"no term at column {pos + 1}")
+        out.append(m.group(1))
+        pos = m.end()
+    if line[pos:].strip() != ".":
+        raise ValueError("a line ends with ' .'")
+    return out[0], out[1], out[2], out[3]
