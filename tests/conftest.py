@@ -15,6 +15,10 @@ SCENES = files("pmk_cli.scenes")
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 IEEE = SHARED / "data" / "ieee1872-owl"
 GOLDEN = Path(__file__).parent / "golden"
+# the prefixes of the small test ontologies written inline
+PREFIXES = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
+@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
+"""
 
 
 @pytest.fixture(scope="session")

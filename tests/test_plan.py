@@ -4,7 +4,7 @@ plan and its reasons, and a second, independent reading of the PDDL."""
 import importlib.util
 
 import pytest
-from conftest import Run
+from conftest import PREFIXES, Run
 
 from pmk_cli.core import pddl, planners
 from pmk_cli.core.world import opened
@@ -64,9 +64,7 @@ def test_serve_coffee_plan_is_the_papers(run, scene_file, planner):
     _check(run.kb, "serveCan", "cup01", "PR5", result["plan"])
 
 
-HEAVY = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
-@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
-@prefix ex: <https://example.org/heavy#> .
+HEAVY = PREFIXES + """@prefix ex: <https://example.org/heavy#> .
 ex:PaintCan a owl:Class ; rdfs:subClassOf ioc:Can , [ a owl:Restriction ; owl:onProperty pmk:mass ; owl:hasValue 3.0 ] .
 """
 

@@ -6,7 +6,7 @@ import os
 from pathlib import Path
 
 import pytest
-from conftest import GOLDEN, Run, golden
+from conftest import PREFIXES, GOLDEN, Run, golden
 
 ROBOT2 = Path(__file__).parent / "data" / "single-arm-robot.ttl"
 ARMS = ("yumi_left_arm", "yumi_right_arm")
@@ -124,9 +124,7 @@ def test_a_second_robot_from_an_ontology_file_gets_its_own_answers(run, scene_fi
         {"wristCam": ("ur5e_arm", "PointCloudSegmentation"), "fixedCam": (None, "FixedCamNode")}
 
 
-HEAVY = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
-@prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
-@prefix ex: <https://example.org/heavy#> .
+HEAVY = PREFIXES + """@prefix ex: <https://example.org/heavy#> .
 ex:SoupCup a owl:Class ; rdfs:subClassOf ioc:Cup , [ a owl:Restriction ; owl:onProperty pmk:contentMass ; owl:hasValue 0.45 ] .
 """
 

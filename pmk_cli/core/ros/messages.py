@@ -111,13 +111,18 @@ def _pose(d: object, field: str) -> tuple[Vec3, Quat]:
     return _vec(d, "position", field), _quat(d, "orientation", field)  # type: ignore[return-value]
 
 
+def _array(msg: dict, key: str) -> tuple[object, str, list]:
+    """(header, its frame, the list under ``key``) of an array message."""
+    header = _field(msg, "header", {})
+    items = _get(msg, key, "")
+    if not isinstance(items, list):
+        raise Bad(key, "must be a list")
+    return header, _frame(header, "header"), items
+
+
 def alvar(msg: dict, source: str, index: int) -> Message:
     """ar_track_alvar_msgs/AlvarMarkers: markers[].id, .confidence, .pose (PoseStamped)."""
-    header = _field(msg, "header", {})
-    frame = _frame(header, "header")
-    markers = _get(msg, "markers", "")
-    if not isinstance(markers, list):
-        raise Bad("markers", "must be a list")
+    header, frame, markers = _array(msg, "markers")
     out = []
     for k, m in enumerate(markers):
         f = f"markers[{k}]"
@@ -136,11 +141,7 @@ def alvar(msg: dict, source: str, index: int) -> Message:
 def apriltag(msg: dict, source: str, index: int) -> Message:
     """apriltag_ros/AprilTagDetectionArray (ROS 1): detections[].id and .size are lists (a
     bundle has several), .pose a PoseWithCovarianceStamped in the camera's optical frame."""
-    header = _field(msg, "header", {})
-    frame = _frame(header, "header")
-    dets = _get(msg, "detections", "")
-    if not isinstance(dets, list):
-        raise Bad("detections", "must be a list")
+    header, frame, dets = _array(msg, "detections")
     out = []
     for k, d in enumerate(dets):
         f = f"detections[{k}]"
@@ -158,11 +159,7 @@ def apriltag(msg: dict, source: str, index: int) -> Message:
 def detection3d(msg: dict, source: str, index: int) -> Message:
     """vision_msgs/Detection3DArray (ROS 2): results[].hypothesis.class_id / .score, bbox.center
     (a Pose) and bbox.size, in the header's frame; the best-scoring hypothesis names the class."""
-    header = _field(msg, "header", {})
-    frame = _frame(header, "header")
-    dets = _get(msg, "detections", "")
-    if not isinstance(dets, list):
-        raise Bad("detections", "must be a list")
+    header, frame, dets = _array(msg, "detections")
     out = []
     for k, d in enumerate(dets):
         f = f"detections[{k}]"
