@@ -246,3 +246,17 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb):
     assert Run(kb).json("query", "spatial") == Run(fresh).json("query", "spatial")
     assert Run(kb).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }") == \
         Run(fresh).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }")
+
+
+def test_situation_stored_in_chunks_reads_the_same(run, scene_file, monkeypatch):
+    """Chunks of 7 triples: every subject's run crosses chunk borders somewhere."""
+    from pmk_cli.core import store
+
+    monkeypatch.setattr(store, "CHUNK", 7)
+    run("assert", scene_file("serve-wineglass"))
+    every = run.json("query", "spatial")
+    assert len(every) > 21
+    for name in ("box01", "can01", "mainTable", "smallTable", "wineglass01"):
+        assert run.json("query", "spatial", "--subject", name) == [f for f in every if f["subject"] == name]
+    assert run.json("query", "placement", "wineglass01")["regions"][1]["occupied_by"] == ["can01"]
+    assert run.json("query", "perception", "--object", "wineglass01")["sensors"][0]["sensor"] == "fixedCam"

@@ -222,7 +222,7 @@ def stored_facts(store: Store, predicates: set[str], subject: str | None = None)
     (the parts are sorted by subject), so the answer costs no more on a huge scene."""
     out: list[tuple[str, str, str]] = []
     for graph in (G.SITUATION, G.INFERRED):
-        terms, flat = store.situation_ids(graph)
+        terms, flat = _part(store, graph, subject)
         want = {k for k, term in enumerate(terms) if term in predicates}
         if not want:
             continue
@@ -230,6 +230,15 @@ def stored_facts(store: Store, predicates: set[str], subject: str | None = None)
         part = flat[3 * lo:3 * hi]
         out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in want)
     return out
+
+
+def _part(store: Store, graph: G, subject: str | None):
+    """A packed part, or only the chunks that can hold ``subject``'s triples."""
+    if subject is None:
+        return store.situation_ids(graph)
+    terms = store.situation_terms(graph) or []
+    sid = {term: k for k, term in enumerate(terms)}.get(subject)
+    return (terms, store.flat_ids([])) if sid is None else store.situation_chunks(graph, sid)
 
 
 def _run(terms: list[str], flat, subject: str) -> tuple[int, int]:
@@ -265,7 +274,7 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
         want = {name: view.resolve(name) for name in (subject, obj) if name}
         stored = store.meta("situation", {}) or {}
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
-            terms, flat = store.situation_ids(G.SITUATION)
+            terms, flat = _part(store, G.SITUATION, want[subject] if subject else None)
             names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
             # the triples are sorted by subject index: with --subject, read only that subject's run
             lo, hi = _run(terms, flat, want[subject]) if subject else (0, len(flat) // 3)

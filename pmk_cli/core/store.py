@@ -16,8 +16,10 @@ and a standard-library import of a few milliseconds. Terms are N-Triples strings
 
 The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
 for 1,000 objects), so it is not stored as rows: each part (the computed facts, and their
-entailments, which belong to INFERRED) is one blob of little-endian uint32 (s, p, o) indexes
-into a term list. Writing it costs milliseconds instead of seconds, and readers expand it
+entailments, which belong to INFERRED) is little-endian uint32 (s, p, o) indexes into a term
+list, sorted by subject and cut into chunks of CHUNK triples (each row knows its first
+subject), so a question about one subject reads one chunk and no blob nears SQLite's 1 GB
+limit. Writing it costs milliseconds instead of seconds, and readers expand it
 without numpy (:mod:`array`). The whole-graph reads (graph_rows, all_rows, count) see it as
 ordinary quads; the per-node look-ups do not, as nothing per node needs the situation.
 """
@@ -40,7 +42,7 @@ from pmk_cli.core.errors import KBError
 class KBAppeared(KBError):
     """Another process created the knowledge base first: retry on the existing one."""
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 
 class G(IntEnum):
@@ -60,6 +62,7 @@ Row = tuple[int, str, str, str, str]  # g, s, p, o, src
 SITUATION_SRC = "#situation"
 SITUATION_PARTS = (G.SITUATION, G.INFERRED)
 BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
+CHUNK = 1 << 20  # triples per stored chunk of a packed part (12 MB)
 
 _DDL = """
 CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
@@ -68,7 +71,8 @@ CREATE INDEX quads_sp ON quads (s, p);
 CREATE INDEX quads_po ON quads (p, o);
 CREATE INDEX quads_gsrc ON quads (g, src);
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE situation (g INTEGER PRIMARY KEY, terms TEXT NOT NULL, triples BLOB NOT NULL);
+CREATE TABLE situation (g INTEGER NOT NULL, chunk INTEGER NOT NULL, first INTEGER NOT NULL,
+                        terms TEXT NOT NULL, triples BLOB NOT NULL, PRIMARY KEY (g, chunk));
 CREATE TABLE episodes (id INTEGER PRIMARY KEY AUTOINCREMENT, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
                        start REAL NOT NULL, "end" REAL);
 CREATE INDEX episodes_open ON episodes ("end");
@@ -357,32 +361,58 @@ class Store:
     # ---- the situation's packed parts -------------------------------------------------
     def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
         """Replace one packed part: ``triples`` is little-endian uint32 (s, p, o) indexes
-        into ``terms``."""
-        self.conn.execute("INSERT OR REPLACE INTO situation (g, terms, triples) VALUES (?, ?, ?)",
-                          (int(graph), json.dumps(list(terms)), triples))
+        into ``terms``, sorted by subject."""
+        self.conn.execute("DELETE FROM situation WHERE g = ?", (int(graph),))
+        size = CHUNK * 12
+        rows = [(int(graph), k, int.from_bytes(triples[at:at + 4], "little"), json.dumps(list(terms)) if k == 0 else "",
+                 triples[at:at + size]) for k, at in enumerate(range(0, len(triples), size))]
+        self.conn.executemany("INSERT INTO situation (g, chunk, first, terms, triples) VALUES (?, ?, ?, ?, ?)",
+                              rows or [(int(graph), 0, 0, json.dumps(list(terms)), b"")])
 
     def set_boxes(self, terms: Sequence[str], aabbs: bytes) -> None:
         """The AABBs the situation was computed from (little-endian float64 lo x y z, hi x y z
         per box), so that re-asserting a few objects recomputes only their relations."""
-        self.conn.execute("INSERT OR REPLACE INTO situation (g, terms, triples) VALUES (?, ?, ?)",
+        self.conn.execute("INSERT OR REPLACE INTO situation (g, chunk, first, terms, triples) VALUES (?, 0, 0, ?, ?)",
                           (BOXES_ROW, json.dumps(list(terms)), aabbs))
 
     def boxes(self) -> tuple[list[str], bytes] | None:
-        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ?", (BOXES_ROW,)).fetchone()
+        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ? AND chunk = 0", (BOXES_ROW,)).fetchone()
         return (json.loads(row[0]), row[1]) if row else None
+
+    def situation_terms(self, graph: G) -> list[str] | None:
+        row = self.conn.execute("SELECT terms FROM situation WHERE g = ? AND chunk = 0", (int(graph),)).fetchone()
+        return None if row is None else json.loads(row[0])
+
+    @staticmethod
+    def flat_ids(blobs: Iterable[bytes]) -> array:
+        flat = array("I")
+        if flat.itemsize != 4:  # pragma: no cover - every platform CPython supports has 4-byte unsigned int
+            flat = array("L")
+        for blob in blobs:
+            flat.frombytes(blob)
+        if sys.byteorder == "big":  # pragma: no cover
+            flat.byteswap()
+        return flat
 
     def situation_ids(self, graph: G) -> tuple[list[str], array]:
         """(terms, flat index array s0, p0, o0, s1, ...) of one packed part."""
-        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ?", (int(graph),)).fetchone()
-        flat = array("I")
-        if row is None:
-            return [], flat
-        if flat.itemsize != 4:  # pragma: no cover - every platform CPython supports has 4-byte unsigned int
-            flat = array("L")
-        flat.frombytes(row[1])
-        if sys.byteorder == "big":  # pragma: no cover
-            flat.byteswap()
-        return json.loads(row[0]), flat
+        terms = self.situation_terms(graph)
+        if terms is None:
+            return [], self.flat_ids([])
+        blobs = (r[0] for r in self.conn.execute("SELECT triples FROM situation WHERE g = ? ORDER BY chunk", (int(graph),)))
+        return terms, self.flat_ids(blobs)
+
+    def situation_chunks(self, graph: G, subject: int) -> tuple[list[str], array]:
+        """(terms, flat indexes) of the chunks that can hold ``subject``'s triples (a term
+        index): the last chunk starting before it, and those starting with it."""
+        terms = self.situation_terms(graph)
+        if terms is None:
+            return [], self.flat_ids([])
+        start = self.conn.execute("SELECT COALESCE(MAX(chunk), 0) FROM situation WHERE g = ? AND first < ?",
+                                  (int(graph), subject)).fetchone()[0]
+        blobs = (r[0] for r in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= ? AND first <= ? "
+                                                 "ORDER BY chunk", (int(graph), start, subject)))
+        return terms, self.flat_ids(blobs)
 
     def situation_triples(self, graph: G) -> list[tuple[str, str, str]]:
         terms, flat = self.situation_ids(graph)
