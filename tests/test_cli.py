@@ -159,10 +159,20 @@ def test_every_command_has_an_example_in_its_help():
 
     from pmk_cli.cli import app
 
-    for args in (["assert"], ["retract"], ["query", "spatial"], ["query", "features"], ["query", "sparql"],
-                 ["ontology", "check"], ["kb", "init"]):
+    def leaves(group, path):  # every command of the app, found from the app itself
+        for name, cmd in group.commands.items():
+            if hasattr(cmd, "commands"):
+                yield from leaves(cmd, [*path, name])
+            else:
+                yield [*path, name]
+
+    import typer
+
+    commands = list(leaves(typer.main.get_command(app), []))
+    assert len(commands) >= 21
+    for args in commands:
         result = CliRunner().invoke(app, [*args, "--help"])
-        assert result.exit_code == 0 and "Example: pmk" in result.stdout, args
+        assert result.exit_code == 0 and "Example:" in result.stdout and "pmk " in result.stdout, args
 
 
 def test_read_commands_import_neither_rdflib_owlrl_nor_numpy(run, scene_file, tmp_path):

@@ -65,8 +65,10 @@ def assert_(
     reasoner: Annotated[Reasoner, typer.Option(help="incremental: entailments of the new individuals only; "
                                                     "owlrl: owlrl's full closure (the slow reference).")] = Reasoner.incremental,
 ):
-    """Assert what perception saw: scene files, ROS messages (rostopic/ros2 topic echo dumps of
-    AlvarMarkers, AprilTagDetectionArray, Detection3DArray, TFMessage) or bags; validated first, all or nothing.
+    """Assert what perception saw: scene files, ROS message dumps or bags; all or nothing.
+
+    ROS input: rostopic / ros2 topic echo dumps of AlvarMarkers, AprilTagDetectionArray,
+    Detection3DArray and TFMessage, and ROS 1 / ROS 2 bags. Everything is validated first.
 
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
     """

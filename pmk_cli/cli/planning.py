@@ -29,8 +29,9 @@ def feasible(
     arm: Annotated[Optional[str], typer.Option(help="Only this arm.")] = None,
     kb: KbOpt = None,
 ):
-    """Which actions (pick, push, place) the robot can do on an object, per arm, and every
-    reason why not, with its figures.
+    """Which actions (pick, push, place) the robot can do on an object, and why not.
+
+    Per arm; every failed condition is a reason with its figures.
 
     Example: pmk feasible can01 --action pick || pmk feasible can01 --action push
     """
@@ -81,8 +82,9 @@ def query_placement(obj: ObjArg, robot: RobotOpt = None, kb: KbOpt = None):
 @query_app.command("constraints")
 @command
 def query_constraints(obj: ObjArg, kb: KbOpt = None):
-    """Manipulation constraints for a physics-based planner: material, mass, friction and other
-    interaction parameters, grasp parts (width, approach) and push regions.
+    """Manipulation constraints: material, mass, friction, grasp parts, push regions.
+
+    What a physics-based motion planner needs; damping and restitution where the KB has them.
 
     Example: pmk query constraints cup01 --json
     """
@@ -138,8 +140,9 @@ def plan(
     planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk[fd]\").")] = Planner.pyperplan,
     kb: KbOpt = None,
 ):
-    """Plan the task from the current situation with a real planner; each step says which arm,
-    from where to where, and how (grasp part, push). Exit 1, with the reasons, when there is no plan.
+    """Plan a task from the current situation with a real planner (exit 1: no plan, and why).
+
+    Each step says which arm, from where to where, and how (grasp part, push).
 
     Example: pmk plan serve wineglass01 --to PR5
     """
@@ -173,8 +176,9 @@ def pddl_problem(
     robot: RobotOpt = None,
     kb: KbOpt = None,
 ):
-    """The PDDL problem of the current situation: arms, regions, reach, occupancy, what each arm
-    can grasp or push, tagged regions.
+    """The PDDL problem of the current situation.
+
+    Arms, regions, reach, occupancy, what each arm can grasp or push, tagged regions.
 
     Example: pmk pddl problem --task serve --object wineglass01 --to PR5 > problem.pddl
     """
@@ -188,7 +192,7 @@ def serve(
     kb: KbOpt = None,
     http: Annotated[Optional[int], typer.Option("--http", metavar="PORT", help="Serve HTTP on 127.0.0.1:PORT instead of stdin (0: any free port).")] = None,
 ):
-    """Answer JSON-lines requests on stdin, one response line each, the knowledge base loaded once.
+    """Answer JSON-lines requests on stdin, one response line each, the KB loaded once.
 
     A request: {"id": 1, "query": "reach", "args": {"object": "wineglass01"}}; queries are the
     CLI's (spatial, features, sparql, feasible, reach, reach_placement, placement, constraints,
@@ -222,8 +226,10 @@ def query_temporal(
     allen: Annotated[Optional[tuple[str, str]], typer.Option("--allen", metavar="E1 E2", help="The Allen relation between two episodes.")] = None,
     kb: KbOpt = None,
 ):
-    """Episodes of the spatial facts over stamped assertions (start, end), the facts at a time,
-    or the Allen relation (before, meets, overlaps, during, ...) between two episodes.
+    """Episodes of the spatial facts over stamped assertions, the facts at a time, Allen relations.
+
+    An episode is an interval (start, end) over which one fact held; --allen gives before,
+    meets, overlaps, during, ... between two of them.
 
     Example: pmk query temporal --at 12.5 --json
     """
