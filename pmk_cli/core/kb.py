@@ -554,6 +554,8 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         if job.progress and len(plan) > 200:
             job.progress(f"reasoning over {len(plan)} individuals ({job.engine})...")
         rows = _reason(store, tb, plan, job.engine, warnings)
+        if job.progress and len(plan) > 200:
+            job.progress(f"writing {len(rows) + sum(len(v) for v in plan.values())} rows, then the situation...")
         store.insert((int(G.ASSERTED), s, p, o, t.local_name(x)) for x, triples in plan.items() for s, p, o in triples)
         store.delete_names_of(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
