@@ -227,3 +227,20 @@ def test_fuzzed_detection_dumps(run, kb, doc, kind):
                                   "\x00\xff\xfe garbage", "pmk: 1\nobjects: [" + ", ".join(["{}"] * 20000) + "]\n"])
 def test_deep_huge_and_binary_inputs(run, kb, text):
     _check_fuzz(run, kb, text, "edge.yaml")
+
+
+def test_an_older_schema_is_refused_but_can_be_exported_and_imported(run, kb, scene_file, tmp_path):
+    import sqlite3
+
+    run("assert", scene_file("serve-wineglass"))
+    conn = sqlite3.connect(kb)
+    conn.execute("UPDATE meta SET value = '3' WHERE key = 'schema_version'")
+    conn.commit()
+    conn.close()
+    refused = run("query", "spatial")
+    assert refused.exit_code == 2 and "pmk kb export --kb OLD" in refused.stderr
+    backup = tmp_path / "old.nq"
+    assert run("kb", "export", "--out", str(backup)).exit_code == 0
+    new = Run(tmp_path / "new.kb")
+    assert new("kb", "import", str(backup)).exit_code == 0
+    assert {"subject": "wineglass01", "relation": "inside", "object": "box01"} in new.json("query", "spatial")

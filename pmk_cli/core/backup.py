@@ -17,7 +17,7 @@ from pathlib import Path
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import InputError, KBError, Problem, UsageError
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.store import GRAPH_IRI, G, Store, kb_path
+from pmk_cli.core.store import GRAPH_IRI, SITUATION_SRC, G, Store, kb_path
 
 BASE = "https://w3id.org/pmk/graph/"
 META_GRAPH, META_NODE = f"<{BASE}meta>", "<urn:pmk:meta>"
@@ -45,8 +45,9 @@ def export_lines(store: Store):
         value = store.meta(key)
         if value is not None:
             yield f"{META_NODE} <urn:pmk:{key}> {t.string(json.dumps(value, sort_keys=True))} {META_GRAPH} .\n"
-    for g, s, p, o, src in store.conn.execute("SELECT g, s, p, o, src FROM quads WHERE g IN (?, ?, ?, ?) ORDER BY g, src, s, p, o",
-                                               [int(g) for g in EXPORTED]):
+    # (rows of the situation's entailments, which schema 1 kept as quads, are recomputed on import)
+    for g, s, p, o, src in store.conn.execute("SELECT g, s, p, o, src FROM quads WHERE g IN (?, ?, ?, ?) AND src != ? "
+                                               "ORDER BY g, src, s, p, o", [*(int(g) for g in EXPORTED), SITUATION_SRC]):
         yield f"{s} {p} {o} {_graph_iri(g, src)} .\n"
     for s, p, o in store.episode_triples():
         yield f"{s} {p} {o} <{GRAPH_IRI[G.TEMPORAL]}> .\n"
@@ -55,7 +56,7 @@ def export_lines(store: Store):
 def export_kb(path: str | None, out: str | None, fmt: str = "nquads") -> Result:
     if fmt not in ("nquads", "trig"):
         raise UsageError(f"unknown format '{fmt}'; choose nquads or trig")
-    store = Store.open_read(kb_path(path))
+    store = Store.open_read(kb_path(path), any_schema=True)  # an old KB can be exported, then imported
     try:
         text = "".join(export_lines(store))
     finally:

@@ -151,7 +151,9 @@ class Store:
         self.lock = lock  # False while it is a private temporary file being created
     # ---- opening ----------------------------------------------------------------------
     @classmethod
-    def open_read(cls, path: Path) -> Store:
+    def open_read(cls, path: Path, any_schema: bool = False) -> Store:
+        """Open for reading; ``any_schema`` (export) accepts knowledge bases of older pmk
+        versions too, whose quads and meta tables have the same layout."""
         if not path.is_file():
             raise KBError(f"no knowledge base at {path}",
                           hint="create it with `pmk assert SCENE.yaml` (or `pmk kb init`), "
@@ -162,7 +164,10 @@ class Store:
             conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S,
                                    isolation_level=None)
             store = cls(conn, path, writable=False)
-            store._check_version()
+            if not any_schema:
+                store._check_version()
+            elif store.meta("schema_version") is None:
+                raise sqlite3.DatabaseError("no schema version")
         except sqlite3.DatabaseError as exc:
             raise KBError(f"{path} is not a pmk knowledge base ({exc})",
                           hint="pass --kb with the path of a knowledge base made by pmk") from None
@@ -228,7 +233,7 @@ class Store:
         version = self.meta("schema_version")
         if version != SCHEMA_VERSION:
             raise KBError(f"{self.path} has knowledge-base schema {version!r}; this pmk reads {SCHEMA_VERSION}",
-                          hint="re-create it with this version of pmk")
+                          hint="move it to this version: `pmk kb export --kb OLD --out kb.nq && pmk kb import kb.nq --kb NEW`")
 
     # ---- transactions ---------------------------------------------------------------
     @contextmanager
@@ -322,7 +327,11 @@ class Store:
     def episode_triples(self) -> Iterator[tuple[str, str, str]]:
         from pmk_cli.core import terms as t
 
-        for i, s, p, o, start, end in self.episodes():
+        try:
+            rows = self.episodes()
+        except sqlite3.OperationalError:  # a knowledge base from before episodes (schema < 3)
+            rows = []
+        for i, s, p, o, start, end in rows:
             node = t.kb(f"episode-{i}")
             yield node, t.TYPE, t.pmk("Episode")
             yield node, t.pmk("episodeSubject"), s
