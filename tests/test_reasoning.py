@@ -113,3 +113,37 @@ def test_ieee_union_with_pmk_is_consistent_and_aligned(tmp_path):
     assert "http://purl.org/ieee1872-owl/sumo-cora#CorpuscularObject" in classes
     robots = run.json("query", "sparql", "SELECT ?r WHERE { ?r a <http://purl.org/ieee1872-owl/cora-bare#Robot> }")
     assert robots == [{"r": "https://w3id.org/pmk/ioc-lab#yumi"}]
+
+
+def test_classes_read_back_equal_an_owlrl_closure_of_the_same_input(template_kb, tmp_path):
+    """The KB stores a scene individual's most specific types only; what readers give back
+    (its types and their superclasses) must be exactly what owlrl infers, run here directly
+    on the ontology and the asserted triples, not through pmk's own --reasoner owlrl."""
+    import shutil
+
+    import owlrl
+    import rdflib
+
+    from pmk_cli.core import ontology as onto
+
+    scene = tmp_path / "gen.json"
+    scene.write_text(_scene(25, seed=4))
+    kb = tmp_path / "kb.kb"
+    shutil.copy(template_kb, kb)
+    assert Run(kb)("assert", str(scene)).exit_code == 0
+    store = Store.open_read(kb)
+    try:
+        rows = [(s, p, o) for g, s, p, o in store.all_rows() if g in (G.ONTOLOGY, G.ASSERTED)]
+    finally:
+        store.close()
+    graph = onto.graph_of(rows)
+    owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
+    for i in range(25):
+        x = rdflib.URIRef(f"https://w3id.org/pmk/kb#o{i}")
+        theirs = {str(c) for c in graph.objects(x, rdflib.RDF.type) if isinstance(c, rdflib.URIRef)
+                  and not str(c).startswith(str(rdflib.OWL))}
+        ours = set(Run(kb).json("query", "features", f"o{i}", "--iri")["classes"])
+        assert ours == theirs, (i, ours ^ theirs)
+    # and through SPARQL, which sees the implied memberships too
+    members = Run(kb).json("query", "sparql", "SELECT ?x WHERE { ?x a <https://w3id.org/pmk#WSubject> }")
+    assert {f"https://w3id.org/pmk/kb#o{i}" for i in range(25)} <= {m["x"] for m in members}

@@ -277,9 +277,11 @@ class _KBContext(reasoner.Context):
     cached, and :meth:`prefetch` loads many nodes in a few queries: a 1,000-object scene
     otherwise costs thousands of single-row queries."""
 
-    def __init__(self, store: Store, replaced: set[str]) -> None:
+    def __init__(self, store: Store, replaced: set[str], tb: TBox | None = None) -> None:
         self.store = store
         self.replaced = replaced
+        self.tb = tb
+        self._types: dict[str, set[str]] = {}
         self._rows: dict[tuple[str, str], set[str]] = {}
         self._complete: set[str] = set()  # nodes whose every row is in _rows
         self._subjects: dict[tuple[str, str], set[str]] = {}
@@ -304,7 +306,12 @@ class _KBContext(reasoner.Context):
         return self._rows[key]
 
     def types(self, node: str) -> set[str]:
-        return self.objects(node, t.TYPE)
+        """Stored types and their superclasses: the new individuals' implied types are not
+        stored (see _most_specific_types)."""
+        if node not in self._types:
+            direct = self.objects(node, t.TYPE)
+            self._types[node] = direct | {d for c in direct for d in self.tb.super_sets.get(c, ())} if self.tb else direct
+        return self._types[node]
 
     def subjects(self, p: str, o: str) -> set[str]:
         key = (p, o)
@@ -351,7 +358,7 @@ def _reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     if engine == "owlrl":
         entailment = _owlrl_entail(store, delta, owner)
     else:
-        context = _KBContext(store, replaced)
+        context = _KBContext(store, replaced, tb)
         individuals: dict[str, list[Triple]] = defaultdict(list)
         for s, p, o, src in delta:
             individuals[src].append((s, p, o))
@@ -369,10 +376,37 @@ def _reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     rows = []
     for x, triples in plan.items():
         rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings))
-    taken = {(s, p, o) for _, s, p, o, _ in rows}
-    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items()
-                if s not in plan and (s, p, o) not in taken)
-    return rows
+    # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
+    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in plan)
+    return _most_specific_types(tb, plan, stored, owner, rows)
+
+
+def _most_specific_types(tb: TBox, plan: dict[str, list[Triple]], stored: dict[str, list[tuple[int, str, str]]],
+                         owner: dict[str, str], rows: list[tuple[int, str, str, str, str]]) -> list[tuple[int, str, str, str, str]]:
+    """Drop the inferred types of the new individuals' nodes that are superclasses of another
+    of their types: readers get them back from the stored class hierarchy (View.types,
+    Store.subjects, SPARQL), and they were nearly half of all rows written (a Cup's WSubject,
+    Artifact, owl:Thing, its hasValue restrictions...). Equivalent classes are both kept."""
+    types: dict[str, set[str]] = defaultdict(set)
+    for triples in plan.values():
+        for s, p, o in triples:
+            if p == t.TYPE:
+                types[s].add(o)
+    for s, got in stored.items():
+        types[s].update(o for _g, p, o in got if p == t.TYPE)
+    for _g, s, p, o, _src in rows:
+        if p == t.TYPE:
+            types[s].add(o)
+    supers = tb.super_sets
+    memo: dict[frozenset[str], set[str]] = {}  # nodes of one shape share their type set
+
+    def implied(have: frozenset[str]) -> set[str]:
+        if have not in memo:
+            memo[have] = {c for d in have for c in supers.get(d, ()) if c != d and d not in supers.get(c, ())}
+        return memo[have]
+
+    keyed = {s: frozenset(v) for s, v in types.items() if s in owner}
+    return [r for r in rows if not (r[2] == t.TYPE and r[1] in keyed and r[3] in implied(keyed[r[1]]))]
 
 
 def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
@@ -417,7 +451,7 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
 
 def _update_situation(store: Store, tb: TBox, changed: set[str] | None = None) -> int:
     """``changed``: the individuals whose boxes may differ (None: the ontology changed, all may)."""
-    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}), changed=changed)
+    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}, tb), changed=changed)
 
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),

@@ -12,7 +12,7 @@ import re
 
 from pmk_cli.core.errors import UsageError
 from pmk_cli.core.results import Result, Table
-from pmk_cli.core.store import GRAPH_IRI, PRECEDENCE, G, Store
+from pmk_cli.core.store import GRAPH_IRI, PRECEDENCE, SUBCLASS, TYPE, G, Store
 from pmk_cli.core.world import KB, opened
 
 UNION = "https://w3id.org/pmk/graph/union"
@@ -25,7 +25,7 @@ def _nquads(store: Store, named: bool = True) -> str:
     single = set(store.meta("single_valued", []))
     rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
     best: dict[tuple[str, str], int] = {}
-    rows = list(store.all_rows())
+    rows = _with_implied_types(list(store.all_rows()))
     for g, s, p, o in rows:
         if p in single:
             key, r = (s, p), rank[g]
@@ -37,6 +37,21 @@ def _nquads(store: Store, named: bool = True) -> str:
         iris = {int(g): f"<{GRAPH_IRI[g]}> ." for g in G}
         lines.extend(f"{s} {p} {o} {iris[g]}" for g, s, p, o in rows)
     return "\n".join(lines)
+
+
+def _with_implied_types(rows: list[tuple[int, str, str, str]]) -> list[tuple[int, str, str, str]]:
+    """The rows plus the superclass memberships that are implied and not stored (a scene
+    individual keeps only its most specific types), in the inferred graph, as owlrl gives them."""
+    supers: dict[str, set[str]] = {}
+    types: dict[str, set[str]] = {}
+    for _g, s, p, o in rows:
+        if p == SUBCLASS:
+            supers.setdefault(s, set()).add(o)
+        elif p == TYPE:
+            types.setdefault(s, set()).add(o)
+    extra = [(int(G.INFERRED), s, TYPE, d) for s, have in types.items()
+             for d in sorted({d for c in have for d in supers.get(c, ())} - have)]
+    return rows + extra
 
 
 _NAMES_GRAPHS = re.compile(r"\b(GRAPH|FROM)\b", re.I)

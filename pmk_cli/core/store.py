@@ -60,6 +60,8 @@ PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION, G.TEMP
 
 Row = tuple[int, str, str, str, str]  # g, s, p, o, src
 SITUATION_SRC = "#situation"
+TYPE = "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type>"
+SUBCLASS = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
 SITUATION_PARTS = (G.SITUATION, G.INFERRED)
 BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
 CHUNK = 1 << 20  # triples per stored chunk of a packed part (12 MB)
@@ -295,7 +297,23 @@ class Store:
         return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
 
     def subjects(self, p: str, o: str) -> list[tuple[int, str]]:
+        """(g, s) of the rows s p o. For rdf:type, the members of o's subclasses too: a scene
+        individual's implied types are not stored, only its most specific ones."""
+        if p == TYPE:
+            return self.conn.execute(  # two index searches, not a scan of every type row
+                "SELECT g, s FROM quads WHERE p = ? AND o = ? UNION ALL "
+                "SELECT q.g, q.s FROM (SELECT s AS c FROM quads WHERE p = ? AND o = ?) AS sub "
+                "JOIN quads AS q ON q.p = ? AND q.o = sub.c WHERE sub.c != ?",
+                (p, o, SUBCLASS, o, p, o)).fetchall()
         return self.conn.execute("SELECT g, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
+
+    def supers(self, classes: Iterable[str]) -> set[str]:
+        """Every superclass of ``classes`` (the closure is transitive)."""
+        out: set[str] = set()
+        for chunk in _chunks(sorted(set(classes)), 500):
+            marks = ",".join("?" * len(chunk))
+            out.update(r[0] for r in self.conn.execute(f"SELECT o FROM quads WHERE p = ? AND s IN ({marks})", (SUBCLASS, *chunk)))
+        return out
 
     def graph_rows(self, graph: G) -> list[tuple[str, str, str, str]]:
         rows = self.conn.execute("SELECT s, p, o, src FROM quads WHERE g = ?", (int(graph),)).fetchall()

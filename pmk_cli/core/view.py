@@ -83,7 +83,10 @@ class View:
         return None if term is None else t.number(term)
 
     def types(self, s: str) -> set[str]:
-        return {o for _, o in self.rows(s, t.TYPE)}
+        """Every type of s: the stored ones and their superclasses (implied types of scene
+        individuals are not stored)."""
+        direct = {o for _, o in self.rows(s, t.TYPE)}
+        return direct | self.store.supers(direct) if direct else direct
 
     def asserted_types(self, s: str) -> list[str]:
         rows = self.rows(s, t.TYPE)
