@@ -23,8 +23,10 @@ def _pmk(args, cwd, env=None, **kw):
 
 
 def _asserted(kb) -> set[str]:
-    return {r["s"].rsplit("#", 1)[-1] for r in Run(kb).json(
+    """The asserted individuals (not their pose and size nodes)."""
+    names = {r["s"].rsplit("#", 1)[-1] for r in Run(kb).json(
         "query", "sparql", "SELECT DISTINCT ?s WHERE { GRAPH <https://w3id.org/pmk/graph/asserted> { ?s a ?c } }")}
+    return {n for n in names if not n.endswith((".pose", ".size"))}
 
 
 def test_six_writers_ten_asserts_each_lose_nothing(kb, tmp_path):
