@@ -11,6 +11,7 @@ import random
 from conftest import Run
 
 from pmk_cli.core import kb as kbmod
+from pmk_cli.core.individuals import KBContext
 from pmk_cli.core import reasoner
 from pmk_cli.core import scene as scenes
 from pmk_cli.core import terms as t
@@ -60,8 +61,8 @@ def _compare(store, tb, individuals, monkeypatch):
     calls = []  # how many individuals each entail call reasoned over
     real = reasoner.entail
     monkeypatch.setattr(reasoner, "entail", lambda tb, delta, ctx=None: calls.append(len({d[3] for d in delta})) or real(tb, delta, ctx))
-    fast = reasoner.entail_individuals(tb, individuals, kbmod._KBContext(store, set(individuals)))
-    joint = real(tb, reasoner._flat(individuals), kbmod._KBContext(store, set(individuals)))
+    fast = reasoner.entail_individuals(tb, individuals, KBContext(store, set(individuals)))
+    joint = real(tb, reasoner._flat(individuals), KBContext(store, set(individuals)))
     assert fast.triples == joint.triples
     assert fast.errors == joint.errors
     return calls

@@ -5,7 +5,7 @@ restore, and fuzzed scene and detection files."""
 import json
 import os
 import random
-import shutil
+
 import signal
 import subprocess
 import sys

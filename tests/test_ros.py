@@ -3,11 +3,11 @@ poses against transforms worked out by hand (ioc-lab.md's frames); provenance; w
 bad input refused with the KB unchanged."""
 
 import json
-import shutil
+
 from pathlib import Path
 
 import pytest
-from conftest import Run
+
 
 ROS = Path(__file__).parent / "data" / "ros"
 # fixedCam's optical frame: (0.45, 0, 1.0), rotated 180 degrees about x (looking down), so a

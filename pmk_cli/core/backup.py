@@ -94,7 +94,8 @@ def _parse_line(line: str, number: int, name: str) -> tuple[str, str, str, str]:
 
 def import_kb(path: str | None, source: str) -> Result:
     """Restore an export into a new knowledge base at ``path`` (which must not exist)."""
-    from pmk_cli.core.kb import _KBContext, load_tbox
+    from pmk_cli.core.individuals import KBContext
+    from pmk_cli.core.kb import load_tbox
     from pmk_cli.core.situation import store_situation
 
     target = kb_path(path)
@@ -140,7 +141,7 @@ def import_kb(path: str | None, source: str) -> Result:
             store.add_names({(t.local_name(s), s, "#ontology") for g, s, p, _o, _x in rows
                              if g in (G.ONTOLOGY, G.CLOSURE) and p == t.TYPE and t.is_iri(s) and s not in classes})
             _restore_episodes(store, episodes)
-            store_situation(store, load_tbox(store), _KBContext(store, set()))
+            store_situation(store, load_tbox(store), KBContext(store, set()))
         count = store.count()
     return Result({"kb": str(target), "triples": count, "asserted": len(srcs)},
                   [Table(["kb", "triples", "asserted individuals"], [[str(target), count, len(srcs)]])])

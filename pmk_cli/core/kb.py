@@ -3,12 +3,11 @@
 Every write validates everything first, then changes the file in one SQLite transaction, so
 bad input leaves the knowledge base byte for byte as it was. Reasoning happens here and only
 here: the ontology's closure when its files change (owlrl, cached by content), the new
-individuals' entailments on each assert (:mod:`reasoner`), and the situation.
+individuals' entailments on each assert (:mod:`individuals`), and the situation.
 """
 
 from __future__ import annotations
 
-import difflib
 import time
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
@@ -16,13 +15,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pmk_cli.core import ontology as onto
-from pmk_cli.core import reasoner, scene as scenes
+from pmk_cli.core import scene as scenes
+from pmk_cli.core import temporal
 from pmk_cli.core import terms as t
+from pmk_cli.core.classes import Classes, DetectorClasses
 from pmk_cli.core.errors import InputError, NotFoundError, Problem, UsageError
 from pmk_cli.core.geometry import compose
-from pmk_cli.core.resolve import resolve
-from pmk_cli.core import temporal
+from pmk_cli.core.individuals import KBContext, reason
 from pmk_cli.core.perceive import Interpreter, Options
+from pmk_cli.core.resolve import resolve
 from pmk_cli.core.situation import boxes, frame_pose, store_situation
 from pmk_cli.core.store import SITUATION_SRC, G, KBAppeared, Store, kb_path
 from pmk_cli.core.tbox import TBox
@@ -31,7 +32,7 @@ from pmk_cli.core.view import HAS_POSE, HAS_SIZE, View
 Progress = Callable[[str], None]
 Triple = tuple[str, str, str]
 ONTOLOGY_SRC = "#ontology"
-MASS, CONTENT_MASS, FILLED = t.pmk("mass"), t.pmk("contentMass"), t.pmk("filled")
+MASS, FILLED = t.pmk("mass"), t.pmk("filled")
 REASONERS = ("incremental", "owlrl")
 
 
@@ -150,31 +151,6 @@ def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Prog
 # ==========================================================================================
 # scenes
 # ==========================================================================================
-class _Classes:
-    """Class names of the loaded ontologies: local names and labels, for scene files."""
-
-    def __init__(self, tb: TBox) -> None:
-        self.tb = tb
-        self.by_name: dict[str, set[str]] = defaultdict(set)
-        for c in tb.classes:
-            self.by_name[t.local_name(c)].add(c)
-            for label in tb.labels.get(c, []):
-                self.by_name[label].add(c)
-
-    def find(self, name: str) -> tuple[str | None, str | None]:
-        if name.startswith(("http://", "https://", "urn:")):
-            term = t.iri(name)
-            return (term, None) if term in self.tb.super_sets else (None, f"unknown class IRI '{name}'")
-        found = sorted(self.by_name.get(name, ()))
-        if len(found) == 1:
-            return found[0], None
-        if found:
-            return None, f"class '{name}' is ambiguous: {', '.join(f[1:-1] for f in found)}; give the full IRI"
-        close = difflib.get_close_matches(name, list(self.by_name), n=1)
-        return None, f"unknown class '{name}'" + (f" (did you mean '{close[0]}'?)" if close else "") + \
-            "; classes come from the loaded ontologies (add one with --ontology)"
-
-
 def _kind(tb: TBox, types: set[str]) -> str | None:
     """The PMK branch an individual belongs to, or None for the WSubject branch."""
     if t.pmk("WSubject") in types:
@@ -226,7 +202,7 @@ def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: flo
 
 
 def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem]) -> dict[str, list[Triple]]:
-    classes = _Classes(tb)
+    classes = Classes(tb)
     plan: dict[str, list[Triple]] = {}
     pose = frame_pose(view, sc.frame)
     if pose is False:
@@ -272,186 +248,9 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
     return plan
 
 
-class _KBContext(reasoner.Context):
-    """Reasoner context over the stored graphs, minus the rows being replaced. Look-ups are
-    cached, and :meth:`prefetch` loads many nodes in a few queries: a 1,000-object scene
-    otherwise costs thousands of single-row queries."""
-
-    def __init__(self, store: Store, replaced: set[str], tb: TBox | None = None) -> None:
-        self.store = store
-        self.replaced = replaced
-        self.tb = tb
-        self._types: dict[str, set[str]] = {}
-        self._rows: dict[tuple[str, str], set[str]] = {}
-        self._complete: set[str] = set()  # nodes whose every row is in _rows
-        self._subjects: dict[tuple[str, str], set[str]] = {}
-
-    def _kept(self, g: int, src: str) -> bool:
-        return not (g in (G.ASSERTED, G.INFERRED) and src in self.replaced)
-
-    def prefetch(self, nodes: Iterable[str]) -> None:
-        todo = sorted({n for n in nodes if n not in self._complete})
-        for g, s, p, o, src in self.store.quads_for_subjects(todo):
-            if self._kept(g, src):
-                self._rows.setdefault((s, p), set()).add(o)
-        self._complete.update(todo)
-
-    def objects(self, s: str, p: str) -> set[str]:
-        key = (s, p)
-        if key not in self._rows:
-            if s in self._complete:
-                return set()
-            rows = self.store.conn.execute("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
-            self._rows[key] = {o for g, src, o in rows if self._kept(g, src)}
-        return self._rows[key]
-
-    def types(self, node: str) -> set[str]:
-        """Stored types and their superclasses: the new individuals' implied types are not
-        stored (see _most_specific_types)."""
-        if node not in self._types:
-            direct = self.objects(node, t.TYPE)
-            self._types[node] = direct | {d for c in direct for d in self.tb.super_sets.get(c, ())} if self.tb else direct
-        return self._types[node]
-
-    def subjects(self, p: str, o: str) -> set[str]:
-        key = (p, o)
-        if key not in self._subjects:
-            rows = self.store.conn.execute("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
-            self._subjects[key] = {s for g, src, s in rows if self._kept(g, src)}
-        return self._subjects[key]
-
-
-def _owlrl_entail(store: Store, delta: list[tuple[str, str, str, str]], owner: dict[str, str]) -> reasoner.Entailment:
-    """The reference path: owlrl's full closure of the ontology plus every asserted triple."""
-    import owlrl
-    import rdflib
-
-    replaced = set(owner.values())
-    graph = onto.graph_of([(s, p, o) for g, s, p, o, src in store.conn.execute("SELECT g, s, p, o, src FROM quads")
-                           if g == G.ONTOLOGY or (g == G.ASSERTED and src not in replaced)]
-                          + [(s, p, o) for s, p, o, _src in delta])
-    base = set(graph)
-    owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
-    result = reasoner.Entailment()
-    for s, p, o in graph:
-        if (s, p, o) in base or isinstance(s, (rdflib.Literal, rdflib.BNode)) or (p == rdflib.OWL.sameAs and s == o):
-            continue
-        triple = (onto.to_nt(s), onto.to_nt(p), onto.to_nt(o))
-        if triple[0] in owner or triple[2] in owner:
-            result.triples[triple] = owner.get(triple[0]) or owner[triple[2]]
-    return result
-
-
-def _reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
-    """INFERRED rows for the planned individuals, one value per single-valued property."""
-    owner: dict[str, str] = {}
-    delta = []
-    for x, triples in plan.items():
-        src = t.local_name(x)
-        for s, p, o in triples:
-            owner.setdefault(s, src)
-            delta.append((s, p, o, src))
-    replaced = set(owner.values())
-    if engine == "incremental" and reasoner.needs_full_closure(tb, [(s, p, o) for s, p, o, _ in delta]):
-        warnings.append("the ontology needs equality or property-chain reasoning for these objects: using owlrl's full closure")
-        engine = "owlrl"
-    if engine == "owlrl":
-        entailment = _owlrl_entail(store, delta, owner)
-    else:
-        context = _KBContext(store, replaced, tb)
-        individuals: dict[str, list[Triple]] = defaultdict(list)
-        for s, p, o, src in delta:
-            individuals[src].append((s, p, o))
-        entailment = reasoner.entail_individuals(tb, individuals, context)
-    warnings.extend(entailment.errors)
-    stored: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
-    for g, s, p, o in store.rows_for_subjects(list(owner)):
-        if g in (G.ONTOLOGY, G.CLOSURE):
-            stored[s].append((g, p, o))
-    existing = {(s, p, o) for s, rows in stored.items() for _g, p, o in rows}
-    inferred = {tr: src for tr, src in entailment.triples.items() if tr not in existing}
-    by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)
-    for s, p, o in inferred:
-        by_subject[s].append((p, o))
-    rows = []
-    for x, triples in plan.items():
-        rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings))
-    # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
-    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in plan)
-    return _most_specific_types(tb, plan, stored, owner, rows)
-
-
-def _most_specific_types(tb: TBox, plan: dict[str, list[Triple]], stored: dict[str, list[tuple[int, str, str]]],
-                         owner: dict[str, str], rows: list[tuple[int, str, str, str, str]]) -> list[tuple[int, str, str, str, str]]:
-    """Drop the inferred types of the new individuals' nodes that are superclasses of another
-    of their types: readers get them back from the stored class hierarchy (View.types,
-    Store.subjects, SPARQL), and they were nearly half of all rows written (a Cup's WSubject,
-    Artifact, owl:Thing, its hasValue restrictions...). Equivalent classes are both kept."""
-    types: dict[str, set[str]] = defaultdict(set)
-    for triples in plan.values():
-        for s, p, o in triples:
-            if p == t.TYPE:
-                types[s].add(o)
-    for s, got in stored.items():
-        types[s].update(o for _g, p, o in got if p == t.TYPE)
-    for _g, s, p, o, _src in rows:
-        if p == t.TYPE:
-            types[s].add(o)
-    supers = tb.super_sets
-    memo: dict[frozenset[str], set[str]] = {}  # nodes of one shape share their type set
-
-    def implied(have: frozenset[str]) -> set[str]:
-        if have not in memo:
-            memo[have] = {c for d in have for c in supers.get(d, ()) if c != d and d not in supers.get(c, ())}
-        return memo[have]
-
-    keyed = {s: frozenset(v) for s, v in types.items() if s in owner}
-    return [r for r in rows if not (r[2] == t.TYPE and r[1] in keyed and r[3] in implied(keyed[r[1]]))]
-
-
-def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
-                        mine: list[tuple[str, str]], inferred: dict[Triple, str],
-                        warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
-    """``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it."""
-    src = t.local_name(x)
-    own: dict[str, set[str]] = defaultdict(set)
-    entailed: dict[str, set[str]] = defaultdict(set)
-    types = {o for s, p, o in asserted if p == t.TYPE} | {o for p, o in mine if p == t.TYPE}
-    types |= {o for g, p, o in stored if p == t.TYPE}
-    for s, p, o in asserted:
-        if p in tb.single_set:
-            own[p].add(o)
-    for g, p, o in stored:
-        if p in tb.single_set:
-            (own if g == G.ONTOLOGY else entailed)[p].add(o)
-    for p, o in mine:
-        if p in tb.single_set:
-            entailed[p].add(o)
-    winners, conflicts = resolve(tb, types, own, entailed)
-    warnings.extend(f"{src}: {c}" for c in conflicts)
-    rows = []
-    for p, o in mine:
-        if p not in tb.single_set:
-            rows.append((int(G.INFERRED), x, p, o, inferred[(x, p, o)]))
-    # The mass in the object's current state: a filled object carries its content too; a
-    # mass the scene gives is the total and wins.
-    filled = any(p == FILLED and t.value(o) is True for _s, p, o in asserted)
-    scene_mass = any(p == MASS for _s, p, _o in asserted)
-    if filled and not scene_mass and winners.get(MASS):
-        content = winners.get(CONTENT_MASS)
-        if not content:
-            warnings.append(f"{src}: filled, but its class gives no content mass; mass unchanged")
-        winners[MASS] = t.double(t.number(winners[MASS]) + (t.number(content) if content else 0.0))
-        own.pop(MASS, None)
-    for p, o in winners.items():
-        if not own.get(p):
-            rows.append((int(G.INFERRED), x, p, o, src))
-    return rows
-
-
 def _update_situation(store: Store, tb: TBox, changed: set[str] | None = None) -> int:
     """``changed``: the individuals whose boxes may differ (None: the ontology changed, all may)."""
-    return store_situation(store, tb, _KBContext(store, {SITUATION_SRC}, tb), changed=changed)
+    return store_situation(store, tb, KBContext(store, {SITUATION_SRC}, tb), changed=changed)
 
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
@@ -512,7 +311,7 @@ def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings
     timeline, reports = [], []
     perceived: list[scenes.Scene] = []
     view = View(view.store, cache=True)  # nothing is written while messages are interpreted
-    interpreter = Interpreter(view, _DetectorClasses(view, tb), job.perception)
+    interpreter = Interpreter(view, DetectorClasses(view, tb), job.perception)
     for name, messages in job.messages:
         seen = interpreter.read(messages, name, problems)
         if seen.scene:
@@ -527,29 +326,6 @@ def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings
               "asserted": sum(r.asserted for r in reports), "low_score": sum(r.low_score for r in reports),
               "skipped": [s for r in reports for s in r.skipped]}
     return timeline, merged, perceived
-
-
-class _DetectorClasses:
-    """Detector class ids to classes: pmk:detectorLabel, else a class's name or label, any case."""
-
-    def __init__(self, view: View, tb: TBox) -> None:
-        self.exact = _Classes(tb)
-        self.folded: dict[str, set[str]] = defaultdict(set)
-        for name, classes in self.exact.by_name.items():
-            self.folded[name.lower()].update(classes)
-        self.mapped: dict[str, set[str]] = defaultdict(set)
-        for _g, c in view.store.subjects_with(t.pmk("detectorLabel")):
-            for label in view.values(c, t.pmk("detectorLabel")):
-                self.mapped[str(t.value(label)).lower()].add(c)
-
-    def find(self, name: str) -> tuple[str | None, str | None]:
-        for table in (self.mapped, self.folded):
-            found = sorted(table.get(name.lower(), ()))
-            if len(found) == 1:
-                return found[0], None
-            if found:
-                return None, f"ambiguous: {', '.join(t.local_name(c) for c in found)}"
-        return self.exact.find(name)
 
 
 def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = None) -> AssertResult:
@@ -587,7 +363,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         store.delete_src(G.INFERRED, sources)
         if job.progress and len(plan) > 200:
             job.progress(f"reasoning over {len(plan)} individuals ({job.engine})...")
-        rows = _reason(store, tb, plan, job.engine, warnings)
+        rows = reason(store, tb, plan, job.engine, warnings)
         if job.progress and len(plan) > 200:
             job.progress(f"writing {len(rows) + sum(len(v) for v in plan.values())} rows, then the situation...")
         store.insert((int(G.ASSERTED), s, p, o, t.local_name(x)) for x, triples in plan.items() for s, p, o in triples)

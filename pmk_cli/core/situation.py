@@ -196,7 +196,7 @@ class _Terms(list):
 
 # A triple is packed as one int64 key (s * T + p) * T + o, T = the number of terms (a scene of
 # over a million objects would overflow it: far beyond what the pairwise situation can hold).
-def _keys(terms: _Terms, blocks: list) -> "np.ndarray":
+def _keys(terms: _Terms, blocks: list):  # -> numpy int64 array
     import numpy as np
 
     size = np.int64(max(len(terms), 1))
