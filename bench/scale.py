@@ -50,7 +50,7 @@ def run(args, **kw):
     return time.perf_counter() - start, max(peak, before) / 1024
 
 
-def relations_time(n: int) -> tuple[float, int]:
+def relations_time(n: int, max_distance: float | None = None) -> tuple[float, int]:
     from pmk_cli.core.spatial import Box, relation_pairs
 
     doc = warehouse(n)
@@ -60,7 +60,7 @@ def relations_time(n: int) -> tuple[float, int]:
     best, facts = math.inf, 0
     for _ in range(3):
         start = time.perf_counter()
-        pairs = relation_pairs(boxes)
+        pairs = relation_pairs(boxes, max_distance=max_distance)
         best = min(best, time.perf_counter() - start)
         facts = sum(len(i) for i, _ in pairs.values())
     return best, facts
@@ -73,9 +73,10 @@ def main():
         tmp = Path(tmp)
         template = tmp / "t.kb"
         subprocess.run(PMK + ["kb", "init", "--kb", str(template)], check=True, stdout=subprocess.DEVNULL, env=ENV)
-        rel = {}
+        rel, near = {}, {}
         for n in sizes:
             rel[n] = relations_time(n)
+            near[n] = relations_time(n, 1.0)
             scene = tmp / f"w{n}.json"
             scene.write_text(json.dumps(warehouse(n)))
             kb = tmp / f"w{n}.kb"
@@ -99,6 +100,11 @@ def main():
             t_exp = math.log(rel[10000][0] / rel[1000][0]) / math.log(10)
             f_exp = math.log(rel[10000][1] / rel[1000][1]) / math.log(10)
             rows.append(("growth 1,000 -> 10,000", f"time N^{t_exp:.2f}", f"facts N^{f_exp:.2f}", "goal: time <= N^1.3, <= 2 s"))
+            for n in sizes:
+                rows.append((f"relations of {n:,}, --max-distance 1 m", f"{near[n][0]:.3f} s", f"{near[n][1]:,} facts", ""))
+            t_exp = math.log(near[10000][0] / near[1000][0]) / math.log(10)
+            f_exp = math.log(near[10000][1] / near[1000][1]) / math.log(10)
+            rows.append(("growth with the 1 m limit", f"time N^{t_exp:.2f}", f"facts N^{f_exp:.2f}", "`pmk assert --max-distance 1` stores these"))
     width = max(len(r[0]) for r in rows)
     for r in rows:
         print(f"{r[0]:{width}}  {r[1]:>12}  {r[2]:24}  {r[3]}")

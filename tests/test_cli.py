@@ -270,3 +270,39 @@ def test_situation_stored_in_chunks_reads_the_same(run, scene_file, monkeypatch)
         assert run.json("query", "spatial", "--subject", name) == [f for f in every if f["subject"] == name]
     assert run.json("query", "placement", "wineglass01")["regions"][1]["occupied_by"] == ["can01"]
     assert run.json("query", "perception", "--object", "wineglass01")["sensors"][0]["sensor"] == "fixedCam"
+
+
+def test_a_distance_limit_on_the_stored_situation(run, scene_file, tmp_path, template_kb, monkeypatch):
+    """`assert --max-distance D` stores only pairs at most D apart; queries still answer exactly."""
+    import shutil
+
+    from conftest import Run
+
+    from pmk_cli.core import situation
+    from pmk_cli.core.store import G, Store
+
+    monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)
+    plain = tmp_path / "plain.kb"
+    shutil.copy(template_kb, plain)
+    Run(plain)("assert", scene_file("serve-wineglass"))
+    assert run("assert", scene_file("serve-wineglass"), "--max-distance", "0.1").exit_code == 0
+
+    def stored(kb):
+        store = Store.open_read(kb)
+        try:
+            return len(store.situation_triples(G.SITUATION))
+        finally:
+            store.close()
+
+    assert stored(run.kb) < stored(plain)
+    limited = run.json("query", "spatial", "--max-distance", "0.1")  # served from the store
+    assert limited == Run(plain).json("query", "spatial", "--max-distance", "0.1")
+    assert run.json("query", "spatial") == Run(plain).json("query", "spatial")  # no limit asked: exact, recomputed
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("pmk: 1\nobjects:\n  - {id: can01, class: Can, pose: {position: [0.40, 0.06, 0.175]}}\n")
+    run("assert", str(moved))  # the limit stays; the incremental path honours it
+    Run(plain)("assert", str(moved))
+    assert run.json("query", "spatial", "--max-distance", "0.1") == Run(plain).json("query", "spatial", "--max-distance", "0.1")
+    assert run("assert", str(moved), "--max-distance", "none").exit_code == 0
+    assert stored(run.kb) == stored(plain)
+    assert run("assert", str(moved), "--max-distance", "far").exit_code == 2

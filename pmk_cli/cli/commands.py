@@ -61,6 +61,7 @@ def assert_(
     strict: Annotated[bool, typer.Option("--strict", help="Detections: an unknown tag or class is an error, not a skip.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Detections: assert those outside the sensor's range or observed region.")] = False,
     mount_pose: Annotated[Optional[str], typer.Option(metavar="X,Y,Z[,QX,QY,QZ,QW]", help="Detections of a mounted sensor: the world pose of the part it is on.")] = None,
+    max_distance: Annotated[Optional[str], typer.Option("--max-distance", metavar="D|none", help="Store only spatial facts between boxes at most D m apart (big scenes); kept for later asserts; 'none' lifts it.")] = None,
     max_bytes: Annotated[int, typer.Option("--max-bytes", min=1, help="Largest scene file accepted.")] = 64 * 1024 * 1024,
     reasoner: Annotated[Reasoner, typer.Option(help="incremental: entailments of the new individuals only; "
                                                     "owlrl: owlrl's full closure (the slow reference).")] = Reasoner.incremental,
@@ -77,12 +78,27 @@ def assert_(
     from pmk_cli.core.results import Result, Table
 
     opts = Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose))
-    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts)
+    from pmk_cli.core.kb import KEEP
+
+    limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
+    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit)
     data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
     if done.perception is not None:
         data["perception"] = done.perception
     table = Table(["asserted", "kb", "spatial facts"], [[", ".join(done.asserted) or "-", done.kb, done.facts]])
     return Result(data, [table], warnings=done.warnings)
+
+
+def _distance_option(text: str) -> float:
+    from pmk_cli.core.errors import UsageError
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (0 <= value < float("inf")):
+        raise UsageError(f"--max-distance takes metres (a number >= 0) or 'none', got '{text}'")
+    return value
 
 
 def _pose_option(text: Optional[str]):

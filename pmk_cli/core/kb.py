@@ -248,15 +248,26 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
     return plan
 
 
-def _update_situation(store: Store, tb: TBox, changed: set[str] | None = None) -> int:
-    """``changed``: the individuals whose boxes may differ (None: the ontology changed, all may)."""
-    return store_situation(store, tb, KBContext(store, {SITUATION_SRC}, tb), changed=changed)
+KEEP = object()  # keep the knowledge base's situation settings as they are
+
+
+def _update_situation(store: Store, tb: TBox, changed: set[str] | None = None, max_distance: object = KEEP) -> int:
+    """``changed``: the individuals whose boxes may differ (None: the ontology changed, all may).
+    ``max_distance`` (metres, or None for no limit) changes the KB's setting for the stored
+    situation; it stays for later writes."""
+    settings = dict(store.meta("settings", {}) or {})  # type: ignore[call-overload]
+    if max_distance is not KEEP and max_distance != settings.get("max_distance"):
+        settings["max_distance"] = max_distance
+        store.set_meta("settings", settings)
+        changed = None  # every pair may be in or out now
+    return store_situation(store, tb, KBContext(store, {SITUATION_SRC}, tb), changed=changed,
+                           max_distance=settings.get("max_distance"))
 
 
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
-                 perception: Options | None = None) -> AssertResult:
+                 perception: Options | None = None, max_distance: object = KEEP) -> AssertResult:
     """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`)."""
     from pmk_cli.core import inputs
 
@@ -265,12 +276,13 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
     read = inputs.read(list(files), fmt, list(topics) or None, max_bytes)
     if progress and sum(len(m) for _, m in read.messages) > 1000:
         progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
-    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options())
+    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance)
 
 
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
                 progress: Progress | None = None, engine: str = "incremental",
-                messages: Sequence[tuple[str, list]] = (), perception: Options | None = None) -> AssertResult:
+                messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
+                max_distance: object = KEEP) -> AssertResult:
     """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
@@ -281,7 +293,9 @@ def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology
             problems.extend(exc.problems)
     if problems:
         raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
-    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine)
+    if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
+        raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
+    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance)
     target = kb_path(path)
     if not target.exists():
         try:
@@ -304,6 +318,7 @@ class _Job:
     ontology_files: Sequence[str]
     progress: Progress | None
     engine: str
+    max_distance: object = KEEP
 
 
 def _perceive(view: View, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
@@ -370,7 +385,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         store.delete_names_of(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
         store.insert(rows)
-        facts = _update_situation(store, tb, None if closure else set(plan))
+        facts = _update_situation(store, tb, None if closure else set(plan), job.max_distance)
         if timeline or stamped:
             iris: dict[str, str] = dict(before_iris)
             after = boxes(store, iris)

@@ -95,12 +95,13 @@ def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
 # ---- the write side: computed at assertion time -------------------------------------------
 INCREMENTAL_SHARE = 0.25  # recompute only the changed boxes when they are at most this share of all
 def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAULT_EPS,
-                    changed: set[str] | None = None) -> int:
+                    changed: set[str] | None = None, max_distance: float | None = None) -> int:
     """Compute the situation from every box and region, with its entailments, and store both
     packed (see :mod:`store`). With ``changed`` (the IRIs just asserted or retracted), and the
     boxes of the last computation stored, only the changed boxes' relations are recomputed:
     re-asserting a few moved objects costs in proportion to them. Returns the number of
-    computed spatial facts."""
+    computed spatial facts. ``max_distance`` keeps only pairs at most that far apart (the
+    knowledge base's setting, `pmk assert --max-distance`: big scenes' directional facts)."""
     import numpy as np
 
     from pmk_cli.core.reasoner import entail, property_expansion
@@ -108,13 +109,14 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     iris: dict[str, str] = {}
     known = store.boxes()
     meta = store.meta("situation", {}) or {}
-    if changed is not None and known is not None and meta.get("eps") == eps and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
-        box_terms, lo, hi, pairs = _recompute_changed(store, known, changed, eps, iris)
+    same = meta.get("eps") == eps and meta.get("max_distance") == max_distance
+    if changed is not None and known is not None and same and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
+        box_terms, lo, hi, pairs = _recompute_changed(store, known, changed, eps, iris, max_distance)
     else:
         objs = boxes(store, iris)
         box_terms = [iris[b.id] for b in objs]
         lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
-        pairs = pairs_of(lo, hi, eps)
+        pairs = pairs_of(lo, hi, eps, max_distance)
     store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
     ids = [t.local_name(x) for x in box_terms]
     on = pairs["on"]
@@ -141,12 +143,13 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
-    store.set_meta("situation", {"eps": eps, "objects": len(box_terms), "facts": facts})
+    store.set_meta("situation", {"eps": eps, "max_distance": max_distance, "objects": len(box_terms), "facts": facts})
     store.set_meta("occupancy", sorted([iris[o], iris[r]] for o, r in occupied))  # small, read without the blob
     return facts
 
 
-def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: set[str], eps: float, iris: dict[str, str]):
+def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: set[str], eps: float, iris: dict[str, str],
+                       max_distance: float | None = None):
     """Boxes and relation pairs after ``changed`` moved (or appeared, or went): the stored
     relations among the others are kept, the changed boxes' are computed against all."""
     import numpy as np
@@ -169,7 +172,7 @@ def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: se
     renumber[keep] = np.arange(len(keep))
     terms, flat = store.situation_ids(G.SITUATION)
     triples = np.frombuffer(flat.tobytes(), dtype=np.uint32).reshape(-1, 3).astype(np.int64) if len(flat) else np.zeros((0, 3), np.int64)
-    pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps)
+    pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps, max_distance)
     n_old = len(old_terms)
     for name in pairs:
         p = terms.index(t.pmk(name)) if t.pmk(name) in terms else -1
@@ -273,7 +276,7 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
         store, view = world.store, world.view
         want = {name: view.resolve(name) for name in (subject, obj) if name}
         stored = store.meta("situation", {}) or {}
-        if (eps is None or eps == stored.get("eps")) and frame is None and max_distance is None:
+        if (eps is None or eps == stored.get("eps")) and frame is None and max_distance == stored.get("max_distance"):
             terms, flat = _part(store, G.SITUATION, want[subject] if subject else None)
             names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
             # the triples are sorted by subject index: with --subject, read only that subject's run

@@ -106,6 +106,17 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
                     distinct = i != j  # cheaper than masking the diagonal of every matrix
                     found[name][0].append(i[distinct])
                     found[name][1].append(j[distinct])
+        elif max_distance is not None:
+            # a distance limit: only boxes in neighbouring grid cells can be that close, so the
+            # work is linear in the boxes for a scene of even density, whatever its size
+            for a, b in _grid(lo, hi, max_distance):
+                a_lo, a_hi, b_lo, b_hi = lo[a], hi[a], lo[b], hi[b]
+                near = _near(a_lo, a_hi, b_lo, b_hi, max_distance)
+                a, b, a_lo, a_hi, b_lo, b_hi = a[near], b[near], a_lo[near], a_hi[near], b_lo[near], b_hi[near]
+                for (i, j), args in (((a, b), (a_lo, a_hi, b_lo, b_hi)), ((b, a), (b_lo, b_hi, a_lo, a_hi))):
+                    for name, holds in _block(*args, eps):
+                        found[name][0].append(i[holds])
+                        found[name][1].append(j[holds])
         else:
             # x meets: on, inside, above need y to meet too, left z; y meets: behind needs z
             for axis, others, names in ((0, (1, 2), ("on", "inside", "left", "above")), (1, (2,), ("behind",))):
@@ -130,7 +141,7 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
     return pairs
 
 
-def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS) -> Pairs:
+def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS, max_distance: float | None = None) -> Pairs:
     """The relations between the boxes ``rows`` (indexes, the ones that moved) and every box,
     both ways, each ordered pair once: O(len(rows) x N), for re-asserting a few objects."""
     import numpy as np
@@ -145,8 +156,9 @@ def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS) -> Pairs:
         # r against everything, and everything that did not move against r
         for sub, args in (((r, None), (lo[r, None, :], hi[r, None, :], lo[None], hi[None])),
                           ((None, r), (lo[:, None, :], hi[:, None, :], lo[None, r], hi[None, r]))):
+            near = None if max_distance is None else _near(*args, max_distance)
             for name, holds in _block(*args, eps):
-                i, j = np.nonzero(holds)
+                i, j = np.nonzero(holds if near is None else holds & near)
                 if sub[0] is not None:
                     i = r[i]
                 else:
@@ -165,6 +177,39 @@ def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS) -> Pairs:
 
 _DENSE_UP_TO = 512  # measured: below this the dense blocks are as fast as the sweep's bookkeeping
 _CHUNK = 1 << 21  # candidate pairs per step of the sweep: bounded memory on crowded scenes
+
+
+def _grid(lo, hi, max_distance: float):
+    """Chunks of (i, j), each unordered pair once, of the boxes whose low corners lie in the
+    same or neighbouring cells of an x-y grid; cells are as wide as the widest box plus the
+    distance, so every pair at most ``max_distance`` apart is among them."""
+    import numpy as np
+
+    n = len(lo)
+    size = np.maximum(hi[:, :2] - lo[:, :2], 0).max(axis=0) + max_distance + 1e-9
+    cell = np.floor((lo[:, :2] - lo[:, :2].min(axis=0)) / size).astype(np.int64)
+    width = int(cell[:, 1].max()) + 3
+    key = (cell[:, 0] + 1) * width + (cell[:, 1] + 1)
+    order = np.argsort(key, kind="stable")
+    keys = key[order]
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    # each unordered pair once: the same cell (later boxes only), and four of the eight neighbours
+    for dx, dy in ((0, 0), (0, 1), (1, -1), (1, 0), (1, 1)):
+        target = key + dx * width + dy
+        start = np.searchsorted(keys, target, side="left")
+        stop = np.searchsorted(keys, target, side="right")
+        if dx == 0 and dy == 0:
+            start = np.maximum(start, rank + 1)
+        counts = np.maximum(stop - start, 0)
+        for first in range(0, n, 1 << 16):  # bounded memory
+            c = counts[first:first + (1 << 16)]
+            if not c.sum():
+                continue
+            a = np.repeat(np.arange(first, first + len(c)), c)
+            offsets = np.arange(len(a)) - np.repeat(np.cumsum(c) - c, c)
+            b = order[np.repeat(start[first:first + len(c)], c) + offsets]
+            yield a, b
 
 
 def _sweep(lo, hi, axis: int, eps: float):
