@@ -44,13 +44,17 @@ def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...]) -> dict[str, 
     props = {t.pmk(k): k for k in keys}
     marks = ",".join("?" * len(props))
     rows = store.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(props)).fetchall()
-    per: dict[tuple[str, str], list[tuple[int, str, str]]] = defaultdict(list)
+    rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
+    best: dict[tuple[str, str], tuple[int, str]] = {}  # one pass: the winning graph's value per (s, p)
     for g, s, p, o in rows:
         if s in nodes:
-            per[(s, p)].append((g, s, o))
+            key, value = (s, p), (rank[g], o)
+            held = best.get(key)
+            if held is None or value < held:
+                best[key] = value
     out: dict[str, dict[str, float]] = defaultdict(dict)
-    for (s, p), group in per.items():
-        out[s][props[p]] = t.number(_best(group)[s])
+    for (s, p), (_r, o) in best.items():
+        out[s][props[p]] = t.number(o)
     return out
 
 
