@@ -246,3 +246,33 @@ def test_an_older_schema_is_refused_but_can_be_exported_and_imported(run, kb, sc
     new = Run(tmp_path / "new.kb")
     assert new("kb", "import", str(backup)).exit_code == 0
     assert {"subject": "wineglass01", "relation": "inside", "object": "box01"} in new.json("query", "spatial")
+
+
+def test_a_read_only_directory_gives_a_clear_error(run, kb, scene_file, tmp_path):
+    if os.geteuid() == 0:
+        pytest.skip("root writes anywhere: permissions cannot be tested")
+    run("assert", scene_file("serve-wineglass"))
+    shelf = tmp_path / "shelf"
+    shelf.mkdir()
+    target = shelf / "ro.kb"
+    target.write_bytes(kb.read_bytes())
+    shelf.chmod(0o555)
+    try:
+        result = Run(target)("assert", scene_file("serve-coffee"))
+        assert result.exit_code == 2 and "write permission" in result.stderr
+        assert Run(target)("query", "spatial").exit_code == 0  # reading still works
+    finally:
+        shelf.chmod(0o755)
+
+
+def test_an_unwritable_lock_file_gives_a_clear_error(run, kb, scene_file):
+    run("assert", scene_file("serve-wineglass"))
+    lock = kb.with_name(kb.name + ".lock")
+    lock.unlink(missing_ok=True)
+    lock.mkdir()  # what cannot be opened as the lock file, even by root
+    try:
+        result = run("assert", scene_file("serve-coffee"))
+        assert result.exit_code == 2 and "lock file" in result.stderr and "Traceback" not in result.output
+        assert run("query", "spatial").exit_code == 0
+    finally:
+        lock.rmdir()

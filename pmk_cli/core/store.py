@@ -111,7 +111,11 @@ def write_lock(kb: Path) -> Iterator[None]:
         finally:
             _HELD[key] -= 1
         return
-    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise KBError(f"cannot write {kb}: its lock file {lock} cannot be created ({exc.strerror})",
+                      hint="writing needs write permission on the knowledge base's directory") from None
     try:
         deadline = time.monotonic() + LOCK_TIMEOUT_S
         while True:
@@ -180,13 +184,13 @@ class Store:
         """A writer was killed mid-transaction and left a hot journal: a read-only connection
         cannot roll it back, so roll it back here (under the write lock), restoring the state
         before that write."""
-        with write_lock(path):
-            try:
+        try:
+            with write_lock(path):
                 conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
                 conn.execute("SELECT COUNT(*) FROM meta").fetchone()  # any read rolls a hot journal back
                 conn.close()
-            except sqlite3.DatabaseError:
-                pass  # not ours to mend; the open below says what is wrong
+        except (sqlite3.DatabaseError, KBError):
+            pass  # not ours to mend (or a read-only place): the open below says what is wrong
 
     @classmethod
     def open_write(cls, path: Path) -> Store:
