@@ -9,14 +9,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import bisect
 from collections import defaultdict
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError, UsageError
 from pmk_cli.core.results import Result, Table
 from pmk_cli.core.spatial import DEFAULT_EPS, Box, Rect, aabbs, occupancy, pairs_against, pairs_of
-from pmk_cli.core.store import PRECEDENCE, SITUATION_SRC, G, Store
+from pmk_cli.core.store import SITUATION_SRC, G, Store, winners
 from pmk_cli.core.view import HAS_POSE, HAS_SIZE, POSE_KEYS, SIZE_KEYS, WSUBJECT, View
 from pmk_cli.core.world import KB, opened
 
@@ -29,31 +28,12 @@ ON_SURFACE = t.pmk("onSurface")
 RECT_KEYS = ("minX", "maxX", "minY", "maxY")
 
 
-def _best(rows: list[tuple[int, str, str]]) -> dict[str, str]:
-    """subject -> the value of the highest-precedence graph, from (g, s, o) rows."""
-    rank = {g: i for i, g in enumerate(PRECEDENCE)}
-    best: dict[str, tuple[int, str]] = {}
-    for g, s, o in rows:
-        key = (rank[g], o)
-        if s not in best or key < best[s]:
-            best[s] = key
-    return {s: o for s, (_, o) in best.items()}
-
-
 def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...]) -> dict[str, dict[str, float]]:
     props = {t.pmk(k): k for k in keys}
     marks = ",".join("?" * len(props))
     rows = store.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(props)).fetchall()
-    rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
-    best: dict[tuple[str, str], tuple[int, str]] = {}  # one pass: the winning graph's value per (s, p)
-    for g, s, p, o in rows:
-        if s in nodes:
-            key, value = (s, p), (rank[g], o)
-            held = best.get(key)
-            if held is None or value < held:
-                best[key] = value
     out: dict[str, dict[str, float]] = defaultdict(dict)
-    for (s, p), (_r, o) in best.items():
+    for (s, p), o in winners((g, (s, p), o) for g, s, p, o in rows if s in nodes).items():
         out[s][props[p]] = t.number(o)
     return out
 
@@ -62,12 +42,11 @@ def boxes(store: Store, iris: dict[str, str] | None = None, subjects: set[str] |
     """Every physical object with a pose and a size (or those of ``subjects``), sorted by id;
     ``iris`` collects each box id's IRI term."""
     def prop_rows(p: str) -> dict[str, str]:
-        return _best(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
+        return winners(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
 
     poses, sizes = prop_rows(HAS_POSE), prop_rows(HAS_SIZE)
-    only = subjects
-    wsubjects = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
-    candidates = sorted(s for s in poses if s in sizes and s in wsubjects and (only is None or s in only))
+    physical = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
+    candidates = sorted(s for s in poses if s in sizes and s in physical and (subjects is None or s in subjects))
     pose_nums = _numbers(store, {poses[s] for s in candidates}, POSE_KEYS)
     size_nums = _numbers(store, {sizes[s] for s in candidates}, SIZE_KEYS)
     out = []
@@ -85,7 +64,7 @@ def boxes(store: Store, iris: dict[str, str] | None = None, subjects: set[str] |
 def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
     regions = sorted(s for _, s in store.subjects(t.TYPE, PLACEMENT_REGION))
     nums = _numbers(store, set(regions), RECT_KEYS)
-    surfaces = _best(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (ON_SURFACE,)).fetchall())
+    surfaces = winners(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (ON_SURFACE,)).fetchall())
     out = []
     for r in regions:
         n = nums.get(r, {})
@@ -98,6 +77,8 @@ def rects(store: Store, iris: dict[str, str] | None = None) -> list[Rect]:
 
 # ---- the write side: computed at assertion time -------------------------------------------
 INCREMENTAL_SHARE = 0.25  # recompute only the changed boxes when they are at most this share of all
+
+
 def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAULT_EPS,
                     changed: set[str] | None = None, max_distance: float | None = None) -> int:
     """Compute the situation from every box and region, with its entailments, and store both
@@ -229,31 +210,11 @@ def stored_facts(store: Store, predicates: set[str], subject: str | None = None)
     (the parts are sorted by subject), so the answer costs no more on a huge scene."""
     out: list[tuple[str, str, str]] = []
     for graph in (G.SITUATION, G.INFERRED):
-        terms, flat = _part(store, graph, subject)
+        terms, flat = store.subject_ids(graph, subject) if subject else store.situation_ids(graph)
         want = {k for k, term in enumerate(terms) if term in predicates}
-        if not want:
-            continue
-        lo, hi = _run(terms, flat, subject) if subject else (0, len(flat) // 3)
-        part = flat[3 * lo:3 * hi]
-        out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in want)
+        if want:
+            out.extend((terms[s], terms[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in want)
     return out
-
-
-def _part(store: Store, graph: G, subject: str | None):
-    """A packed part, or only the chunks that can hold ``subject``'s triples."""
-    if subject is None:
-        return store.situation_ids(graph)
-    terms = store.situation_terms(graph) or []
-    sid = {term: k for k, term in enumerate(terms)}.get(subject)
-    return (terms, store.flat_ids([])) if sid is None else store.situation_chunks(graph, sid)
-
-
-def _run(terms: list[str], flat, subject: str) -> tuple[int, int]:
-    """The triple range [lo, hi) of ``subject`` in a packed part sorted by subject index."""
-    n = len(flat) // 3
-    sid = {term: k for k, term in enumerate(terms)}.get(subject, -1)
-    lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
-    return lo, bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
 
 
 def stored_occupancy(store: Store) -> list[tuple[str, str]] | None:
@@ -281,12 +242,10 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
         want = {name: view.resolve(name) for name in (subject, obj) if name}
         stored = store.meta("situation", {}) or {}
         if (eps is None or eps == stored.get("eps")) and frame is None and max_distance == stored.get("max_distance"):
-            terms, flat = _part(store, G.SITUATION, want[subject] if subject else None)
+            # with --subject, only that subject's run of the packed part is read
+            terms, flat = store.subject_ids(G.SITUATION, want[subject]) if subject else store.situation_ids(G.SITUATION)
             names = {k: r for k, term in enumerate(terms) for r in RELATIONS if term == t.pmk(r)}
-            # the triples are sorted by subject index: with --subject, read only that subject's run
-            lo, hi = _run(terms, flat, want[subject]) if subject else (0, len(flat) // 3)
-            part = flat[3 * lo:3 * hi]
-            facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(part[0::3], part[1::3], part[2::3]) if p in names]
+            facts = [(terms[s], names[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3]) if p in names]
         else:
             from pmk_cli.core.spatial import relations
 

@@ -26,6 +26,7 @@ ordinary quads; the per-node look-ups do not, as nothing per node needs the situ
 
 from __future__ import annotations
 
+import bisect
 import json
 import os
 import sqlite3
@@ -57,6 +58,21 @@ class G(IntEnum):
 GRAPH_IRI = {g: f"https://w3id.org/pmk/graph/{g.name.lower()}" for g in G}
 # Which graph's value wins for a single-valued property (first wins).
 PRECEDENCE = (G.ASSERTED, G.INFERRED, G.ONTOLOGY, G.CLOSURE, G.SITUATION, G.TEMPORAL)
+
+_RANK = {int(g): i for i, g in enumerate(PRECEDENCE)}
+
+
+def winners(rows: Iterable[tuple[int, object, str]]) -> dict:
+    """key -> the value of the highest-precedence graph (ties: the least value), from
+    (g, key, o) rows: one value per single-valued property, as every answer shows."""
+    best: dict = {}
+    for g, key, o in rows:
+        ranked = (_RANK[g], o)
+        held = best.get(key)
+        if held is None or ranked < held:
+            best[key] = ranked
+    return {key: o for key, (_, o) in best.items()}
+
 
 Row = tuple[int, str, str, str, str]  # g, s, p, o, src
 SITUATION_SRC = "#situation"
@@ -433,17 +449,22 @@ class Store:
         blobs = (r[0] for r in self.conn.execute("SELECT triples FROM situation WHERE g = ? ORDER BY chunk", (int(graph),)))
         return terms, self.flat_ids(blobs)
 
-    def situation_chunks(self, graph: G, subject: int) -> tuple[list[str], array]:
-        """(terms, flat indexes) of the chunks that can hold ``subject``'s triples (a term
-        index): the last chunk starting before it, and those starting with it."""
-        terms = self.situation_terms(graph)
-        if terms is None:
-            return [], self.flat_ids([])
+    def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]:
+        """(terms, flat indexes) of one subject's triples in a packed part: the part is sorted
+        by subject, so only the chunks that can hold them are read (the last one starting
+        before it and those starting with it), then cut by binary search."""
+        terms = self.situation_terms(graph) or []
+        sid = {term: k for k, term in enumerate(terms)}.get(subject)
+        if sid is None:
+            return terms, self.flat_ids([])
         start = self.conn.execute("SELECT COALESCE(MAX(chunk), 0) FROM situation WHERE g = ? AND first < ?",
-                                  (int(graph), subject)).fetchone()[0]
-        blobs = (r[0] for r in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= ? AND first <= ? "
-                                                 "ORDER BY chunk", (int(graph), start, subject)))
-        return terms, self.flat_ids(blobs)
+                                  (int(graph), sid)).fetchone()[0]
+        flat = self.flat_ids(r[0] for r in self.conn.execute(
+            "SELECT triples FROM situation WHERE g = ? AND chunk >= ? AND first <= ? ORDER BY chunk", (int(graph), start, sid)))
+        n = len(flat) // 3
+        lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
+        hi = bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
+        return terms, flat[3 * lo:3 * hi]
 
     def situation_triples(self, graph: G) -> list[tuple[str, str, str]]:
         terms, flat = self.situation_ids(graph)

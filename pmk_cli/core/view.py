@@ -10,7 +10,7 @@ from functools import cached_property
 
 from pmk_cli.core import terms as t
 from pmk_cli.core.errors import NotFoundError
-from pmk_cli.core.store import PRECEDENCE, G, Store
+from pmk_cli.core.store import G, Store, winners
 
 HAS_POSE = t.pmk("hasPose")
 HAS_SIZE = t.pmk("hasSize")
@@ -68,11 +68,8 @@ class View:
         return sorted({o for _, o in rows})
 
     def _winner(self, rows: list[tuple[int, str]]) -> list[str]:
-        for g in PRECEDENCE:
-            found = sorted(o for gg, o in rows if gg == g)
-            if found:
-                return found[:1]
-        return []
+        won = winners((g, None, o) for g, o in rows)
+        return [won[None]] if won else []
 
     def value(self, s: str, p: str) -> str | None:
         found = self.values(s, p)
