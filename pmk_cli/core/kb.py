@@ -387,20 +387,26 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         store.insert(rows)
         facts = _update_situation(store, tb, None if closure else set(plan), job.max_distance)
         if timeline or stamped:
-            iris: dict[str, str] = dict(before_iris)
-            after = boxes(store, iris)
-            by_name = {b.id: b for b in after}
-            steps = list(timeline)
-            for sc in stamped:  # a scene file: its objects where they are now
-                in_scene = {o.id for o in sc.objects}
-                ids = [x for x in plan if t.local_name(x) in in_scene]
-                steps.append((sc.stamp, {x: (by_name[t.local_name(x)].center, by_name[t.local_name(x)].orientation)
-                                         for x in ids if t.local_name(x) in by_name}))
-            warnings.extend(temporal.record(store, before, after, iris, steps))
+            warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
     kb_file = str(target if target else store.path)
     named = {o.id for sc in all_scenes for o in sc.objects}
     asserted = sorted({t.local_name(x) for x in plan} & named)
     return AssertResult(asserted, kb_file, facts, warnings, perception)
+
+
+def _record_episodes(store: Store, plan: dict[str, list[Triple]], stamped: list[scenes.Scene], timeline: list,
+                     before: list, before_iris: dict[str, str]) -> list[str]:
+    """Advance the episodes by this assertion's stamped steps: the perceived timeline, and each
+    stamped scene file with its objects where they are now."""
+    iris = dict(before_iris)
+    after = boxes(store, iris)
+    by_name = {b.id: b for b in after}
+    steps = list(timeline)
+    for sc in stamped:
+        in_scene = {o.id for o in sc.objects}
+        boxes_now = [by_name[t.local_name(x)] for x in plan if t.local_name(x) in in_scene and t.local_name(x) in by_name]
+        steps.append((sc.stamp, {iris[b.id]: (b.center, b.orientation) for b in boxes_now}))
+    return temporal.record(store, before, after, iris, steps)
 
 
 def retract(path: str | None, ids: Sequence[str]) -> RetractResult:

@@ -176,7 +176,6 @@ def property_expansion(tb: TBox, p: str) -> frozenset[tuple[str, bool]] | None:
     nine relations) entail them per property instead of per triple. None when p, or a property
     it implies, fires any other rule (domain, range, transitivity, a restriction on it,
     equality): those triples need :func:`entail`."""
-    hv_props = {q for q, _ in tb.hv_by_pv}
     seen: set[tuple[str, bool]] = set()
     todo = [(p, False)]
     while todo:
@@ -184,7 +183,7 @@ def property_expansion(tb: TBox, p: str) -> frozenset[tuple[str, bool]] | None:
         if (q, swapped) in seen:
             continue
         if (q in tb.domain or q in tb.range or q in tb.transitive_set or q in tb.equality_set
-                or q in hv_props or q in tb.some_by_p or q in tb.every_by_p):
+                or q in tb.hv_props or q in tb.some_by_p or q in tb.every_by_p):
             return None
         seen.add((q, swapped))
         todo.extend((r, swapped) for r in tb.superprops.get(q, ()))
@@ -215,7 +214,7 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
     shapes: dict[tuple, list[tuple[str, dict[str, str]]]] = defaultdict(list)
     inert: dict[str, bool] = {}
     for src, triples in individuals.items():
-        key = _shape(tbox, src, triples, owned, inert)
+        key = _shape(tbox, triples, owned, inert)
         if key is None:
             return joint()
         shape, roles = key
@@ -248,7 +247,7 @@ def _flat(individuals: dict[str, list[Triple]]) -> list[tuple[str, str, str, str
     return [(s, p, o, src) for src, triples in individuals.items() for s, p, o in triples]
 
 
-def _shape(tb: TBox, src: str, triples: list[Triple], owned: dict[str, str], inert: dict[str, bool]):
+def _shape(tb: TBox, triples: list[Triple], owned: dict[str, str], inert: dict[str, bool]):
     """(shape key, own node -> role) of one individual; None when it cannot be renamed. A node's
     role is what follows the common prefix of the individual's nodes (``>`` for kb:o5,
     ``.pose>`` for kb:o5.pose), so alike individuals have alike roles."""
@@ -274,4 +273,4 @@ def _inert(tb: TBox, p: str) -> bool:
     """No rule copies or compares a value of p (only prp-dom reads p, and it ignores the value)."""
     return (not tb.superprops.get(p) or set(tb.superprops[p]) <= {p}) and not tb.inverses.get(p) \
         and p not in tb.symmetric_set and p not in tb.transitive_set and p not in tb.equality_set \
-        and not any(q == p for q, _v in tb.hv_by_pv) and p not in tb.some_by_p and p not in tb.every_by_p
+        and p not in tb.hv_props and p not in tb.some_by_p and p not in tb.every_by_p

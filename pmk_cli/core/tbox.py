@@ -74,6 +74,7 @@ class TBox:
         self.hv_by_pv: dict[tuple[str, str], list[str]] = defaultdict(list)
         for r, (p, v) in self.has_value.items():
             self.hv_by_pv[(p, v)].append(r)
+        self.hv_props = {p for p, _v in self.hv_by_pv}  # properties some hasValue restriction is on
         self.some_by_p: dict[str, list[str]] = defaultdict(list)
         for r, (p, _d) in self.some.items():
             self.some_by_p[p].append(r)
