@@ -154,7 +154,9 @@ class World:
 
     def robots(self, name: str | None) -> list[Robot]:
         """The robot named, or every robot (for questions that are about all arms)."""
-        return [self.robot(name)] if name else [self._robot(r) for r in self.robot_terms()]
+        if name:
+            return [self.robot(name)]
+        return self.memo("robots", lambda: [self._robot(r) for r in self.robot_terms()])
 
     def arm(self, name: str) -> Arm:
         term = self.view.resolve(name, "arm")
