@@ -140,3 +140,27 @@ def test_situation_entailments_per_property_equal_owlrl(kb, tmp_path, scene_file
 def test_situation_entailments_through_a_restriction_equal_owlrl(kb, tmp_path, scene_file):
     ours = _situation_vs_owlrl(kb, tmp_path, STACKED, scene_file)
     assert ("<https://w3id.org/pmk/ioc-lab#can01>", t.TYPE, t.iri("https://example.org/near#OnSomething")) in ours
+
+
+
+TAGGED = """@prefix ioc: <https://w3id.org/pmk/ioc-lab#> . @prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix ex: <https://example.org/tagged#> . @prefix kb: <https://w3id.org/pmk/kb#> .
+ex:Tagged a owl:Class . kb:u0 a ex:Tagged .
+ex:TaggedCup owl:equivalentClass [ owl:intersectionOf ( ioc:Cup ex:Tagged ) ] .
+"""
+
+
+def test_an_individual_the_kb_knows_is_not_renamed(tmp_path, monkeypatch):
+    """u0's stored type (Tagged) and its new class (Cup) make it a TaggedCup; fresh cups of the
+    same shape must not be, whichever of them is reasoned over first."""
+    kb = _init(tmp_path, TAGGED)
+    store = Store.open_read(kb)
+    tb = kbmod.load_tbox(store)
+    cup = t.iri("https://w3id.org/pmk/ioc-lab#Cup")
+    for order in (["u0", "u1", "u2"], ["u1", "u2", "u0"]):
+        individuals = {x: [(t.kb(x), t.TYPE, cup)] for x in order}
+        _compare(store, tb, individuals, monkeypatch)
+        fast = reasoner.entail_individuals(tb, individuals, KBContext(store, set(individuals)))
+        tagged = {t.local_name(s) for s, p, o in fast.triples if p == t.TYPE and o == t.iri("https://example.org/tagged#TaggedCup")}
+        assert tagged == {"u0"}
+    store.close()

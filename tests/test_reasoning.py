@@ -94,6 +94,38 @@ def test_incremental_reasoning_gives_owlrl_answers(template_kb, tmp_path):
     assert answers["incremental"] == answers["owlrl"]
 
 
+# An anonymous inverse property, as the IEEE 1872 files write them: rules derive triples whose
+# predicate is that blank node, which owlrl drops at the end (generalised RDF).
+INVERSE = """@prefix pmk: <https://w3id.org/pmk#> . @prefix owl: <http://www.w3.org/2002/07/owl#> .
+@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> . @prefix ex: <https://example.org/inv#> .
+ex:Whole owl:equivalentClass [ a owl:Restriction ; owl:onProperty [ owl:inverseOf pmk:componentOf ] ;
+  owl:someValuesFrom owl:Thing ] .
+"""
+
+
+def test_blank_node_predicates_are_dropped_as_owlrl_drops_them(tmp_path):
+    onto = tmp_path / "inv.ttl"
+    onto.write_text(INVERSE)
+    scene = tmp_path / "s.yaml"
+    scene.write_text("pmk: 1\nobjects:\n  - {id: c1, class: Can, pose: {position: [0.4, 0.3, 0.1]}}\n"
+                     "  - {id: u1, class: Cup, pose: {position: [0.4, -0.3, 0.1]}}\n")
+    rows = {}
+    for engine in ("incremental", "owlrl"):
+        kb = tmp_path / f"{engine}.kb"
+        assert Run(kb)("assert", "--ontology", str(onto), str(scene), "--reasoner", engine).exit_code == 0
+        store = Store.open_read(kb)
+        try:
+            # blank nodes are labelled per KB: compare the rest, predicates included
+            rows[engine] = {(s, p, o) for g, s, p, o in store.all_rows()
+                            if g in (G.ASSERTED, G.INFERRED, G.SITUATION) and not t.is_bnode(s) and not t.is_bnode(o)}
+        finally:
+            store.close()
+    assert not [r for r in rows["incremental"] if t.is_bnode(r[1])]
+    assert rows["incremental"] == rows["owlrl"]
+    # the rule that read the blank-node triples still fired
+    assert Run(tmp_path / "incremental.kb").json("query", "features", "u1")["classes"].count("Whole") == 1
+
+
 @pytest.mark.skipif(not IEEE.is_dir(), reason=f"the IEEE 1872 OWL files are not at {IEEE}")
 def test_ieee_union_with_pmk_is_consistent_and_aligned(tmp_path):
     files = sorted(str(p) for p in IEEE.glob("*.owl"))

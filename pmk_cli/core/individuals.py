@@ -44,6 +44,11 @@ class KBContext(reasoner.Context):
                 self._rows.setdefault((s, p), set()).add(o)
         self._complete.update(todo)
 
+    def present(self, nodes: Iterable[str]) -> set[str]:
+        todo = list(nodes)
+        self.prefetch(todo)
+        return {s for (s, _p), objs in self._rows.items() if objs}.intersection(todo)
+
     def objects(self, s: str, p: str) -> set[str]:
         key = (s, p)
         if key not in self._rows:
@@ -110,7 +115,7 @@ def reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, w
         individuals: dict[str, list[Triple]] = defaultdict(list)
         for s, p, o, src in delta:
             individuals[src].append((s, p, o))
-        entailment = reasoner.entail_individuals(tb, individuals, context)
+        entailment = reasoner.entail_individuals(tb, individuals, context, implier(tb))
     warnings.extend(entailment.errors)
     stored: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
     for g, s, p, o in store.rows_for_subjects(list(owner)):
@@ -122,8 +127,9 @@ def reason(store: Store, tb: TBox, plan: dict[str, list[Triple]], engine: str, w
     for s, p, o in inferred:
         by_subject[s].append((p, o))
     rows = []
+    closed: dict[frozenset[str], set[str]] = {}  # the reasoner left out implied types: resolution reads them all
     for x, triples in plan.items():
-        rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings))
+        rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings, closed))
     # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
     rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in plan)
     return _most_specific_types(tb, plan, stored, owner, rows)
@@ -145,27 +151,38 @@ def _most_specific_types(tb: TBox, plan: dict[str, list[Triple]], stored: dict[s
     for _g, s, p, o, _src in rows:
         if p == t.TYPE:
             types[s].add(o)
+    implied = implier(tb)
+    keyed = {s: frozenset(v) for s, v in types.items() if s in owner}
+    return [r for r in rows if not (r[2] == t.TYPE and r[1] in keyed and r[3] in implied(keyed[r[1]]))]
+
+
+def implier(tb: TBox):
+    """types -> those of them that another one implies (a strict superclass: equivalent classes
+    imply each other and are both kept), memoised: nodes of one shape share their type set."""
     supers = tb.super_sets
-    memo: dict[frozenset[str], set[str]] = {}  # nodes of one shape share their type set
+    memo: dict[frozenset[str], set[str]] = {}
 
     def implied(have: frozenset[str]) -> set[str]:
         if have not in memo:
             memo[have] = {c for d in have for c in supers.get(d, ()) if c != d and d not in supers.get(c, ())}
         return memo[have]
-
-    keyed = {s: frozenset(v) for s, v in types.items() if s in owner}
-    return [r for r in rows if not (r[2] == t.TYPE and r[1] in keyed and r[3] in implied(keyed[r[1]]))]
+    return implied
 
 
 def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
                         mine: list[tuple[str, str]], inferred: dict[Triple, str],
-                        warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
-    """``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it."""
+                        warnings: list[str], closed: dict[frozenset[str], set[str]]) -> list[tuple[int, str, str, str, str]]:
+    """``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it;
+    ``closed``: a memo of type sets with their superclasses."""
     src = t.local_name(x)
     own: dict[str, set[str]] = defaultdict(set)
     entailed: dict[str, set[str]] = defaultdict(set)
     types = {o for s, p, o in asserted if p == t.TYPE} | {o for p, o in mine if p == t.TYPE}
     types |= {o for g, p, o in stored if p == t.TYPE}
+    key = frozenset(types)
+    if key not in closed:
+        closed[key] = types | {c for d in types for c in tb.super_sets.get(d, ())}
+    types = closed[key]
     for s, p, o in asserted:
         if p in tb.single_set:
             own[p].add(o)

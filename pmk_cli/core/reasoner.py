@@ -37,6 +37,10 @@ class Context:
     def prefetch(self, nodes: Iterable[str]) -> None:
         """A hint: these nodes' rows will be asked for (a stored context loads them at once)."""
 
+    def present(self, nodes: Iterable[str]) -> set[str]:
+        """Those of ``nodes`` the context already holds rows about."""
+        return set()
+
 
 @dataclass
 class Entailment:
@@ -106,6 +110,11 @@ def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Cont
             _property_rules(tbox, s, p, o, src, add, types_of, objects, subjects)
     for triple in given:
         result.triples.pop(triple, None)
+    # owlrl's post-processing: a blank-node predicate ([ owl:inverseOf sumo:part ] in the IEEE
+    # ontology) is generalised RDF, kept while chaining and dropped from the answer; with the
+    # IEEE union these were 45% of a scene's inferred rows.
+    for triple in [tr for tr in result.triples if t.is_bnode(tr[1])]:
+        del result.triples[triple]
     return result
 
 
@@ -190,10 +199,11 @@ def property_expansion(tb: TBox, p: str) -> frozenset[tuple[str, bool]] | None:
         todo.extend((r, not swapped) for r in tb.inverses.get(q, ()))
         if q in tb.symmetric_set:
             todo.append((q, not swapped))
-    return frozenset(seen)
+    return frozenset((q, swapped) for q, swapped in seen if not t.is_bnode(q))  # as in entail
 
 
-def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context: Context | None = None) -> Entailment:
+def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context: Context | None = None,
+                       implied: Callable[[frozenset[str]], set[str]] | None = None) -> Entailment:
     """:func:`entail` for a batch of individuals, each given as src -> its triples (about its
     own nodes: the subjects of its triples, e.g. an object and its pose node).
 
@@ -203,7 +213,12 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
     representative per shape is reasoned over and the rest renamed. When any individual cannot
     be renamed safely (it mentions another's nodes, or its entailments reach beyond its own
     nodes, where they could interact: see :func:`_local`), the whole batch goes through
-    :func:`entail`."""
+    :func:`entail`. An individual whose nodes the context already knows (an ontology individual
+    re-asserted) is a shape of its own: its stored rows take part in its entailments.
+
+    ``implied`` (a node's types -> those of them its other types imply) drops, per shape, the
+    entailed types a caller does not store: with a deep class hierarchy they are most of the
+    entailments, and renaming them for every member only to drop them costs more than reasoning."""
     owned = {n: src for src, triples in individuals.items() for n, _p, _o in triples}
     ctx = context or Context()
 
@@ -213,11 +228,14 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
 
     shapes: dict[tuple, list[tuple[str, dict[str, str]]]] = defaultdict(list)
     inert: dict[str, bool] = {}
+    known = ctx.present(owned)
     for src, triples in individuals.items():
         key = _shape(tbox, triples, owned, inert)
         if key is None:
             return joint()
         shape, roles = key
+        if known.intersection(roles):
+            shape = (shape, src)
         shapes[shape].append((src, roles))
     result = Entailment()
     for members in shapes.values():
@@ -225,12 +243,26 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
         found = entail(tbox, _flat({rep: individuals[rep]}), ctx)
         if found.errors or not all(_local(tbox, tr, rep_roles, owned) for tr in found.triples):
             return joint()
+        if implied is not None:
+            found.triples = _prune_types(found.triples, individuals[rep], rep_roles, ctx, implied)
         for src, roles in members:
             node = {role: n for n, role in roles.items()}
             rename = {n: node[role] for n, role in rep_roles.items()}
             for s, p, o in found.triples:
                 result.triples[(rename.get(s, s), p, rename.get(o, o))] = src
     return result
+
+
+def _prune_types(found: dict[Triple, str], asserted: list[Triple], mine: dict[str, str], ctx: Context,
+                 implied: Callable[[frozenset[str]], set[str]]) -> dict[Triple, str]:
+    """``found`` without the types of the individual's own nodes that their other types imply
+    (asserted, entailed or stored types alike: the members of a shape have the same ones)."""
+    types: dict[str, set[str]] = defaultdict(set)
+    for s, p, o in [*asserted, *found]:
+        if p == TYPE and s in mine:
+            types[s].add(o)
+    drop = {n: implied(frozenset(have | ctx.types(n))) for n, have in types.items()}
+    return {tr: src for tr, src in found.items() if not (tr[1] == TYPE and tr[2] in drop.get(tr[0], ()))}
 
 
 def _local(tb: TBox, triple: Triple, mine: dict[str, str], owned: dict[str, str]) -> bool:
