@@ -95,8 +95,9 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
     n = 0 if lo is None else len(lo)
     found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
     if n >= 2:
+        L, H = _axis_first(lo, hi)
         if dense if dense is not None else n <= _DENSE_UP_TO:
-            blocks = ((lo[a:a + _BLOCK, None, :], hi[a:a + _BLOCK, None, :], lo[None], hi[None], a, None)
+            blocks = ((L[:, a:a + _BLOCK, None], H[:, a:a + _BLOCK, None], L[:, None, :], H[:, None, :], a, None)
                       for a in range(0, n, _BLOCK))
             for a_lo, a_hi, b_lo, b_hi, start, _ in blocks:
                 near = None if max_distance is None else _near(a_lo, a_hi, b_lo, b_hi, max_distance)
@@ -110,9 +111,9 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
             # a distance limit: only boxes in neighbouring grid cells can be that close, so the
             # work is linear in the boxes for a scene of even density, whatever its size
             for a, b in _grid(lo, hi, max_distance):
-                a_lo, a_hi, b_lo, b_hi = lo[a], hi[a], lo[b], hi[b]
-                near = _near(a_lo, a_hi, b_lo, b_hi, max_distance)
-                a, b, a_lo, a_hi, b_lo, b_hi = a[near], b[near], a_lo[near], a_hi[near], b_lo[near], b_hi[near]
+                near = _near(_at(L, a), _at(H, a), _at(L, b), _at(H, b), max_distance)
+                a, b = a[near], b[near]
+                a_lo, a_hi, b_lo, b_hi = _at(L, a), _at(H, a), _at(L, b), _at(H, b)
                 for (i, j), args in (((a, b), (a_lo, a_hi, b_lo, b_hi)), ((b, a), (b_lo, b_hi, a_lo, a_hi))):
                     for name, holds in _block(*args, eps):
                         found[name][0].append(i[holds])
@@ -123,16 +124,15 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
                 for a, b in _sweep(lo, hi, axis, eps):
                     meet = np.zeros(len(a), dtype=bool)
                     for k in others:  # one column at a time: cheap, and drops most candidates
-                        meet |= (lo[a, k] <= hi[b, k] + eps) & (lo[b, k] <= hi[a, k] + eps)
+                        meet |= (L[k][a] <= H[k][b] + eps) & (L[k][b] <= H[k][a] + eps)
                     a, b = a[meet], b[meet]
-                    a_lo, a_hi, b_lo, b_hi = lo[a], hi[a], lo[b], hi[b]
+                    a_lo, a_hi, b_lo, b_hi = _at(L, a), _at(H, a), _at(L, b), _at(H, b)
                     near = None if max_distance is None else _near(a_lo, a_hi, b_lo, b_hi, max_distance)
                     for (i, j), args in (((a, b), (a_lo, a_hi, b_lo, b_hi)), ((b, a), (b_lo, b_hi, a_lo, a_hi))):
-                        for name, holds in _block(*args, eps):
-                            if name in names:
-                                keep = holds if near is None else holds & near
-                                found[name][0].append(i[keep])
-                                found[name][1].append(j[keep])
+                        for name, holds in _block(*args, eps, names):
+                            keep = holds if near is None else holds & near
+                            found[name][0].append(i[keep])
+                            found[name][1].append(j[keep])
     empty = np.zeros(0, dtype=np.int64)
     pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty)
              for name, (i, j) in found.items()}
@@ -151,11 +151,12 @@ def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS, max_distance: float | 
     found: dict[str, tuple[list, list]] = {name: ([], []) for name in _COMPUTED}
     moving = np.zeros(n, dtype=bool)
     moving[rows] = True
+    L, H = _axis_first(lo, hi)
     for start in range(0, len(rows), _BLOCK):
         r = rows[start:start + _BLOCK]
         # r against everything, and everything that did not move against r
-        for sub, args in (((r, None), (lo[r, None, :], hi[r, None, :], lo[None], hi[None])),
-                          ((None, r), (lo[:, None, :], hi[:, None, :], lo[None, r], hi[None, r]))):
+        for sub, args in (((r, None), (L[:, r, None], H[:, r, None], L[:, None, :], H[:, None, :])),
+                          ((None, r), (L[:, :, None], H[:, :, None], L[:, None, r], H[:, None, r]))):
             near = None if max_distance is None else _near(*args, max_distance)
             for name, holds in _block(*args, eps):
                 i, j = np.nonzero(holds if near is None else holds & near)
@@ -246,27 +247,62 @@ _CONVERSES = {"below": "above", "contains": "inside", "right": "left", "in_front
 _COMPUTED = tuple(r for r in RELATIONS if r not in _CONVERSES)
 
 
-def _block(a_lo, a_hi, b_lo, b_hi, eps: float):
-    """(relation, boolean matrix) for one block of subjects (a) against every object (b)."""
+def _axis_first(lo, hi):
+    """(3, N) contiguous copies: one axis of many boxes is one contiguous row, which the
+    comparisons below read several times (measured: 25% faster than (N, 3) columns)."""
     import numpy as np
 
-    within = (a_lo >= b_lo - eps) & (a_hi <= b_hi + eps)      # A within B, per axis
-    overlap = (np.minimum(a_hi, b_hi) - np.maximum(a_lo, b_lo)) > eps
-    ox, oy, oz = overlap[..., 0], overlap[..., 1], overlap[..., 2]
-    within_xy = within[..., 0] & within[..., 1]
-    on = within_xy & (np.abs(a_lo[..., 2] - b_hi[..., 2]) <= eps)
-    yield "on", on
-    yield "inside", within_xy & oz
-    yield "left", ox & oz & (a_lo[..., 1] >= b_hi[..., 1] - eps)
-    yield "above", on | (ox & oy & (a_lo[..., 2] >= b_hi[..., 2] - eps))
-    yield "behind", oy & oz & (a_lo[..., 0] >= b_hi[..., 0] - eps)
+    return np.ascontiguousarray(lo.T), np.ascontiguousarray(hi.T)
+
+
+def _at(X, rows) -> list:
+    """The axis-first coordinates of the boxes ``rows``, one array per axis (a gather per row
+    is 4x faster than X[:, rows])."""
+    return [X[k][rows] for k in range(3)]
+
+
+def _block(a_lo, a_hi, b_lo, b_hi, eps: float, names: Sequence[str] = _COMPUTED):
+    """(relation, boolean array) for subjects a against objects b, given axis first (3, ...):
+    a block of subjects against every object (broadcast), or candidate pairs (equal-length
+    rows). Only ``names`` are computed, each axis test at most once: the sweep asks for a few
+    relations per pass."""
+    import numpy as np
+
+    memo: dict = {}
+
+    def within(k: int):  # A within B on axis k
+        if ("w", k) not in memo:
+            memo["w", k] = (a_lo[k] >= b_lo[k] - eps) & (a_hi[k] <= b_hi[k] + eps)
+        return memo["w", k]
+
+    def overlap(k: int):
+        if ("o", k) not in memo:
+            memo["o", k] = (np.minimum(a_hi[k], b_hi[k]) - np.maximum(a_lo[k], b_lo[k])) > eps
+        return memo["o", k]
+
+    def beyond(k: int):  # A's low end at or past B's high end on axis k
+        return a_lo[k] >= b_hi[k] - eps
+
+    on = None
+    if "on" in names or "above" in names:
+        on = within(0) & within(1) & (np.abs(a_lo[2] - b_hi[2]) <= eps)
+    if "on" in names:
+        yield "on", on
+    if "inside" in names:
+        yield "inside", within(0) & within(1) & overlap(2)
+    if "left" in names:
+        yield "left", overlap(0) & overlap(2) & beyond(1)
+    if "above" in names:
+        yield "above", on | (overlap(0) & overlap(1) & beyond(2))
+    if "behind" in names:
+        yield "behind", overlap(1) & overlap(2) & beyond(0)
 
 
 def _near(a_lo, a_hi, b_lo, b_hi, max_distance: float):
     import numpy as np
 
-    gap = np.maximum(0.0, np.maximum(a_lo - b_hi, b_lo - a_hi))
-    return np.sqrt((gap ** 2).sum(-1)) <= max_distance
+    square = sum(np.maximum(0.0, np.maximum(a_lo[k] - b_hi[k], b_lo[k] - a_hi[k])) ** 2 for k in range(3))
+    return np.sqrt(square) <= max_distance
 
 
 def relations(boxes: Sequence[Box], eps: float = DEFAULT_EPS, frame: tuple[Vec3, Quat] | None = None,

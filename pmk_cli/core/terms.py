@@ -138,8 +138,16 @@ def value(term: str) -> object:
     return local_name(term)
 
 
+_DOUBLE_SUFFIX = f'"^^{_DOUBLE}'
+
+
 def number(term: str) -> float:
     """A numeric literal as float; raises ValueError for anything else."""
+    if term.endswith(_DOUBLE_SUFFIX) and term[0] == '"':  # poses and sizes: most numbers read
+        try:
+            return float(term[1:-len(_DOUBLE_SUFFIX)])
+        except ValueError:
+            pass  # not a plain lexical form: the general path decides
     result = value(term)
     if isinstance(result, bool) or not isinstance(result, (int, float)):
         raise ValueError(f"not a number: {term}")
