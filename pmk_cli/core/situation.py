@@ -28,27 +28,43 @@ ON_SURFACE = t.pmk("onSurface")
 RECT_KEYS = ("minX", "maxX", "minY", "maxY")
 
 
-def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...]) -> dict[str, dict[str, float]]:
+def _numbers(store: Store, nodes: set[str], keys: tuple[str, ...], rows: list | None = None) -> dict[str, dict[str, float]]:
+    """node -> key -> number, for the pmk:<key> properties of ``nodes``: from ``rows`` (g, s, p,
+    o) when given, else one query per property set over the whole graph."""
     props = {t.pmk(k): k for k in keys}
-    marks = ",".join("?" * len(props))
-    rows = store.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(props)).fetchall()
+    if rows is None:
+        marks = ",".join("?" * len(props))
+        rows = store.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(props)).fetchall()
     out: dict[str, dict[str, float]] = defaultdict(dict)
-    for (s, p), o in winners((g, (s, p), o) for g, s, p, o in rows if s in nodes).items():
+    for (s, p), o in winners((g, (s, p), o) for g, s, p, o in rows if s in nodes and p in props).items():
         out[s][props[p]] = t.number(o)
     return out
 
 
 def boxes(store: Store, iris: dict[str, str] | None = None, subjects: set[str] | None = None) -> list[Box]:
     """Every physical object with a pose and a size (or those of ``subjects``), sorted by id;
-    ``iris`` collects each box id's IRI term."""
-    def prop_rows(p: str) -> dict[str, str]:
-        return winners(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
+    ``iris`` collects each box id's IRI term. With ``subjects`` (a re-assert's few moved
+    objects) only their rows are read, not every pose of the knowledge base."""
+    if subjects is None:
+        def prop_rows(p: str) -> dict[str, str]:
+            return winners(store.conn.execute("SELECT g, s, o FROM quads WHERE p = ?", (p,)).fetchall())
 
-    poses, sizes = prop_rows(HAS_POSE), prop_rows(HAS_SIZE)
-    physical = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
+        poses, sizes = prop_rows(HAS_POSE), prop_rows(HAS_SIZE)
+        physical = {s for _, s in store.subjects(t.TYPE, WSUBJECT)}
+        node_rows = None
+    else:
+        own = store.rows_for_subjects(sorted(subjects))
+        poses = winners((g, s, o) for g, s, p, o in own if p == HAS_POSE)
+        sizes = winners((g, s, o) for g, s, p, o in own if p == HAS_SIZE)
+        direct: dict[str, set[str]] = defaultdict(set)
+        for _g, s, p, o in own:
+            if p == t.TYPE:
+                direct[s].add(o)
+        physical = {s for s, cs in direct.items() if WSUBJECT in cs or WSUBJECT in store.supers(cs)}
+        node_rows = store.rows_for_subjects(sorted(set(poses.values()) | set(sizes.values())))
     candidates = sorted(s for s in poses if s in sizes and s in physical and (subjects is None or s in subjects))
-    pose_nums = _numbers(store, {poses[s] for s in candidates}, POSE_KEYS)
-    size_nums = _numbers(store, {sizes[s] for s in candidates}, SIZE_KEYS)
+    pose_nums = _numbers(store, {poses[s] for s in candidates}, POSE_KEYS, node_rows)
+    size_nums = _numbers(store, {sizes[s] for s in candidates}, SIZE_KEYS, node_rows)
     out = []
     for s in candidates:
         p, z = pose_nums.get(poses[s], {}), size_nums.get(sizes[s], {})
@@ -143,7 +159,7 @@ def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: se
     old = np.frombuffer(blob, dtype="<f8").reshape(-1, 6)
     keep = np.array([k for k, x in enumerate(old_terms) if x not in changed], dtype=np.int64)
     fresh = boxes(store, iris, subjects=changed)
-    for k in keep:  # iris of the kept boxes, for the regions' surfaces
+    for k in keep.tolist():  # iris of the kept boxes, for the regions' surfaces
         iris.setdefault(t.local_name(old_terms[k]), old_terms[k])
     if fresh:
         f_lo, f_hi = aabbs(fresh)
@@ -159,12 +175,13 @@ def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: se
     triples = np.frombuffer(flat.tobytes(), dtype=np.uint32).reshape(-1, 3).astype(np.int64) if len(flat) else np.zeros((0, 3), np.int64)
     pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps, max_distance)
     n_old = len(old_terms)
+    between = triples[(triples[:, 0] < n_old) & (triples[:, 2] < n_old)]  # box to box: one pass over all
+    s, o = renumber[between[:, 0]], renumber[between[:, 2]]
+    ok = (s >= 0) & (o >= 0)
+    p, s, o = between[ok, 1], s[ok], o[ok]
     for name in pairs:
-        p = terms.index(t.pmk(name)) if t.pmk(name) in terms else -1
-        rows = triples[(triples[:, 1] == p) & (triples[:, 0] < n_old) & (triples[:, 2] < n_old)]
-        s, o = renumber[rows[:, 0]], renumber[rows[:, 2]]
-        ok = (s >= 0) & (o >= 0)
-        pairs[name] = (np.concatenate([s[ok], pairs[name][0]]), np.concatenate([o[ok], pairs[name][1]]))
+        mine = p == (terms.index(t.pmk(name)) if t.pmk(name) in terms else -1)
+        pairs[name] = (np.concatenate([s[mine], pairs[name][0]]), np.concatenate([o[mine], pairs[name][1]]))
     return box_terms, lo, hi, pairs
 
 
