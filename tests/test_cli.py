@@ -1,6 +1,9 @@
 """The command line end to end, through CliRunner: outputs, JSON shapes, exit codes."""
 
 import json
+import pytest
+
+from pmk_cli.core.store import G, Store
 
 from conftest import golden
 
@@ -206,9 +209,10 @@ def test_reasserting_a_few_objects_gives_the_full_recomputation(run, scene_file,
     from pmk_cli.core import situation
 
     calls = []
-    real = situation._recompute_changed
+    real = situation._store_delta
     monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)  # this small scene takes the incremental path too
-    monkeypatch.setattr(situation, "_recompute_changed", lambda *a: calls.append(1) or real(*a))
+    monkeypatch.setattr(situation, "DELTA_SHARE", 10.0)  # and stores deltas, however much of it moved
+    monkeypatch.setattr(situation, "_store_delta", lambda *a: calls.append(real(*a)) or calls[-1])
 
     run("assert", scene_file("serve-wineglass"))
     moved = tmp_path / "moved.yaml"
@@ -227,15 +231,25 @@ def test_reasserting_a_few_objects_gives_the_full_recomputation(run, scene_file,
     assert run.json("query", "spatial") == Run(fresh).json("query", "spatial")
     assert run.json("query", "placement", "cup01") == Run(fresh).json("query", "placement", "cup01")
     assert {"subject": "can01", "relation": "on", "object": "smallTable"} in run.json("query", "spatial", "--subject", "can01")
-    assert len(calls) >= 2  # the re-assert and the retract were incremental
+    assert len(calls) >= 2 and None not in calls  # the re-assert and the retract were stored as deltas
+    assert run.json("kb", "check")["ok"] is True
 
 
-def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb):
+@pytest.mark.parametrize("delta_share, chunk", [(0.0, None), (10.0, None), (10.0, 50)])
+def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monkeypatch, delta_share, chunk):
+    """Re-asserts and a retract, as deltas (10.0: one delta grown over three writes; with chunks
+    of 50 triples, subjects' runs cross chunk borders) or folded into whole writes (0.0)."""
     import json
     import random
     import shutil
 
     from conftest import Run
+
+    from pmk_cli.core import situation, store
+
+    monkeypatch.setattr(situation, "DELTA_SHARE", delta_share)
+    if chunk:
+        monkeypatch.setattr(store, "CHUNK", chunk)
 
     rng = random.Random(5)
     objs = [{"id": f"o{i}", "class": rng.choice(["Wineglass", "Can", "Cup", "Box"]),
@@ -250,10 +264,23 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb):
         o["pose"]["position"][1] = round(o["pose"]["position"][1] + 0.05, 2)
     (tmp_path / "moved.json").write_text(json.dumps({"pmk": 1, "objects": objs[:9]}))
     Run(kb)("assert", str(tmp_path / "moved.json"))
+    for o in objs[5:12]:  # some of them again, and others
+        o["pose"]["position"][0] = round(o["pose"]["position"][0] - 0.04, 2)
+    (tmp_path / "again.json").write_text(json.dumps({"pmk": 1, "objects": objs[5:12]}))
+    Run(kb)("assert", str(tmp_path / "again.json"))
     Run(kb)("retract", "o100", "o101")
     (tmp_path / "final.json").write_text(json.dumps({"pmk": 1, "objects": [o for o in objs if o["id"] not in ("o100", "o101")]}))
     Run(fresh)("assert", str(tmp_path / "final.json"))
+    with_delta = Store.open_read(kb)
+    try:
+        assert (with_delta.situation_delta(G.SITUATION) is not None) == (delta_share > 0)
+    finally:
+        with_delta.close()
     assert Run(kb).json("query", "spatial") == Run(fresh).json("query", "spatial")
+    for name in ("o0", "o5", "o8", "o11", "o99"):  # moved once, twice, and never
+        assert Run(kb).json("query", "spatial", "--subject", name) == Run(fresh).json("query", "spatial", "--subject", name)
+    assert Run(kb).json("query", "placement", "o5") == Run(fresh).json("query", "placement", "o5")
+    assert Run(kb).json("kb", "check")["triples"] == Run(fresh).json("kb", "check")["triples"]
     assert Run(kb).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }") == \
         Run(fresh).json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { GRAPH <https://w3id.org/pmk/graph/inferred> { ?s ?p ?o } }")
 

@@ -99,25 +99,38 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
                     changed: set[str] | None = None, max_distance: float | None = None) -> int:
     """Compute the situation from every box and region, with its entailments, and store both
     packed (see :mod:`store`). With ``changed`` (the IRIs just asserted or retracted), and the
-    boxes of the last computation stored, only the changed boxes' relations are recomputed:
-    re-asserting a few moved objects costs in proportion to them. Returns the number of
-    computed spatial facts. ``max_distance`` keeps only pairs at most that far apart (the
-    knowledge base's setting, `pmk assert --max-distance`: big scenes' directional facts)."""
+    boxes of the last computation stored, only the changed boxes' relations are recomputed and
+    stored as the parts' deltas: re-asserting a few moved objects costs in proportion to them.
+    Returns the number of computed spatial facts. ``max_distance`` keeps only pairs at most
+    that far apart (the knowledge base's setting, `pmk assert --max-distance`)."""
     import numpy as np
-
-    from pmk_cli.core.reasoner import entail, property_expansion
 
     iris: dict[str, str] = {}
     known = store.boxes()
     meta = store.meta("situation", {}) or {}
     same = meta.get("eps") == eps and meta.get("max_distance") == max_distance
     if changed is not None and known is not None and same and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
-        box_terms, lo, hi, pairs = _recompute_changed(store, known, changed, eps, iris, max_distance)
+        moved = _moved(store, known, changed, eps, iris, max_distance)
+        facts = _store_delta(store, tb, moved, changed, eps, iris, max_distance)
+        if facts is not None:
+            return facts
+        box_terms, lo, hi, pairs = _with_kept(store, moved)
     else:
         objs = boxes(store, iris)
         box_terms = [iris[b.id] for b in objs]
         lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
         pairs = pairs_of(lo, hi, eps, max_distance)
+    return _store_whole(store, tb, context, box_terms, lo, hi, pairs, eps, iris, max_distance)
+
+
+def _store_whole(store: Store, tb: TBox, context: Context, box_terms: list[str], lo, hi, pairs, eps: float,
+                 iris: dict[str, str], max_distance: float | None) -> int:
+    """Write both parts whole (no delta): the relation ``pairs`` of the boxes, their occupancy
+    and the entailments."""
+    import numpy as np
+
+    from pmk_cli.core.reasoner import entail, property_expansion
+
     store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
     ids = [t.local_name(x) for x in box_terms]
     on = pairs["on"]
@@ -144,15 +157,20 @@ def store_situation(store: Store, tb: TBox, context: Context, eps: float = DEFAU
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
-    store.set_meta("situation", {"eps": eps, "max_distance": max_distance, "objects": len(box_terms), "facts": facts})
-    store.set_meta("occupancy", sorted([iris[o], iris[r]] for o, r in occupied))  # small, read without the blob
+    _set_meta(store, eps, max_distance, len(box_terms), facts, occupied, iris)
     return facts
 
 
-def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: set[str], eps: float, iris: dict[str, str],
-                       max_distance: float | None = None):
-    """Boxes and relation pairs after ``changed`` moved (or appeared, or went): the stored
-    relations among the others are kept, the changed boxes' are computed against all."""
+def _set_meta(store: Store, eps: float, max_distance: float | None, objects: int, facts: int,
+              occupied: list[tuple[str, str]], iris: dict[str, str]) -> None:
+    store.set_meta("situation", {"eps": eps, "max_distance": max_distance, "objects": objects, "facts": facts})
+    store.set_meta("occupancy", sorted([iris[o], iris[r]] for o, r in occupied))  # small, read without the blob
+
+
+def _moved(store: Store, known: tuple[list[str], bytes], changed: set[str], eps: float, iris: dict[str, str],
+           max_distance: float | None = None):
+    """(boxes after ``changed`` moved, appeared or went: the others first, in their stored
+    order; their AABBs; the changed boxes' relation pairs with every box; how many were kept)."""
     import numpy as np
 
     old_terms, blob = known
@@ -168,21 +186,112 @@ def _recompute_changed(store: Store, known: tuple[list[str], bytes], changed: se
     lo = np.concatenate([old[keep, :3], f_lo])
     hi = np.concatenate([old[keep, 3:], f_hi])
     box_terms = [old_terms[k] for k in keep] + [iris[b.id] for b in fresh]
-    # the kept facts: both ends kept, renumbered
-    renumber = np.full(len(old_terms), -1, dtype=np.int64)
-    renumber[keep] = np.arange(len(keep))
-    terms, flat = store.situation_ids(G.SITUATION)
-    triples = np.frombuffer(flat.tobytes(), dtype=np.uint32).reshape(-1, 3).astype(np.int64) if len(flat) else np.zeros((0, 3), np.int64)
     pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps, max_distance)
-    n_old = len(old_terms)
-    between = triples[(triples[:, 0] < n_old) & (triples[:, 2] < n_old)]  # box to box: one pass over all
-    s, o = renumber[between[:, 0]], renumber[between[:, 2]]
+    return box_terms, lo, hi, pairs, len(keep)
+
+
+def _triples(flat):  # a flat uint32 array (s, p, o, ...) -> an int64 (n, 3) numpy array
+    import numpy as np
+
+    return np.frombuffer(flat.tobytes(), dtype=np.uint32).reshape(-1, 3).astype(np.int64) if len(flat) else np.zeros((0, 3), np.int64)
+
+
+def _with_kept(store: Store, moved):
+    """All relation pairs: the stored ones among the kept boxes (both ends kept, renumbered
+    to their box index), and the changed boxes' new ones."""
+    import numpy as np
+
+    box_terms, lo, hi, pairs, n_kept = moved
+    terms, flat = store.situation_ids(G.SITUATION)
+    at = {term: k for k, term in enumerate(terms)}
+    box_of = np.full(len(terms) + 1, -1, dtype=np.int64)  # term id -> kept box index
+    for k, term in enumerate(box_terms[:n_kept]):
+        box_of[at.get(term, len(terms))] = k
+    triples = _triples(flat)
+    s, o = box_of[triples[:, 0]], box_of[triples[:, 2]]
     ok = (s >= 0) & (o >= 0)
-    p, s, o = between[ok, 1], s[ok], o[ok]
+    p, s, o = triples[ok, 1], s[ok], o[ok]
     for name in pairs:
-        mine = p == (terms.index(t.pmk(name)) if t.pmk(name) in terms else -1)
+        mine = p == at.get(t.pmk(name), -1)
         pairs[name] = (np.concatenate([s[mine], pairs[name][0]]), np.concatenate([o[mine], pairs[name][1]]))
+    box_terms = list(box_terms)
     return box_terms, lo, hi, pairs
+
+
+DELTA_SHARE = 0.2  # a delta past this share of its part's whole write is folded into a new one
+
+
+def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, iris: dict[str, str],
+                 max_distance: float | None) -> int | None:
+    """Store the changed boxes' facts as the parts' deltas (see Store.situation_delta): the
+    stored facts that involve a changed box or a placement region go, the changed boxes' new
+    relations and every occupancy (cheap, and a region's can change when its surface moves)
+    come. None when a whole write is needed instead: no parts yet, rules beyond property
+    expansion on the spatial properties, a region that is also a box, or a delta grown past
+    DELTA_SHARE of its part."""
+    import numpy as np
+
+    from pmk_cli.core.reasoner import property_expansion
+
+    box_terms, lo, hi, new_pairs, n_kept = moved
+    terms = store.situation_terms(G.SITUATION)
+    if terms is None or store.situation_terms(G.INFERRED) != terms:
+        return None
+    region_list = rects(store, iris)
+    region_terms = {iris[r.id] for r in region_list}
+    if region_terms & set(box_terms):
+        return None
+    first_delta = store.situation_delta(G.SITUATION)
+    n_whole = len(terms) - (len(first_delta[0]) if first_delta else 0)
+    T = _Terms(terms)
+    box_id = np.array([T.id(x) for x in box_terms], dtype=np.int64)
+    dirty = np.array(sorted(T._at[x] for x in changed | region_terms if x in T._at), dtype=np.int64)
+    on_id, occupies_id = T.id(t.pmk("on")), T.id(t.pmk("occupies"))
+    # what holds now of the stored facts, per part: (whole triples, removed indexes, added triples)
+    now = {}
+    for g in (G.SITUATION, G.INFERRED):
+        whole = _triples(store.whole_ids(g))
+        old = store.situation_delta(g)
+        removed = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
+        added = _triples(old[2]) if old else np.zeros((0, 3), np.int64)
+        gone = np.nonzero(np.isin(whole[:, 0], dirty) | np.isin(whole[:, 2], dirty))[0]
+        removed = np.union1d(removed, gone)
+        added = added[~(np.isin(added[:, 0], dirty) | np.isin(added[:, 2], dirty))]
+        if len(removed) + len(added) > DELTA_SHARE * max(len(whole), 1):
+            return None
+        now[g] = (whole, removed, added)
+    # every box's `on` pairs, for the occupancy: the kept facts' and the new ones
+    whole, removed, added = now[G.SITUATION]
+    alive = np.ones(len(whole), dtype=bool)
+    alive[removed] = False
+    kept = np.concatenate([whole[alive], added])
+    box_of = np.full(len(T) + 1, -1, dtype=np.int64)
+    box_of[box_id] = np.arange(len(box_terms))
+    on = kept[kept[:, 1] == on_id]
+    on_pairs = list(zip(box_of[on[:, 0]].tolist(), box_of[on[:, 2]].tolist())) + \
+        list(zip(new_pairs["on"][0].tolist(), new_pairs["on"][1].tolist()))
+    ids = [t.local_name(x) for x in box_terms]
+    occupied = occupancy(region_list, ids, lo, hi, on_pairs, eps)
+    at = {b: k for k, b in enumerate(ids)}
+    blocks = {T.id(t.pmk(name)): (box_id[i], box_id[j]) for name, (i, j) in new_pairs.items()}
+    if occupied:
+        blocks[occupies_id] = (np.array([box_id[at[o]] for o, _ in occupied], dtype=np.int64),
+                               np.array([T.id(iris[r]) for _, r in occupied], dtype=np.int64))
+    expansions = {p: property_expansion(tb, T[p]) for p in blocks}
+    if any(e is None for e in expansions.values()):
+        return None
+    derived = [(j, T.id(q), i) if swapped else (i, T.id(q), j)
+               for p, (i, j) in blocks.items() for q, swapped in expansions[p] or ()]
+    computed = _keys(T, [(i, np.full(len(i), p), j) for p, (i, j) in blocks.items()])
+    entailed = np.setdiff1d(_keys(T, derived), computed, assume_unique=True)
+    for g, fresh in ((G.SITUATION, computed), (G.INFERRED, entailed)):
+        _whole, removed, added = now[g]
+        keys = np.union1d(_keys(T, [(added[:, 0], added[:, 1], added[:, 2])]), fresh)
+        store.set_situation_delta(g, T[n_whole:], removed.astype("<u4").tobytes(), _pack(T, keys))
+    store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
+    facts = store.part_count(G.SITUATION) - len(occupied)
+    _set_meta(store, eps, max_distance, len(box_terms), facts, occupied, iris)
+    return facts
 
 
 class _Terms(list):

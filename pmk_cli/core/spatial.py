@@ -177,7 +177,10 @@ def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS, max_distance: float | 
 
 
 _DENSE_UP_TO = 512  # measured: below this the dense blocks are as fast as the sweep's bookkeeping
-_CHUNK = 1 << 21  # candidate pairs per step of the sweep: bounded memory on crowded scenes
+# Candidate pairs per step of the sweep: bounded memory, and arrays that stay in the CPU's
+# caches. Measured on the 10,000-object warehouse: 1<<21: 0.20 s, 1<<18: 0.13 s, 1<<16: 0.09 s,
+# 1<<14: 0.08 s but 1,000 objects twice as slow (per-step overhead).
+_CHUNK = 1 << 16
 
 
 def _grid(lo, hi, max_distance: float):

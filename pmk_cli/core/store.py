@@ -43,7 +43,8 @@ from pmk_cli.core.errors import KBError
 class KBAppeared(KBError):
     """Another process created the knowledge base first: retry on the existing one."""
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
+READABLE_SCHEMAS = (4, 5)  # 5 adds the parts' delta rows: a schema-4 file is a schema-5 file without them
 
 
 class G(IntEnum):
@@ -81,6 +82,7 @@ SUBCLASS = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
 SITUATION_PARTS = (G.SITUATION, G.INFERRED)
 BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
 CHUNK = 1 << 20  # triples per stored chunk of a packed part (12 MB)
+DELTA_CHUNK = -1  # a part's delta row: what re-asserts changed since the part was written whole
 
 _DDL = """
 CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
@@ -253,7 +255,7 @@ class Store:
 
     def _check_version(self) -> None:
         version = self.meta("schema_version")
-        if version != SCHEMA_VERSION:
+        if version not in READABLE_SCHEMAS:
             raise KBError(f"{self.path} has knowledge-base schema {version!r}; this pmk reads {SCHEMA_VERSION}",
                           hint="move it to this version: `pmk kb export --kb OLD --out kb.nq && pmk kb import kb.nq --kb NEW`")
 
@@ -395,15 +397,13 @@ class Store:
     def count(self, graph: G | None = None) -> int:
         if graph is None:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
-            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g >= 0").fetchone()[0]
         else:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
-            blobs = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ?",
-                                      (int(graph),)).fetchone()[0]
+        packed = sum(self.part_count(g) for g in SITUATION_PARTS if graph in (None, g))
         episodes = 0
         if graph in (None, G.TEMPORAL):
             episodes = sum(5 + (e is not None) for e in (r[0] for r in self.conn.execute('SELECT "end" FROM episodes')))
-        return rows + blobs // 12 + episodes
+        return rows + packed + episodes
 
     # ---- the situation's packed parts -------------------------------------------------
     def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
@@ -427,8 +427,47 @@ class Store:
         return (json.loads(row[0]), row[1]) if row else None
 
     def situation_terms(self, graph: G) -> list[str] | None:
+        """The part's term list: the whole write's, then the terms its delta added."""
         row = self.conn.execute("SELECT terms FROM situation WHERE g = ? AND chunk = 0", (int(graph),)).fetchone()
-        return None if row is None else json.loads(row[0])
+        if row is None:
+            return None
+        delta = self._delta_head(graph)
+        return json.loads(row[0]) + (delta["terms"] if delta else [])
+
+    # A part's delta (schema 5): re-asserting a few of many objects changes a few facts of
+    # millions, so the part is not rewritten: its delta row lists the whole write's triples
+    # that no longer hold (their indexes, ascending) and the ones that hold now (sorted by
+    # subject). Readers merge the two; the next whole write (situation.store_situation, once
+    # the delta outgrows a share of the part) folds it in.
+    def _delta_head(self, graph: G) -> dict | None:
+        row = self.conn.execute("SELECT terms FROM situation WHERE g = ? AND chunk = ?", (int(graph), DELTA_CHUNK)).fetchone()
+        return json.loads(row[0]) if row else None
+
+    def situation_delta(self, graph: G) -> tuple[list[str], array, array] | None:
+        """(terms added, removed triple indexes, added flat s, p, o) of the part's delta; None if none."""
+        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ? AND chunk = ?",
+                                (int(graph), DELTA_CHUNK)).fetchone()
+        if row is None:
+            return None
+        head, flat = json.loads(row[0]), self.flat_ids([row[1]])
+        n = head["removed"]
+        return head["terms"], flat[:n], flat[n:]
+
+    def set_situation_delta(self, graph: G, terms: Sequence[str], removed: bytes, added: bytes) -> None:
+        """Replace the part's delta: ``terms`` appended to its term list, ``removed`` uint32
+        indexes of its whole write's triples, ascending, ``added`` packed triples by subject."""
+        self.conn.execute("DELETE FROM situation WHERE g = ? AND chunk = ?", (int(graph), DELTA_CHUNK))
+        head = json.dumps({"terms": list(terms), "removed": len(removed) // 4, "added": len(added) // 12})
+        self.conn.execute("INSERT INTO situation (g, chunk, first, terms, triples) VALUES (?, ?, 0, ?, ?)",
+                          (int(graph), DELTA_CHUNK, head, removed + added))
+        self.set_meta("schema_version", SCHEMA_VERSION)  # pmk for schema 4 would not see the delta
+
+    def part_count(self, graph: G) -> int:
+        """Triples of one packed part, its delta applied."""
+        whole = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ? AND chunk >= 0",
+                                  (int(graph),)).fetchone()[0] // 12
+        delta = self._delta_head(graph)
+        return whole - delta["removed"] + delta["added"] if delta else whole
 
     @staticmethod
     def flat_ids(blobs: Iterable[bytes]) -> array:
@@ -441,30 +480,46 @@ class Store:
             flat.byteswap()
         return flat
 
+    def whole_ids(self, graph: G) -> array:
+        """The flat indexes of the part's last whole write, without its delta."""
+        return self.flat_ids(r[0] for r in self.conn.execute(
+            "SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)))
+
     def situation_ids(self, graph: G) -> tuple[list[str], array]:
-        """(terms, flat index array s0, p0, o0, s1, ...) of one packed part."""
+        """(terms, flat index array s0, p0, o0, s1, ...) of one packed part, its delta applied
+        (the delta's triples last: sorted by subject within each of the two runs)."""
         terms = self.situation_terms(graph)
         if terms is None:
             return [], self.flat_ids([])
-        blobs = (r[0] for r in self.conn.execute("SELECT triples FROM situation WHERE g = ? ORDER BY chunk", (int(graph),)))
-        return terms, self.flat_ids(blobs)
+        flat = self.whole_ids(graph)
+        delta = self.situation_delta(graph)
+        if delta:
+            _terms, removed, added = delta
+            flat = _without(flat, removed, 0, len(flat) // 3)
+            flat.extend(added)
+        return terms, flat
 
     def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]:
         """(terms, flat indexes) of one subject's triples in a packed part: the part is sorted
         by subject, so only the chunks that can hold them are read (the last one starting
-        before it and those starting with it), then cut by binary search."""
+        before it and those starting with it), then cut by binary search; so is the delta."""
         terms = self.situation_terms(graph) or []
         sid = {term: k for k, term in enumerate(terms)}.get(subject)
         if sid is None:
             return terms, self.flat_ids([])
-        start = self.conn.execute("SELECT COALESCE(MAX(chunk), 0) FROM situation WHERE g = ? AND first < ?",
+        start = self.conn.execute("SELECT COALESCE(MAX(chunk), 0) FROM situation WHERE g = ? AND chunk >= 0 AND first < ?",
                                   (int(graph), sid)).fetchone()[0]
         flat = self.flat_ids(r[0] for r in self.conn.execute(
             "SELECT triples FROM situation WHERE g = ? AND chunk >= ? AND first <= ? ORDER BY chunk", (int(graph), start, sid)))
-        n = len(flat) // 3
-        lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
-        hi = bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
-        return terms, flat[3 * lo:3 * hi]
+        lo, hi = _run(flat, sid)
+        delta = self.situation_delta(graph)
+        if not delta:
+            return terms, flat[3 * lo:3 * hi]
+        _terms, removed, added = delta
+        out = _without(flat, removed, start * CHUNK, hi, lo)
+        a, b = _run(added, sid)
+        out.extend(added[3 * a:3 * b])
+        return terms, out
 
     def situation_triples(self, graph: G) -> list[tuple[str, str, str]]:
         terms, flat = self.situation_ids(graph)
@@ -473,6 +528,27 @@ class Store:
     def sources(self, graph: G) -> list[str]:
         return [r[0] for r in self.conn.execute(
             "SELECT DISTINCT src FROM quads WHERE g = ? ORDER BY src", (int(graph),))]
+
+
+def _run(flat: array, sid: int) -> tuple[int, int]:
+    """The triples [lo, hi) of subject ``sid`` in a flat array sorted by subject."""
+    n = len(flat) // 3
+    lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
+    return lo, bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
+
+
+def _without(flat: array, removed: array, offset: int, stop: int, start: int = 0) -> array:
+    """Triples [start, stop) of ``flat`` (whose first triple is number ``offset`` of its part),
+    but those whose numbers are in ``removed`` (ascending): slices between them, copied in C."""
+    out = flat[:0]
+    lo = bisect.bisect_left(removed, offset + start)
+    at = start
+    for k in range(lo, bisect.bisect_left(removed, offset + stop)):
+        r = removed[k] - offset
+        out.extend(flat[3 * at:3 * r])
+        at = r + 1
+    out.extend(flat[3 * at:3 * stop])
+    return out
 
 
 def _chunks(items: list[str], size: int) -> Iterator[list[str]]:
