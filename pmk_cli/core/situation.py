@@ -249,22 +249,30 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     on_id, occupies_id = T.id(t.pmk("on")), T.id(t.pmk("occupies"))
     # what holds now of the stored facts, per part: (whole triples, removed indexes, added triples)
     now = {}
+    mark = np.zeros(len(T) + 1, dtype=bool)  # term id -> dirty: a look-up, not a search per triple
+    mark[dirty] = True
+    on_facts = []  # the whole write's `on` triples that still hold, for the occupancy
     for g in (G.SITUATION, G.INFERRED):
-        whole = _triples(store.whole_ids(g))
         old = store.situation_delta(g)
-        removed = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
+        before = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
         added = _triples(old[2]) if old else np.zeros((0, 3), np.int64)
-        gone = np.nonzero(np.isin(whole[:, 0], dirty) | np.isin(whole[:, 2], dirty))[0]
-        removed = np.union1d(removed, gone)
-        added = added[~(np.isin(added[:, 0], dirty) | np.isin(added[:, 2], dirty))]
-        if len(removed) + len(added) > DELTA_SHARE * max(len(whole), 1):
+        gone, size = [before], 0
+        for offset, flat in store.whole_chunks(g):  # a chunk at a time: bounded memory on huge parts
+            whole = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3)
+            out = mark[whole[:, 0]] | mark[whole[:, 2]]
+            gone.append(np.nonzero(out)[0] + offset)
+            if g == G.SITUATION:
+                rows = np.nonzero((whole[:, 1] == on_id) & ~out)[0]
+                rows = rows[~np.isin(rows + offset, before)]  # nor gone with an earlier delta
+                on_facts.append(whole[rows].astype(np.int64))
+            size += len(whole)
+        removed = np.unique(np.concatenate(gone))
+        added = added[~(mark[added[:, 0]] | mark[added[:, 2]])]
+        if len(removed) + len(added) > DELTA_SHARE * max(size, 1):
             return None
-        now[g] = (whole, removed, added)
+        now[g] = (removed, added)
     # every box's `on` pairs, for the occupancy: the kept facts' and the new ones
-    whole, removed, added = now[G.SITUATION]
-    alive = np.ones(len(whole), dtype=bool)
-    alive[removed] = False
-    kept = np.concatenate([whole[alive], added])
+    kept = np.concatenate(on_facts + [now[G.SITUATION][1]])
     box_of = np.full(len(T) + 1, -1, dtype=np.int64)
     box_of[box_id] = np.arange(len(box_terms))
     on = kept[kept[:, 1] == on_id]
@@ -285,7 +293,7 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     computed = _keys(T, [(i, np.full(len(i), p), j) for p, (i, j) in blocks.items()])
     entailed = np.setdiff1d(_keys(T, derived), computed, assume_unique=True)
     for g, fresh in ((G.SITUATION, computed), (G.INFERRED, entailed)):
-        _whole, removed, added = now[g]
+        removed, added = now[g]
         keys = np.union1d(_keys(T, [(added[:, 0], added[:, 1], added[:, 2])]), fresh)
         store.set_situation_delta(g, T[n_whole:], removed.astype("<u4").tobytes(), _pack(T, keys))
     store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())

@@ -480,6 +480,14 @@ class Store:
             flat.byteswap()
         return flat
 
+    def whole_chunks(self, graph: G) -> Iterator[tuple[int, array]]:
+        """(number of its first triple, flat indexes) of each chunk of the part's whole write."""
+        offset = 0
+        for (blob,) in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)):
+            flat = self.flat_ids([blob])
+            yield offset, flat
+            offset += len(flat) // 3
+
     def whole_ids(self, graph: G) -> array:
         """The flat indexes of the part's last whole write, without its delta."""
         return self.flat_ids(r[0] for r in self.conn.execute(
