@@ -11,6 +11,7 @@ many times faster pmk is. The second assert row loads the IEEE 1872 OWL files fr
 import json
 import os
 import random
+import resource
 import shutil
 import statistics
 import subprocess
@@ -23,13 +24,18 @@ PMK = [sys.executable, "-m", "pmk_cli"]
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def timed(cmd, n=1, **kw):
-    """Whole-process wall time of each of n runs."""
+def timed(cmd, n=1, cpu=None, **kw):
+    """Whole-process wall time of each of n runs; ``cpu`` (a list) collects their CPU time
+    (user + system), which a busy shared machine disturbs less than the wall clock."""
     out = []
     for _ in range(n):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, **kw)
         out.append(time.perf_counter() - start)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if cpu is not None:
+            cpu.append(after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime)
     return out
 
 
@@ -54,21 +60,25 @@ ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}  #
 
 
 def assert_row(tmp, label, ontology_args, quick):
-    """pmk assert of the 1,000-object scene (median of 3) against one owlrl closure of the same input."""
+    """pmk assert of the 1,000-object scene (median of 7: single runs vary by up to 2x on a
+    shared machine) against one owlrl closure of the same input."""
     template = tmp / f"{label}.kb"
     subprocess.run(PMK + ["kb", "init", "--kb", str(template)] + ontology_args, check=True, stdout=subprocess.DEVNULL, env=ENV)
     big = tmp / "big.json"
     big.write_text(scene(1000))
-    runs = []
-    for i in range(4):  # the first run writes bytecode caches; it is not counted
+    runs, cpu = [], []
+    for i in range(8):  # the first run writes bytecode caches; it is not counted
         k = tmp / f"{label}{i}.kb"
         shutil.copy(template, k)
-        runs += timed(PMK + ["assert", str(big), "--kb", str(k)], env=ENV)
-    pmk = statistics.median(runs[1:])
+        runs += timed(PMK + ["assert", str(big), "--kb", str(k)], cpu=cpu, env=ENV)
+    pmk, pmk_cpu = statistics.median(runs[1:]), statistics.median(cpu[1:])
+    name = f"assert 1,000 objects ({label})"
     if quick:
-        return (f"assert 1,000 objects ({label})", pmk, "(owlrl skipped: --quick)", float("nan"), "")
-    base = timed([sys.executable, str(ROOT / "bench" / "owlrl_closure.py"), str(tmp / f"{label}1.kb")], env=ENV)[0]
-    return (f"assert 1,000 objects ({label})", pmk, "owlrl closure of the same input", base, ">= 50x")
+        return [(name, pmk, "(owlrl skipped: --quick)", float("nan"), "")]
+    base_cpu: list[float] = []
+    base = timed([sys.executable, str(ROOT / "bench" / "owlrl_closure.py"), str(tmp / f"{label}1.kb")], cpu=base_cpu, env=ENV)[0]
+    return [(name, pmk, "owlrl closure of the same input", base, ">= 50x"),
+            ("  the same, CPU time (user + system)", pmk_cpu, "owlrl closure, CPU time", base_cpu[0], ">= 50x")]
 
 
 def main():
@@ -94,10 +104,10 @@ def main():
             a, b = alternate(PMK + ["query", "sparql", query, "--json", "--kb", str(ieee_kb)], base, 11)
             rows.append(("query sparql, IEEE 1872 union KB", a, "python -c 'import rdflib, numpy'", b, "<= 0.6"))
             rows.append(("query sparql, IEEE 1872 union KB", a, "SWI-Prolog semweb, the issue's figure", 0.23, "beat it"))
-        rows.append(assert_row(tmp, "bundled ontology", [], quick))
+        rows += assert_row(tmp, "bundled ontology", [], quick)
         if IEEE.is_dir():
             ieee = [a for f in sorted(IEEE.glob("*.owl")) for a in ("--ontology", str(f))]
-            rows.append(assert_row(tmp, "+ IEEE 1872 union", ieee, quick))
+            rows += assert_row(tmp, "+ IEEE 1872 union", ieee, quick)
     print(f"{'measure':44} {'pmk':>9} {'baseline':>9} {'ratio':>7}  goal     baseline")
     rows = [(n, a, base, b, goal.replace(">= 50x", ">= 50x (issue 2), >= 100x (issue 6)")) for n, a, base, b, goal in rows]
     for name, a, base, b, goal in rows:

@@ -58,7 +58,7 @@ def relations_time(n: int, max_distance: float | None = None) -> tuple[float, in
     boxes = [Box(o["id"], tuple(o["pose"]["position"]), tuple(o.get("size") or sizes[o["class"]]), (0.0, 0.0, 0.0, 1.0))
              for o in doc["objects"]]
     best, facts = math.inf, 0
-    for _ in range(3):
+    for _ in range(5 if n <= 10000 else 1):  # best of 5: a 1,000-object figure is milliseconds
         start = time.perf_counter()
         pairs = relation_pairs(boxes, max_distance=max_distance)
         best = min(best, time.perf_counter() - start)

@@ -214,7 +214,6 @@ def _with_kept(store: Store, moved):
     for name in pairs:
         mine = p == at.get(t.pmk(name), -1)
         pairs[name] = (np.concatenate([s[mine], pairs[name][0]]), np.concatenate([o[mine], pairs[name][1]]))
-    box_terms = list(box_terms)
     return box_terms, lo, hi, pairs
 
 
@@ -245,29 +244,13 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     n_whole = len(terms) - (len(first_delta[0]) if first_delta else 0)
     T = _Terms(terms)
     box_id = np.array([T.id(x) for x in box_terms], dtype=np.int64)
-    dirty = np.array(sorted(T._at[x] for x in changed | region_terms if x in T._at), dtype=np.int64)
+    dirty = np.array(sorted(k for k in map(T.get, changed | region_terms) if k is not None), dtype=np.int64)
     on_id, occupies_id = T.id(t.pmk("on")), T.id(t.pmk("occupies"))
-    # what holds now of the stored facts, per part: (whole triples, removed indexes, added triples)
-    now = {}
     mark = np.zeros(len(T) + 1, dtype=bool)  # term id -> dirty: a look-up, not a search per triple
     mark[dirty] = True
-    on_facts = []  # the whole write's `on` triples that still hold, for the occupancy
+    now, on_facts = {}, []
     for g in (G.SITUATION, G.INFERRED):
-        old = store.situation_delta(g)
-        before = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
-        added = _triples(old[2]) if old else np.zeros((0, 3), np.int64)
-        gone, size = [before], 0
-        for offset, flat in store.whole_chunks(g):  # a chunk at a time: bounded memory on huge parts
-            whole = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3)
-            out = mark[whole[:, 0]] | mark[whole[:, 2]]
-            gone.append(np.nonzero(out)[0] + offset)
-            if g == G.SITUATION:
-                rows = np.nonzero((whole[:, 1] == on_id) & ~out)[0]
-                rows = rows[~np.isin(rows + offset, before)]  # nor gone with an earlier delta
-                on_facts.append(whole[rows].astype(np.int64))
-            size += len(whole)
-        removed = np.unique(np.concatenate(gone))
-        added = added[~(mark[added[:, 0]] | mark[added[:, 2]])]
+        removed, added, size = _surviving(store, g, mark, on_id if g == G.SITUATION else None, on_facts)
         if len(removed) + len(added) > DELTA_SHARE * max(size, 1):
             return None
         now[g] = (removed, added)
@@ -302,12 +285,37 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     return facts
 
 
+def _surviving(store: Store, g: G, mark, on_id: int | None, on_facts: list):
+    """(indexes of the part's whole-write triples that no longer hold: gone with an earlier
+    delta or involving a dirty term; the earlier delta's triples that still hold; the whole
+    write's size). With ``on_id``, its surviving `on` triples are appended to ``on_facts``."""
+    import numpy as np
+
+    old = store.situation_delta(g)
+    before = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
+    added = _triples(old[2]) if old else np.zeros((0, 3), np.int64)
+    gone, size = [before], 0
+    for offset, flat in store.whole_chunks(g):  # a chunk at a time: bounded memory on huge parts
+        whole = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3)
+        out = mark[whole[:, 0]] | mark[whole[:, 2]]
+        gone.append(np.nonzero(out)[0] + offset)
+        if on_id is not None:
+            rows = np.nonzero((whole[:, 1] == on_id) & ~out)[0]
+            rows = rows[~np.isin(rows + offset, before)]
+            on_facts.append(whole[rows].astype(np.int64))
+        size += len(whole)
+    return np.unique(np.concatenate(gone)), added[~(mark[added[:, 0]] | mark[added[:, 2]])], size
+
+
 class _Terms(list):
     """The packed parts' term list, with an index."""
 
     def __init__(self, first: list[str]) -> None:
         super().__init__(first)
         self._at = {term: k for k, term in enumerate(first)}
+
+    def get(self, term: str) -> int | None:
+        return self._at.get(term)
 
     def id(self, term: str) -> int:
         if term not in self._at:

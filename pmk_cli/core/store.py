@@ -22,6 +22,9 @@ subject), so a question about one subject reads one chunk and no blob nears SQLi
 limit. Writing it costs milliseconds instead of seconds, and readers expand it
 without numpy (:mod:`array`). The whole-graph reads (graph_rows, all_rows, count) see it as
 ordinary quads; the per-node look-ups do not, as nothing per node needs the situation.
+A re-assert of a few objects writes each part's delta (schema 5) instead of the whole part:
+the indexes of the triples that no longer hold and the triples that hold now; readers merge
+it (see :meth:`Store.situation_delta`).
 """
 
 from __future__ import annotations
