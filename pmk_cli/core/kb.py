@@ -8,9 +8,11 @@ individuals' entailments on each assert (:mod:`individuals`), and the situation.
 
 from __future__ import annotations
 
+import gc
 import time
 from collections import defaultdict
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -284,6 +286,27 @@ def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology
                 messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
                 max_distance: object = KEEP) -> AssertResult:
     """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
+    with _collector_paused():
+        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance)
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Python's cycle collector off for the duration: an assert allocates hundreds of thousands
+    of tuples and none of them cyclic, and the collector's passes over them were 10% of a
+    1,000-object assert (measured: median 540 -> 480 ms). Back on afterwards, for `pmk serve`."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str],
+                 progress: Progress | None, engine: str, messages: Sequence[tuple[str, list]],
+                 perception: Options | None, max_distance: object) -> AssertResult:
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
     for name, data in sources:

@@ -143,8 +143,8 @@ def _store_whole(store: Store, tb: TBox, context: Context, box_terms: list[str],
                                                np.array([terms.id(iris[r]) for _, r in occupied]))
     expansions = {p: property_expansion(tb, terms[p]) for p in blocks}
     if all(e is not None for e in expansions.values()):
-        derived = [(j, terms.id(q), i) if swapped else (i, terms.id(q), j)
-                   for p, (i, j) in blocks.items() for q, swapped in expansions[p] or ()]
+        derived = [(j, terms.id(q), i) if swapped else (i, terms.id(q), j)  # the fact itself is computed
+                   for p, (i, j) in blocks.items() for q, swapped in expansions[p] or () if (q, swapped) != (terms[p], False)]
     else:  # an ontology with rules on the spatial properties beyond sub-property and inverse
         delta = [(terms[s], terms[p], terms[o], SITUATION_SRC)
                  for p, (i, j) in blocks.items() for s, o in zip(i.tolist(), j.tolist())]
@@ -153,7 +153,7 @@ def _store_whole(store: Store, tb: TBox, context: Context, box_terms: list[str],
         derived = [(found[:, 0], found[:, 1], found[:, 2])]
     # Keys only now, when every term has its id: the key's radix is the number of terms.
     computed = _keys(terms, [(i, p, j) for p, (i, j) in blocks.items()])
-    entailed = np.setdiff1d(_keys(terms, derived), computed, assume_unique=True)
+    entailed = np.setdiff1d(_keys(terms, derived), computed, assume_unique=True) if derived else computed[:0]
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
@@ -272,9 +272,9 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     if any(e is None for e in expansions.values()):
         return None
     derived = [(j, T.id(q), i) if swapped else (i, T.id(q), j)
-               for p, (i, j) in blocks.items() for q, swapped in expansions[p] or ()]
+               for p, (i, j) in blocks.items() for q, swapped in expansions[p] or () if (q, swapped) != (T[p], False)]
     computed = _keys(T, [(i, np.full(len(i), p), j) for p, (i, j) in blocks.items()])
-    entailed = np.setdiff1d(_keys(T, derived), computed, assume_unique=True)
+    entailed = np.setdiff1d(_keys(T, derived), computed, assume_unique=True) if derived else computed[:0]
     for g, fresh in ((G.SITUATION, computed), (G.INFERRED, entailed)):
         removed, added = now[g]
         keys = np.union1d(_keys(T, [(added[:, 0], added[:, 1], added[:, 2])]), fresh)
