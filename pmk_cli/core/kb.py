@@ -404,7 +404,7 @@ def _assert_into(store: Store, job: _Job, creating: bool, target: Path | None = 
         rows = reason(store, tb, plan, job.engine, warnings)
         if job.progress and len(plan) > 200:
             job.progress(f"writing {len(rows) + sum(len(v) for v in plan.values())} rows, then the situation...")
-        store.insert((int(G.ASSERTED), s, p, o, t.local_name(x)) for x, triples in plan.items() for s, p, o in triples)
+        store.insert((int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples)
         store.delete_names_of(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
         store.insert(rows)
