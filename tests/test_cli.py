@@ -195,6 +195,24 @@ def test_read_commands_import_neither_rdflib_owlrl_nor_numpy(run, scene_file, tm
         assert not imported & {"rdflib", "owlrl", "numpy", "pyoxigraph"}, (args, imported & {"rdflib", "owlrl", "numpy", "pyoxigraph"})
 
 
+def test_the_process_exits_with_the_commands_status_and_all_its_output(run, scene_file, tmp_path):
+    """main() leaves with os._exit: the status, every byte of stdout and the error must still
+    get out, and a reader that goes away early (| head) is no error."""
+    import os
+    import subprocess
+    import sys
+
+    run("assert", scene_file("serve-wineglass"))
+    pmk = [sys.executable, "-m", "pmk_cli"]
+    full = subprocess.run(pmk + ["query", "spatial", "--json", "--kb", str(run.kb)], capture_output=True, text=True, cwd=tmp_path)
+    assert full.returncode == 0 and json.loads(full.stdout) == run.json("query", "spatial")
+    bad = subprocess.run(pmk + ["query", "features", "nosuch", "--kb", str(run.kb)], capture_output=True, text=True, cwd=tmp_path)
+    assert bad.returncode == 2 and "unknown object 'nosuch'" in bad.stderr and not bad.stdout
+    head = subprocess.run(f"{sys.executable} -m pmk_cli query spatial --kb {run.kb} | head -1", shell=True,
+                          capture_output=True, text=True, cwd=tmp_path, env={**os.environ})
+    assert head.returncode == 0 and head.stdout.startswith("subject") and "Error" not in head.stderr, head.stderr
+
+
 def test_spatial_subject_filter_reads_the_same_facts(run, scene_file):
     run("assert", scene_file("serve-wineglass"))
     every = run.json("query", "spatial")

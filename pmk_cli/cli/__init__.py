@@ -1,6 +1,7 @@
 """The thin command line: parse, call one core function, render. See `pmk --help`."""
 
 import os
+import sys
 
 # pmk's numpy work is element-wise; OpenBLAS's worker threads only cost their start-up (70 ms
 # of CPU per process here, competing with the main thread on a 2-core machine). A value the
@@ -13,4 +14,22 @@ app = commands.app
 
 
 def main() -> None:
-    app(prog_name="pmk")
+    """Run one command and leave without the interpreter's teardown: every command has closed
+    its knowledge base and files by the time it returns, and unloading numpy, sqlite3 and the
+    rest cost 40 ms of a 450 ms assert here (median of 10, `os._exit` against a normal exit)."""
+    try:
+        app(prog_name="pmk")
+        code: object = 0
+    except SystemExit as exc:
+        code = exc.code
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):  # sys.exit("message"): printed, status 1, as Python does
+        print(code, file=sys.stderr)
+        code = 1
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (BrokenPipeError, OSError):  # `pmk ... | head`: the reader left; nothing to tell it
+        pass
+    os._exit(code)
