@@ -211,9 +211,11 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
         problems.append(Problem(sc.file, "", "frame", f"unknown frame '{sc.frame}': the knowledge base knows no pose for it; "
                                 "use 'world' or the id of a sensor or object with a pose"))
         return plan
+    names = view.store.lookup_many([obj.id for obj in sc.objects])  # one query per 500, not one per object
+    sized: dict[frozenset[str], bool] = {}  # types -> a class of them gives a default size
     for obj in sc.objects:
         where = f"object '{obj.id}'"
-        known = view.store.lookup(obj.id)
+        known = names.get(obj.id, [])
         x = known[0] if known else t.kb(obj.id)
         old_types = view.types(x) if known else set()
         if known:
@@ -240,9 +242,11 @@ def _plan_scene(view: View, tb: TBox, sc: scenes.Scene, problems: list[Problem])
             previous = [o for g, o in view.rows(x, t.TYPE) if g == G.ASSERTED]
             cls = previous[0] if previous else None
         if obj.size is None:
-            types = ({cls} if cls else set()) | old_types
-            has_own = any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
-            if not has_own and not _default_size(tb, types):
+            types = frozenset(({cls} if cls else set()) | old_types)
+            has_own = bool(known) and any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
+            if types not in sized:
+                sized[types] = _default_size(tb, types)
+            if not has_own and not sized[types]:
                 problems.append(Problem(sc.file, where, "size", f"missing, and class '{t.local_name(cls) if cls else '?'}' has no default size; "
                                         "give size: [x, y, z] in metres"))
                 continue

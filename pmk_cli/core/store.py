@@ -397,6 +397,15 @@ class Store:
     def lookup(self, name: str) -> list[str]:
         return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE name = ?", (name,))})
 
+    def lookup_many(self, names: Sequence[str]) -> dict[str, list[str]]:
+        """:meth:`lookup` for many names in a few queries; names nothing is known by are absent."""
+        found: dict[str, set[str]] = {}
+        for chunk in _chunks(sorted(set(names)), 500):
+            marks = ",".join("?" * len(chunk))
+            for name, iri in self.conn.execute(f"SELECT name, iri FROM names WHERE name IN ({marks})", chunk):
+                found.setdefault(name, set()).add(iri)
+        return {name: sorted(iris) for name, iris in found.items()}
+
     def count(self, graph: G | None = None) -> int:
         if graph is None:
             rows = self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
