@@ -27,6 +27,8 @@ def main() -> None:
     elif not isinstance(code, int):  # sys.exit("message"): printed, status 1, as Python does
         print(code, file=sys.stderr)
         code = 1
+    if sys.gettrace() is not None or sys.getprofile() is not None:
+        sys.exit(code)  # a profiler, debugger or coverage tool: let it write its results
     try:
         sys.stdout.flush()
         sys.stderr.flush()
