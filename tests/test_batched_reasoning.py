@@ -143,6 +143,50 @@ def test_situation_entailments_through_a_restriction_equal_owlrl(kb, tmp_path, s
 
 
 
+def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_path, template_kb, scene_file, monkeypatch):
+    """A restriction on pmk:on reads the situation: cup9 stands on can01, a movable object, so
+    it is OnSomething;
+    moving the can from under it must take that away, though cup9 itself did not move (a
+    delta of the moved boxes' facts would keep it). The whole write does."""
+    import shutil
+    from pathlib import Path
+
+    from pmk_cli.core import situation
+
+    monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)
+    monkeypatch.setattr(situation, "DELTA_SHARE", 10.0)
+    onto = tmp_path / "stacked.ttl"
+    onto.write_text(NEAR + """ex:OnSomething owl:equivalentClass [ a owl:Restriction ; owl:onProperty pmk:on ;
+      owl:someValuesFrom pmk:MovableObject ] .
+""")
+    stack = tmp_path / "stack.yaml"
+    stack.write_text("pmk: 1\nobjects:\n  - {id: cup9, class: Cup, pose: {position: [0.40, -0.06, 0.30]}}\n")
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("pmk: 1\nobjects:\n  - {id: can01, class: Can, pose: {position: [0.40, 0.06, 0.175]}}\n")
+    final = tmp_path / "final.yaml"  # the same end state in one first assert: computed whole
+    final.write_text(Path(scene_file("serve-wineglass")).read_text().replace("[0.40, -0.06, 0.175]", "[0.40, 0.06, 0.175]"))
+    kbs = {"moved": tmp_path / "moved.kb", "fresh": tmp_path / "fresh.kb"}
+    for kb in kbs.values():
+        shutil.copy(template_kb, kb)
+    on_something = ("<https://w3id.org/pmk/kb#cup9>", t.TYPE, t.iri("https://example.org/near#OnSomething"))
+    assert Run(kbs["moved"])("assert", "--ontology", str(onto), scene_file("serve-wineglass"), str(stack)).exit_code == 0
+    assert on_something in _part(kbs["moved"], G.INFERRED)
+    assert Run(kbs["moved"])("assert", str(moved)).exit_code == 0
+    assert Run(kbs["fresh"])("assert", "--ontology", str(onto), str(final), str(stack)).exit_code == 0
+    for g in (G.SITUATION, G.INFERRED):
+        assert _part(kbs["moved"], g) == _part(kbs["fresh"], g)
+    assert on_something not in _part(kbs["moved"], G.INFERRED)
+
+
+def _part(kb, g):
+    """One packed part's triples (blank nodes left out: their labels differ per KB)."""
+    store = Store.open_read(kb)
+    try:
+        return {tr for tr in store.situation_triples(g) if not any(map(t.is_bnode, tr))}
+    finally:
+        store.close()
+
+
 TAGGED = """@prefix ioc: <https://w3id.org/pmk/ioc-lab#> . @prefix owl: <http://www.w3.org/2002/07/owl#> .
 @prefix ex: <https://example.org/tagged#> . @prefix kb: <https://w3id.org/pmk/kb#> .
 ex:Tagged a owl:Class . kb:u0 a ex:Tagged .
