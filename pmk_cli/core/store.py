@@ -536,7 +536,9 @@ class Store:
         if not delta:
             return terms, flat[3 * lo:3 * hi]
         _terms, removed, added = delta
-        out = _without(flat, removed, start * CHUNK, hi, lo)
+        per_chunk = self.conn.execute("SELECT LENGTH(triples) FROM situation WHERE g = ? AND chunk = 0",
+                                      (int(graph),)).fetchone()[0] // 12  # as written, whatever CHUNK is now
+        out = _without(flat, removed, start * per_chunk, hi, lo)
         a, b = _run(added, sid)
         out.extend(added[3 * a:3 * b])
         return terms, out
