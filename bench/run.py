@@ -77,8 +77,34 @@ def assert_row(tmp, label, ontology_args, quick):
         return [(name, pmk, "(owlrl skipped: --quick)", float("nan"), "")]
     base_cpu: list[float] = []
     base = timed([sys.executable, str(ROOT / "bench" / "owlrl_closure.py"), str(tmp / f"{label}1.kb")], cpu=base_cpu, env=ENV)[0]
+    served = served_assert(tmp, template, big)
     return [(name, pmk, "owlrl closure of the same input", base, ">= 50x"),
-            ("  the same, CPU time (user + system)", pmk_cpu, "owlrl closure, CPU time", base_cpu[0], ">= 50x")]
+            ("  the same, CPU time (user + system)", pmk_cpu, "owlrl closure, CPU time", base_cpu[0], ">= 50x"),
+            ("  the same through a running `pmk serve`", served, "owlrl closure of the same input", base, "(no start-up)")]
+
+
+def served_assert(tmp, template, scene_file, n=5):
+    """The 1,000-object assert as a request to a `pmk serve` already running (median of n, a
+    fresh KB each): what a perception loop that keeps pmk open pays. Each server first asserts
+    one object, so its imports are done, as they would be in a long-running process."""
+    one = tmp / "one.json"
+    one.write_text(json.dumps({"pmk": 1, "objects": [{"id": "warm", "class": "Cup", "pose": {"position": [0.3, 0.9, 0.1]}}]}))
+    times = []
+    for i in range(n):
+        k = tmp / f"served{i}.kb"
+        shutil.copy(template, k)
+        proc = subprocess.Popen(PMK + ["serve", "--kb", str(k)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                stderr=subprocess.DEVNULL, text=True, env=ENV)
+        ask = lambda files: (proc.stdin.write(json.dumps({"id": 1, "query": "assert", "args": {"files": [str(files)]}}) + "\n"),  # noqa: E731
+                             proc.stdin.flush(), json.loads(proc.stdout.readline()))
+        assert "result" in ask(one)[2]
+        start = time.perf_counter()
+        reply = ask(scene_file)[2]
+        times.append(time.perf_counter() - start)
+        assert "result" in reply, reply
+        proc.stdin.close()
+        proc.wait()
+    return statistics.median(times)
 
 
 def main():
