@@ -263,11 +263,11 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monke
 
     from conftest import Run
 
-    from pmk_cli.core import situation, store
+    from pmk_cli.core import packed, situation
 
     monkeypatch.setattr(situation, "DELTA_SHARE", delta_share)
     if chunk:
-        monkeypatch.setattr(store, "CHUNK", chunk)
+        monkeypatch.setattr(packed, "CHUNK", chunk)
 
     rng = random.Random(5)
     objs = [{"id": f"o{i}", "class": rng.choice(["Wineglass", "Can", "Cup", "Box"]),
@@ -305,9 +305,9 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monke
 
 def test_situation_stored_in_chunks_reads_the_same(run, scene_file, monkeypatch):
     """Chunks of 7 triples: every subject's run crosses chunk borders somewhere."""
-    from pmk_cli.core import store
+    from pmk_cli.core import packed
 
-    monkeypatch.setattr(store, "CHUNK", 7)
+    monkeypatch.setattr(packed, "CHUNK", 7)
     run("assert", scene_file("serve-wineglass"))
     every = run.json("query", "spatial")
     assert len(every) > 21

@@ -15,32 +15,24 @@ and a standard-library import of a few milliseconds. Terms are N-Triples strings
   interval a fact held, ``end`` NULL while it still holds), seen as pmk:Episode triples.
 
 The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
-for 1,000 objects), so it is not stored as rows: each part (the computed facts, and their
-entailments, which belong to INFERRED) is little-endian uint32 (s, p, o) indexes into a term
-list, sorted by subject and cut into chunks of CHUNK triples (each row knows its first
-subject), so a question about one subject reads one chunk and no blob nears SQLite's 1 GB
-limit. Writing it costs milliseconds instead of seconds, and readers expand it
-without numpy (:mod:`array`). The whole-graph reads (graph_rows, all_rows, count) see it as
-ordinary quads; the per-node look-ups do not, as nothing per node needs the situation.
-A re-assert of a few objects writes each part's delta (schema 5) instead of the whole part:
-the indexes of the triples that no longer hold and the triples that hold now; readers merge
-it (see :meth:`Store.situation_delta`).
+for 1,000 objects), so it is not stored as rows but packed (:mod:`packed`, whose methods the
+Store has). The whole-graph reads (graph_rows, all_rows, count) see it as ordinary quads; the
+per-node look-ups do not, as nothing per node needs the situation.
 """
 
 from __future__ import annotations
 
-import bisect
 import json
 import os
 import sqlite3
 import sys
-from array import array
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from enum import IntEnum
 from pathlib import Path
 
 from pmk_cli.core.errors import KBError
+from pmk_cli.core.packed import PackedParts
 
 
 class KBAppeared(KBError):
@@ -83,9 +75,6 @@ SITUATION_SRC = "#situation"
 TYPE = "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type>"
 SUBCLASS = "<http://www.w3.org/2000/01/rdf-schema#subClassOf>"
 SITUATION_PARTS = (G.SITUATION, G.INFERRED)
-BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
-CHUNK = 1 << 20  # triples per stored chunk of a packed part (12 MB)
-DELTA_CHUNK = -1  # a part's delta row: what re-asserts changed since the part was written whole
 
 _DDL = """
 CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
@@ -120,7 +109,6 @@ def write_lock(kb: Path) -> Iterator[None]:
     except ImportError:  # pragma: no cover - not POSIX: SQLite's lock alone
         yield
         return
-    import sys
     import time
 
     lock = kb.with_name(kb.name + ".lock")
@@ -168,7 +156,7 @@ def kb_path(path: str | os.PathLike[str] | None) -> Path:
     return Path(chosen)
 
 
-class Store:
+class Store(PackedParts):
     """One open knowledge base file."""
 
     def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool, lock: bool = True) -> None:
@@ -255,6 +243,10 @@ class Store:
 
     def close(self) -> None:
         self.conn.close()
+
+    def mark_current_schema(self) -> None:
+        """This file now holds what only this schema's readers understand (a packed part's delta)."""
+        self.set_meta("schema_version", SCHEMA_VERSION)
 
     def _check_version(self) -> None:
         version = self.meta("schema_version")
@@ -417,160 +409,9 @@ class Store:
             episodes = sum(5 + (e is not None) for e in (r[0] for r in self.conn.execute('SELECT "end" FROM episodes')))
         return rows + packed + episodes
 
-    # ---- the situation's packed parts -------------------------------------------------
-    def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
-        """Replace one packed part: ``triples`` is little-endian uint32 (s, p, o) indexes
-        into ``terms``, sorted by subject."""
-        self.conn.execute("DELETE FROM situation WHERE g = ?", (int(graph),))
-        size = CHUNK * 12
-        rows = [(int(graph), k, int.from_bytes(triples[at:at + 4], "little"), json.dumps(list(terms)) if k == 0 else "",
-                 triples[at:at + size]) for k, at in enumerate(range(0, len(triples), size))]
-        self.conn.executemany("INSERT INTO situation (g, chunk, first, terms, triples) VALUES (?, ?, ?, ?, ?)",
-                              rows or [(int(graph), 0, 0, json.dumps(list(terms)), b"")])
-
-    def set_boxes(self, terms: Sequence[str], aabbs: bytes) -> None:
-        """The AABBs the situation was computed from (little-endian float64 lo x y z, hi x y z
-        per box), so that re-asserting a few objects recomputes only their relations."""
-        self.conn.execute("INSERT OR REPLACE INTO situation (g, chunk, first, terms, triples) VALUES (?, 0, 0, ?, ?)",
-                          (BOXES_ROW, json.dumps(list(terms)), aabbs))
-
-    def boxes(self) -> tuple[list[str], bytes] | None:
-        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ? AND chunk = 0", (BOXES_ROW,)).fetchone()
-        return (json.loads(row[0]), row[1]) if row else None
-
-    def situation_terms(self, graph: G) -> list[str] | None:
-        """The part's term list: the whole write's, then the terms its delta added."""
-        row = self.conn.execute("SELECT terms FROM situation WHERE g = ? AND chunk = 0", (int(graph),)).fetchone()
-        if row is None:
-            return None
-        delta = self._delta_head(graph)
-        return json.loads(row[0]) + (delta["terms"] if delta else [])
-
-    # A part's delta (schema 5): re-asserting a few of many objects changes a few facts of
-    # millions, so the part is not rewritten: its delta row lists the whole write's triples
-    # that no longer hold (their indexes, ascending) and the ones that hold now (sorted by
-    # subject). Readers merge the two; the next whole write (situation.store_situation, once
-    # the delta outgrows a share of the part) folds it in.
-    def _delta_head(self, graph: G) -> dict | None:
-        row = self.conn.execute("SELECT terms FROM situation WHERE g = ? AND chunk = ?", (int(graph), DELTA_CHUNK)).fetchone()
-        return json.loads(row[0]) if row else None
-
-    def situation_delta(self, graph: G) -> tuple[list[str], array, array] | None:
-        """(terms added, removed triple indexes, added flat s, p, o) of the part's delta; None if none."""
-        row = self.conn.execute("SELECT terms, triples FROM situation WHERE g = ? AND chunk = ?",
-                                (int(graph), DELTA_CHUNK)).fetchone()
-        if row is None:
-            return None
-        head, flat = json.loads(row[0]), self.flat_ids([row[1]])
-        n = head["removed"]
-        return head["terms"], flat[:n], flat[n:]
-
-    def set_situation_delta(self, graph: G, terms: Sequence[str], removed: bytes, added: bytes) -> None:
-        """Replace the part's delta: ``terms`` appended to its term list, ``removed`` uint32
-        indexes of its whole write's triples, ascending, ``added`` packed triples by subject."""
-        self.conn.execute("DELETE FROM situation WHERE g = ? AND chunk = ?", (int(graph), DELTA_CHUNK))
-        head = json.dumps({"terms": list(terms), "removed": len(removed) // 4, "added": len(added) // 12})
-        self.conn.execute("INSERT INTO situation (g, chunk, first, terms, triples) VALUES (?, ?, 0, ?, ?)",
-                          (int(graph), DELTA_CHUNK, head, removed + added))
-        self.set_meta("schema_version", SCHEMA_VERSION)  # pmk for schema 4 would not see the delta
-
-    def part_count(self, graph: G) -> int:
-        """Triples of one packed part, its delta applied."""
-        whole = self.conn.execute("SELECT COALESCE(SUM(LENGTH(triples)), 0) FROM situation WHERE g = ? AND chunk >= 0",
-                                  (int(graph),)).fetchone()[0] // 12
-        delta = self._delta_head(graph)
-        return whole - delta["removed"] + delta["added"] if delta else whole
-
-    @staticmethod
-    def flat_ids(blobs: Iterable[bytes]) -> array:
-        flat = array("I")
-        if flat.itemsize != 4:  # pragma: no cover - every platform CPython supports has 4-byte unsigned int
-            flat = array("L")
-        for blob in blobs:
-            flat.frombytes(blob)
-        if sys.byteorder == "big":  # pragma: no cover
-            flat.byteswap()
-        return flat
-
-    def whole_chunks(self, graph: G) -> Iterator[tuple[int, array]]:
-        """(number of its first triple, flat indexes) of each chunk of the part's whole write."""
-        offset = 0
-        for (blob,) in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)):
-            flat = self.flat_ids([blob])
-            yield offset, flat
-            offset += len(flat) // 3
-
-    def whole_ids(self, graph: G) -> array:
-        """The flat indexes of the part's last whole write, without its delta."""
-        return self.flat_ids(r[0] for r in self.conn.execute(
-            "SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)))
-
-    def situation_ids(self, graph: G) -> tuple[list[str], array]:
-        """(terms, flat index array s0, p0, o0, s1, ...) of one packed part, its delta applied
-        (the delta's triples last: sorted by subject within each of the two runs)."""
-        terms = self.situation_terms(graph)
-        if terms is None:
-            return [], self.flat_ids([])
-        flat = self.whole_ids(graph)
-        delta = self.situation_delta(graph)
-        if delta:
-            _terms, removed, added = delta
-            flat = _without(flat, removed, 0, len(flat) // 3)
-            flat.extend(added)
-        return terms, flat
-
-    def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]:
-        """(terms, flat indexes) of one subject's triples in a packed part: the part is sorted
-        by subject, so only the chunks that can hold them are read (the last one starting
-        before it and those starting with it), then cut by binary search; so is the delta."""
-        terms = self.situation_terms(graph) or []
-        sid = {term: k for k, term in enumerate(terms)}.get(subject)
-        if sid is None:
-            return terms, self.flat_ids([])
-        start = self.conn.execute("SELECT COALESCE(MAX(chunk), 0) FROM situation WHERE g = ? AND chunk >= 0 AND first < ?",
-                                  (int(graph), sid)).fetchone()[0]
-        flat = self.flat_ids(r[0] for r in self.conn.execute(
-            "SELECT triples FROM situation WHERE g = ? AND chunk >= ? AND first <= ? ORDER BY chunk", (int(graph), start, sid)))
-        lo, hi = _run(flat, sid)
-        delta = self.situation_delta(graph)
-        if not delta:
-            return terms, flat[3 * lo:3 * hi]
-        _terms, removed, added = delta
-        per_chunk = self.conn.execute("SELECT LENGTH(triples) FROM situation WHERE g = ? AND chunk = 0",
-                                      (int(graph),)).fetchone()[0] // 12  # as written, whatever CHUNK is now
-        out = _without(flat, removed, start * per_chunk, hi, lo)
-        a, b = _run(added, sid)
-        out.extend(added[3 * a:3 * b])
-        return terms, out
-
-    def situation_triples(self, graph: G) -> list[tuple[str, str, str]]:
-        terms, flat = self.situation_ids(graph)
-        return [(terms[s], terms[p], terms[o]) for s, p, o in zip(flat[0::3], flat[1::3], flat[2::3])]
-
     def sources(self, graph: G) -> list[str]:
         return [r[0] for r in self.conn.execute(
             "SELECT DISTINCT src FROM quads WHERE g = ? ORDER BY src", (int(graph),))]
-
-
-def _run(flat: array, sid: int) -> tuple[int, int]:
-    """The triples [lo, hi) of subject ``sid`` in a flat array sorted by subject."""
-    n = len(flat) // 3
-    lo = bisect.bisect_left(range(n), sid, key=lambda k: flat[3 * k])
-    return lo, bisect.bisect_right(range(n), sid, lo=lo, key=lambda k: flat[3 * k])
-
-
-def _without(flat: array, removed: array, offset: int, stop: int, start: int = 0) -> array:
-    """Triples [start, stop) of ``flat`` (whose first triple is number ``offset`` of its part),
-    but those whose numbers are in ``removed`` (ascending): slices between them, copied in C."""
-    out = flat[:0]
-    lo = bisect.bisect_left(removed, offset + start)
-    at = start
-    for k in range(lo, bisect.bisect_left(removed, offset + stop)):
-        r = removed[k] - offset
-        out.extend(flat[3 * at:3 * r])
-        at = r + 1
-    out.extend(flat[3 * at:3 * stop])
-    return out
 
 
 def _chunks(items: list[str], size: int) -> Iterator[list[str]]:
