@@ -86,3 +86,81 @@ def test_sweep_equals_dense_on_1000_objects():
         dense = relation_pairs(boxes, dense=True)
         sweep = relation_pairs(boxes, dense=False)
         assert _as_set(sweep) == _as_set(dense) and len(_as_set(dense)) > 1000
+
+
+# ---- the stored situation under random edits: deltas against a fresh computation -----------
+_CLASSES = ["Wineglass", "Can", "Cup", "Box"]
+
+
+@st.composite
+def _placed(draw):
+    """(class, position, size): half the objects stand on the main table (its top is z = 0 in
+    ioc-lab), where they are `on` it and may occupy its placement regions."""
+    h = draw(st.sampled_from([0.06, 0.1, 0.15]))
+    x, y = draw(st.integers(20, 70)) / 100, draw(st.integers(-70, 70)) / 100
+    z = h / 2 if draw(st.booleans()) else draw(st.integers(0, 30)) / 100
+    return draw(st.sampled_from(_CLASSES)), [x, y, z], [0.08, 0.08, h]
+
+
+@st.composite
+def edit_runs(draw):
+    """A scene of 15-40 objects on and around the lab's main table, then three edits, each
+    moving, adding or retracting a few objects."""
+    n = draw(st.integers(15, 40))
+    scene = {f"o{i}": draw(_placed()) for i in range(n)}
+    edits = []
+    for _ in range(3):
+        kind = draw(st.sampled_from(["move", "add", "retract"]))
+        ids = draw(st.lists(st.integers(0, n + 5), min_size=1, max_size=4, unique=True))
+        edits.append((kind, [f"o{i}" for i in ids], [draw(_placed()) for _ in ids]))
+    return scene, edits
+
+
+@settings(max_examples=12, deadline=None)
+@given(edit_runs())
+def test_edits_stored_as_deltas_equal_a_fresh_computation(tmp_path_factory, template_kb, run_data):
+    import json
+    import shutil
+
+    import pytest
+    from conftest import Run
+
+    from pmk_cli.core import situation
+
+    scene, edits = run_data
+    tmp = tmp_path_factory.mktemp("edits")
+    kb, fresh = tmp / "edited.kb", tmp / "fresh.kb"
+    shutil.copy(template_kb, kb)
+    shutil.copy(template_kb, fresh)
+
+    def write(name, objects):
+        path = tmp / name
+        path.write_text(json.dumps({"pmk": 1, "objects": [{"id": i, "class": c, "pose": {"position": p}, "size": z}
+                                                          for i, (c, p, z) in objects.items()]}))
+        return str(path)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(situation, "INCREMENTAL_SHARE", 1.0)
+        mp.setattr(situation, "DELTA_SHARE", 10.0)
+        assert Run(kb)("assert", write("s.json", scene)).exit_code == 0
+        for k, (kind, ids, placed) in enumerate(edits):
+            if kind == "retract":
+                gone = [i for i in ids if i in scene]
+                if gone:
+                    assert Run(kb)("retract", *gone).exit_code == 0
+                    for i in gone:
+                        del scene[i]
+                continue
+            changed = {i: (scene[i][0] if i in scene else c, p, z) for i, (c, p, z) in zip(ids, placed)}
+            assert Run(kb)("assert", write(f"e{k}.json", changed)).exit_code == 0
+            scene.update(changed)
+    if scene:
+        assert Run(fresh)("assert", write("final.json", scene)).exit_code == 0
+        assert Run(kb).json("query", "spatial") == Run(fresh).json("query", "spatial")
+        some = sorted(scene)[:3]
+        for i in some:
+            assert Run(kb).json("query", "spatial", "--subject", i) == Run(fresh).json("query", "spatial", "--subject", i)
+        checked = Run(kb).json("kb", "check")
+        assert checked["ok"] is True and checked["triples"] == Run(fresh).json("kb", "check")["triples"]
+        assert Run(kb).json("query", "placement", some[0]) == Run(fresh).json("query", "placement", some[0])
+        assert Run(kb).json("query", "spatial", "--relation", "on")  # the table holds some: the strategy works
