@@ -248,6 +248,36 @@ def test_an_older_schema_is_refused_but_can_be_exported_and_imported(run, kb, sc
     assert {"subject": "wineglass01", "relation": "inside", "object": "box01"} in new.json("query", "spatial")
 
 
+def test_a_schema_4_file_is_read_as_it_is_and_marked_5_by_a_delta(run, kb, scene_file, tmp_path, monkeypatch):
+    """Schema 5 only adds the packed parts' delta rows: a schema-4 KB answers unchanged, and the
+    first delta written marks it 5, so that a pmk for schema 4 refuses what it cannot read."""
+    import sqlite3
+
+    from pmk_cli.core import situation
+
+    run("assert", scene_file("serve-wineglass"))
+    before = run.json("query", "spatial")
+
+    def schema():
+        conn = sqlite3.connect(kb)
+        try:
+            return conn.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchone()[0]
+        finally:
+            conn.close()
+
+    conn = sqlite3.connect(kb)
+    conn.execute("UPDATE meta SET value = '4' WHERE key = 'schema_version'")
+    conn.commit()
+    conn.close()
+    assert run.json("query", "spatial") == before and schema() == "4"
+    monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)
+    monkeypatch.setattr(situation, "DELTA_SHARE", 10.0)
+    moved = tmp_path / "moved.yaml"
+    moved.write_text("pmk: 1\nobjects:\n  - {id: cup01, class: Cup, pose: {position: [0.33, 0.45, 0.10]}}\n")
+    assert run("assert", str(moved)).exit_code == 0
+    assert schema() == "5"
+
+
 def test_a_read_only_directory_gives_a_clear_error(run, kb, scene_file, tmp_path):
     if os.geteuid() == 0:
         pytest.skip("root writes anywhere: permissions cannot be tested")
