@@ -3,6 +3,9 @@
 Computed at assertion time from every individual of the WSubject branch that has a pose and a
 size (furniture of the ontology and perceived objects alike) and stored in the SITUATION graph,
 so that `pmk query spatial` is a read. Bulk SQL here: one query per property, not per object.
+A re-assert or retract of a few objects recomputes only their relations and stores them as the
+packed parts' deltas (:mod:`packed`), or, past DELTA_SHARE of a part or under rules that read
+the spatial properties, writes the parts whole again.
 """
 
 from __future__ import annotations
