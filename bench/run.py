@@ -95,11 +95,15 @@ def served_assert(tmp, template, scene_file, n=5):
         shutil.copy(template, k)
         proc = subprocess.Popen(PMK + ["serve", "--kb", str(k)], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                 stderr=subprocess.DEVNULL, text=True, env=ENV)
-        ask = lambda files: (proc.stdin.write(json.dumps({"id": 1, "query": "assert", "args": {"files": [str(files)]}}) + "\n"),  # noqa: E731
-                             proc.stdin.flush(), json.loads(proc.stdout.readline()))
-        assert "result" in ask(one)[2]
+
+        def ask(files):
+            proc.stdin.write(json.dumps({"id": 1, "query": "assert", "args": {"files": [str(files)]}}) + "\n")
+            proc.stdin.flush()
+            return json.loads(proc.stdout.readline())
+
+        assert "result" in ask(one)
         start = time.perf_counter()
-        reply = ask(scene_file)[2]
+        reply = ask(scene_file)
         times.append(time.perf_counter() - start)
         assert "result" in reply, reply
         proc.stdin.close()

@@ -106,18 +106,21 @@ class PackedParts:
             flat.byteswap()
         return flat
 
+    def _whole_blobs(self, graph: G) -> Iterator[bytes]:
+        for (blob,) in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)):
+            yield blob
+
     def whole_chunks(self, graph: G) -> Iterator[tuple[int, array]]:
         """(number of its first triple, flat indexes) of each chunk of the part's whole write."""
         offset = 0
-        for (blob,) in self.conn.execute("SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)):
+        for blob in self._whole_blobs(graph):
             flat = self.flat_ids([blob])
             yield offset, flat
             offset += len(flat) // 3
 
     def whole_ids(self, graph: G) -> array:
         """The flat indexes of the part's last whole write, without its delta."""
-        return self.flat_ids(r[0] for r in self.conn.execute(
-            "SELECT triples FROM situation WHERE g = ? AND chunk >= 0 ORDER BY chunk", (int(graph),)))
+        return self.flat_ids(self._whole_blobs(graph))
 
     def situation_ids(self, graph: G) -> tuple[list[str], array]:
         """(terms, flat index array s0, p0, o0, s1, ...) of one packed part, its delta applied

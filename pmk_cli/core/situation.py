@@ -132,31 +132,23 @@ def _store_whole(store: Store, tb: TBox, context: Context, box_terms: list[str],
     and the entailments."""
     import numpy as np
 
-    from pmk_cli.core.reasoner import entail, property_expansion
+    from pmk_cli.core.reasoner import entail
 
     store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
     ids = [t.local_name(x) for x in box_terms]
     on = pairs["on"]
     occupied = occupancy(rects(store, iris), ids, lo, hi, zip(on[0].tolist(), on[1].tolist()), eps)
-    terms = _Terms(box_terms)
+    terms = _Terms(box_terms)  # a box's term id is its index
     blocks = {terms.id(t.pmk(name)): (i, j) for name, (i, j) in pairs.items()}
-    if occupied:
-        at = {b: k for k, b in enumerate(ids)}
-        blocks[terms.id(t.pmk("occupies"))] = (np.array([at[o] for o, _ in occupied]),
-                                               np.array([terms.id(iris[r]) for _, r in occupied]))
-    expansions = {p: property_expansion(tb, terms[p]) for p in blocks}
-    if all(e is not None for e in expansions.values()):
-        derived = [(j, terms.id(q), i) if swapped else (i, terms.id(q), j)  # the fact itself is computed
-                   for p, (i, j) in blocks.items() for q, swapped in expansions[p] or () if (q, swapped) != (terms[p], False)]
-    else:  # an ontology with rules on the spatial properties beyond sub-property and inverse
+    _add_occupancy(blocks, terms, occupied, ids, np.arange(len(box_terms)), iris)
+    derived = _expanded(tb, terms, blocks)
+    if derived is None:  # an ontology with rules on the spatial properties beyond sub-property and inverse
         delta = [(terms[s], terms[p], terms[o], SITUATION_SRC)
                  for p, (i, j) in blocks.items() for s, o in zip(i.tolist(), j.tolist())]
         found = np.array([(terms.id(s), terms.id(p), terms.id(o)) for s, p, o in entail(tb, delta, context).triples],
                          dtype=np.int64).reshape(-1, 3)
         derived = [(found[:, 0], found[:, 1], found[:, 2])]
-    # Keys only now, when every term has its id: the key's radix is the number of terms.
-    computed = _keys(terms, [(i, p, j) for p, (i, j) in blocks.items()])
-    entailed = np.setdiff1d(_keys(terms, derived), computed, assume_unique=True) if derived else computed[:0]
+    computed, entailed = _computed_and_entailed(terms, blocks, derived)
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
     facts = sum(len(i) for name, (i, _) in pairs.items())
@@ -233,8 +225,6 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     DELTA_SHARE of its part."""
     import numpy as np
 
-    from pmk_cli.core.reasoner import property_expansion
-
     box_terms, lo, hi, new_pairs, n_kept = moved
     terms = store.situation_terms(G.SITUATION)
     if terms is None or store.situation_terms(G.INFERRED) != terms:
@@ -243,17 +233,17 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     region_terms = {iris[r.id] for r in region_list}
     if region_terms & set(box_terms):
         return None
-    first_delta = store.situation_delta(G.SITUATION)
-    n_whole = len(terms) - (len(first_delta[0]) if first_delta else 0)
+    deltas = {g: store.situation_delta(g) for g in (G.SITUATION, G.INFERRED)}
+    n_whole = len(terms) - (len(deltas[G.SITUATION][0]) if deltas[G.SITUATION] else 0)
     T = _Terms(terms)
     box_id = np.array([T.id(x) for x in box_terms], dtype=np.int64)
     dirty = np.array(sorted(k for k in map(T.get, changed | region_terms) if k is not None), dtype=np.int64)
-    on_id, occupies_id = T.id(t.pmk("on")), T.id(t.pmk("occupies"))
+    on_id = T.id(t.pmk("on"))
     mark = np.zeros(len(T) + 1, dtype=bool)  # term id -> dirty: a look-up, not a search per triple
     mark[dirty] = True
     now, on_facts = {}, []
     for g in (G.SITUATION, G.INFERRED):
-        removed, added, size = _surviving(store, g, mark, on_id if g == G.SITUATION else None, on_facts)
+        removed, added, size = _surviving(store, g, deltas[g], mark, on_id if g == G.SITUATION else None, on_facts)
         if len(removed) + len(added) > DELTA_SHARE * max(size, 1):
             return None
         now[g] = (removed, added)
@@ -266,18 +256,12 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
         list(zip(new_pairs["on"][0].tolist(), new_pairs["on"][1].tolist()))
     ids = [t.local_name(x) for x in box_terms]
     occupied = occupancy(region_list, ids, lo, hi, on_pairs, eps)
-    at = {b: k for k, b in enumerate(ids)}
     blocks = {T.id(t.pmk(name)): (box_id[i], box_id[j]) for name, (i, j) in new_pairs.items()}
-    if occupied:
-        blocks[occupies_id] = (np.array([box_id[at[o]] for o, _ in occupied], dtype=np.int64),
-                               np.array([T.id(iris[r]) for _, r in occupied], dtype=np.int64))
-    expansions = {p: property_expansion(tb, T[p]) for p in blocks}
-    if any(e is None for e in expansions.values()):
+    _add_occupancy(blocks, T, occupied, ids, box_id, iris)
+    derived = _expanded(tb, T, blocks)
+    if derived is None:
         return None
-    derived = [(j, T.id(q), i) if swapped else (i, T.id(q), j)
-               for p, (i, j) in blocks.items() for q, swapped in expansions[p] or () if (q, swapped) != (T[p], False)]
-    computed = _keys(T, [(i, np.full(len(i), p), j) for p, (i, j) in blocks.items()])
-    entailed = np.setdiff1d(_keys(T, derived), computed, assume_unique=True) if derived else computed[:0]
+    computed, entailed = _computed_and_entailed(T, blocks, derived)
     for g, fresh in ((G.SITUATION, computed), (G.INFERRED, entailed)):
         removed, added = now[g]
         keys = np.union1d(_keys(T, [(added[:, 0], added[:, 1], added[:, 2])]), fresh)
@@ -288,13 +272,43 @@ def _store_delta(store: Store, tb: TBox, moved, changed: set[str], eps: float, i
     return facts
 
 
-def _surviving(store: Store, g: G, mark, on_id: int | None, on_facts: list):
+def _add_occupancy(blocks: dict, terms: _Terms, occupied: list[tuple[str, str]], ids: list[str], box_id, iris: dict[str, str]) -> None:
+    """The pmk:occupies block: (object, region) pairs as term ids; ``box_id``: box index -> term id."""
+    import numpy as np
+
+    if occupied:
+        at = {b: k for k, b in enumerate(ids)}
+        blocks[terms.id(t.pmk("occupies"))] = (np.asarray(box_id, dtype=np.int64)[[at[o] for o, _ in occupied]],
+                                               np.array([terms.id(iris[r]) for _, r in occupied], dtype=np.int64))
+
+
+def _expanded(tb: TBox, terms: _Terms, blocks: dict) -> list | None:
+    """The entailments of the blocks by property expansion (super-properties, inverses,
+    symmetry), as (s, p, o) blocks; None when a rule beyond that reads one of the properties."""
+    from pmk_cli.core.reasoner import property_expansion
+
+    expansions = {p: property_expansion(tb, terms[p]) for p in blocks}
+    if any(e is None for e in expansions.values()):
+        return None
+    return [(j, terms.id(q), i) if swapped else (i, terms.id(q), j)  # the fact itself is computed
+            for p, (i, j) in blocks.items() for q, swapped in expansions[p] or () if (q, swapped) != (terms[p], False)]
+
+
+def _computed_and_entailed(terms: _Terms, blocks: dict, derived: list):
+    """Sorted keys of the computed facts and of the derived ones that are not also computed.
+    Keys only now, when every term has its id: the key's radix is the number of terms."""
+    import numpy as np
+
+    computed = _keys(terms, [(i, p, j) for p, (i, j) in blocks.items()])
+    return computed, (np.setdiff1d(_keys(terms, derived), computed, assume_unique=True) if derived else computed[:0])
+
+
+def _surviving(store: Store, g: G, old, mark, on_id: int | None, on_facts: list):
     """(indexes of the part's whole-write triples that no longer hold: gone with an earlier
-    delta or involving a dirty term; the earlier delta's triples that still hold; the whole
+    delta ``old`` or involving a dirty term; that delta's triples that still hold; the whole
     write's size). With ``on_id``, its surviving `on` triples are appended to ``on_facts``."""
     import numpy as np
 
-    old = store.situation_delta(g)
     before = np.asarray(old[1], dtype=np.int64) if old else np.zeros(0, np.int64)
     added = _triples(old[2]) if old else np.zeros((0, 3), np.int64)
     gone, size = [before], 0
