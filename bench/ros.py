@@ -22,7 +22,7 @@ ALVAR = "ar_track_alvar_msgs/msg/AlvarMarkers"
 def write(path: Path, n: int) -> None:
     from rosbags.rosbag1 import Writer
 
-    from pmk_cli.core.ros.bags import typestore
+    from pmk_cli.perception.ros.bags import typestore
 
     store = typestore(False)
     T = store.types
@@ -47,7 +47,7 @@ def write(path: Path, n: int) -> None:
 def raw_read(path: Path) -> float:
     from rosbags.highlevel import AnyReader
 
-    from pmk_cli.core.ros.bags import typestore
+    from pmk_cli.perception.ros.bags import typestore
 
     start = time.perf_counter()
     with AnyReader([path], default_typestore=typestore(False)) as reader:

@@ -51,7 +51,7 @@ def run(args, **kw):
 
 
 def relations_time(n: int, max_distance: float | None = None) -> tuple[float, int]:
-    from pmk_cli.core.spatial import Box, relation_pairs
+    from pmk_cli.situation.relations import Box, relation_pairs
 
     doc = warehouse(n)
     sizes = {"Wineglass": (0.07, 0.07, 0.18), "Can": (0.10, 0.10, 0.15), "Cup": (0.08, 0.08, 0.10), "Box": (0.20, 0.20, 0.12)}

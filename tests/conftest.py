@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
+from pmk_cli.assertion.ontologies import init_kb
 from pmk_cli.cli import app
-from pmk_cli.core.kb import init_kb
 
 SCENES = files("pmk_cli.scenes")
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"

@@ -9,14 +9,15 @@ import json
 import random
 
 from conftest import Run
-
-from pmk_cli.core import kb as kbmod
-from pmk_cli.core.individuals import KBContext
-from pmk_cli.core import reasoner
-from pmk_cli.core import scene as scenes
-from pmk_cli.core import terms as t
-from pmk_cli.core.store import G, Store
-from pmk_cli.core.view import View
+from pmk_cli.assertion import scenes as kbmod
+from pmk_cli.perception import scene as scenes
+from pmk_cli.reasoning import engine as reasoner
+from pmk_cli.reasoning.individuals import KBContext
+from pmk_cli.reasoning.tbox import load_tbox
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.protocol import G
+from pmk_cli.storage.reader import Reader
 
 # A user ontology whose rules read literal values (hasValue on filled) and chain through
 # shared nodes (a transitive part-of): the renaming must not be fooled by either.
@@ -50,9 +51,9 @@ def _scene(n: int, seed: int) -> str:
 def _batch(kb, tmp_path, n=60):
     path = tmp_path / "gen.json"
     path.write_text(_scene(n, seed=3))
-    store = Store.open_read(kb)
-    tb = kbmod.load_tbox(store)
-    plan = kbmod._plan_scene(View(store), tb, scenes.parse_scene(str(path), path.read_bytes()), [])
+    store = backends.open_read(kb)
+    tb = load_tbox(store)
+    plan = kbmod._plan_scene(Reader(store), tb, scenes.parse_scene(str(path), path.read_bytes()), [])
     individuals = {t.local_name(x): triples for x, triples in plan.items()}
     return store, tb, individuals
 
@@ -110,13 +111,13 @@ def _situation_vs_owlrl(kb, tmp_path, text, scene_file):
     onto = tmp_path / "near.ttl"
     onto.write_text(text)
     assert Run(kb)("assert", "--ontology", str(onto), scene_file("serve-wineglass")).exit_code == 0
-    store = Store.open_read(kb)
+    store = backends.open_read(kb)
     facts = {(s, p, o) for s, p, o, _ in store.graph_rows(G.SITUATION)}
     ours = {(s, p, o) for s, p, o, src in store.graph_rows(G.INFERRED) if src == "#situation"}
     before = {(s, p, o) for g, s, p, o in store.all_rows() if g in (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)
               and (g, s, p, o) not in {(int(G.INFERRED), *tr) for tr in ours}}
     store.close()
-    from pmk_cli.core import ontology as onto_mod
+    from pmk_cli.reasoning import ontology as onto_mod
 
     graph = onto_mod.graph_of(list(before | facts))
     owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
@@ -151,7 +152,7 @@ def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_p
     import shutil
     from pathlib import Path
 
-    from pmk_cli.core import situation
+    from pmk_cli.situation import stored as situation
 
     monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)
     monkeypatch.setattr(situation, "DELTA_SHARE", 10.0)
@@ -180,7 +181,7 @@ def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_p
 
 def _part(kb, g):
     """One packed part's triples (blank nodes left out: their labels differ per KB)."""
-    store = Store.open_read(kb)
+    store = backends.open_read(kb)
     try:
         return {tr for tr in store.situation_triples(g) if not any(map(t.is_bnode, tr))}
     finally:
@@ -198,8 +199,8 @@ def test_an_individual_the_kb_knows_is_not_renamed(tmp_path, monkeypatch):
     """u0's stored type (Tagged) and its new class (Cup) make it a TaggedCup; fresh cups of the
     same shape must not be, whichever of them is reasoned over first."""
     kb = _init(tmp_path, TAGGED)
-    store = Store.open_read(kb)
-    tb = kbmod.load_tbox(store)
+    store = backends.open_read(kb)
+    tb = load_tbox(store)
     cup = t.iri("https://w3id.org/pmk/ioc-lab#Cup")
     for order in (["u0", "u1", "u2"], ["u1", "u2", "u0"]):
         individuals = {x: [(t.kb(x), t.TYPE, cup)] for x in order}

@@ -1,11 +1,12 @@
 """The command line end to end, through CliRunner: outputs, JSON shapes, exit codes."""
 
 import json
+
 import pytest
 
-from pmk_cli.core.store import G, Store
-
 from conftest import golden
+from pmk_cli.storage import backends
+from pmk_cli.storage.protocol import G
 
 
 def test_assert_prints_the_asserted_ids_and_the_kb(run, scene_file):
@@ -224,7 +225,7 @@ def test_reasserting_a_few_objects_gives_the_full_recomputation(run, scene_file,
     """The incremental situation (only the moved boxes' relations recomputed) equals a fresh one."""
     import shutil
 
-    from pmk_cli.core import situation
+    from pmk_cli.situation import stored as situation
 
     calls = []
     real = situation._store_delta
@@ -262,8 +263,8 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monke
     import shutil
 
     from conftest import Run
-
-    from pmk_cli.core import packed, situation
+    from pmk_cli.situation import stored as situation
+    from pmk_cli.storage import packed
 
     monkeypatch.setattr(situation, "DELTA_SHARE", delta_share)
     if chunk:
@@ -289,7 +290,7 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monke
     Run(kb)("retract", "o100", "o101")
     (tmp_path / "final.json").write_text(json.dumps({"pmk": 1, "objects": [o for o in objs if o["id"] not in ("o100", "o101")]}))
     Run(fresh)("assert", str(tmp_path / "final.json"))
-    with_delta = Store.open_read(kb)
+    with_delta = backends.open_read(kb)
     try:
         assert (with_delta.situation_delta(G.SITUATION) is not None) == (delta_share > 0)
     finally:
@@ -305,7 +306,7 @@ def test_incremental_situation_on_a_generated_scene(tmp_path, template_kb, monke
 
 def test_situation_stored_in_chunks_reads_the_same(run, scene_file, monkeypatch):
     """Chunks of 7 triples: every subject's run crosses chunk borders somewhere."""
-    from pmk_cli.core import packed
+    from pmk_cli.storage import packed
 
     monkeypatch.setattr(packed, "CHUNK", 7)
     run("assert", scene_file("serve-wineglass"))
@@ -322,9 +323,9 @@ def test_a_distance_limit_on_the_stored_situation(run, scene_file, tmp_path, tem
     import shutil
 
     from conftest import Run
-
-    from pmk_cli.core import situation
-    from pmk_cli.core.store import G, Store
+    from pmk_cli.situation import stored as situation
+    from pmk_cli.storage import backends
+    from pmk_cli.storage.protocol import G
 
     monkeypatch.setattr(situation, "INCREMENTAL_SHARE", 1.0)
     plain = tmp_path / "plain.kb"
@@ -333,7 +334,7 @@ def test_a_distance_limit_on_the_stored_situation(run, scene_file, tmp_path, tem
     assert run("assert", scene_file("serve-wineglass"), "--max-distance", "0.1").exit_code == 0
 
     def stored(kb):
-        store = Store.open_read(kb)
+        store = backends.open_read(kb)
         try:
             return len(store.situation_triples(G.SITUATION))
         finally:

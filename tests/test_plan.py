@@ -4,10 +4,11 @@ plan and its reasons, and a second, independent reading of the PDDL."""
 import importlib.util
 
 import pytest
-from conftest import PREFIXES, Run
 
-from pmk_cli.core import pddl, planners
-from pmk_cli.core.world import opened
+from conftest import PREFIXES, Run
+from pmk_cli.planning import pddl, planners
+from pmk_cli.storage.reader import opened
+from pmk_cli.world.model import World
 
 HAS_FD = all(importlib.util.find_spec(m) for m in ("unified_planning", "up_fast_downward"))
 PLANNERS = ["pyperplan"] + (["fd"] if HAS_FD else [])
@@ -19,7 +20,8 @@ def _steps(plan):
 
 def _check(kb, task, obj, to, plan):
     """Replay the plan on the KB's situation with the domain's own preconditions and effects."""
-    with opened(str(kb)) as world:
+    with opened(str(kb)) as reader:
+        world = World.of(reader)
         ops = pddl.operators(world)
         problem = pddl.build_problem(world, task, obj, to)
     raw = [(s["action"], *[s[k] for k in ("arm", "object") if s[k]],

@@ -6,7 +6,8 @@ import os
 from pathlib import Path
 
 import pytest
-from conftest import PREFIXES, GOLDEN, Run, golden
+
+from conftest import GOLDEN, PREFIXES, Run, golden
 
 ROBOT2 = Path(__file__).parent / "data" / "single-arm-robot.ttl"
 ARMS = ("yumi_left_arm", "yumi_right_arm")

@@ -4,10 +4,11 @@ import json
 import random
 
 import pytest
-from conftest import IEEE, Run
 
-from pmk_cli.core import terms as t
-from pmk_cli.core.store import G, Store
+from conftest import IEEE, Run
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.protocol import G
 
 MUG = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
 @prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .
@@ -69,7 +70,7 @@ def _scene(n: int, seed: int) -> str:
 
 
 def _individual_knowledge(path) -> set[tuple[str, str, str]]:
-    store = Store.open_read(path)
+    store = backends.open_read(path)
     try:
         rows = {(s, p, o) for g, s, p, o in store.all_rows()
                 if g in (G.ASSERTED, G.INFERRED, G.SITUATION) and not any(t.is_bnode(x) for x in (s, p, o))}
@@ -113,7 +114,7 @@ def test_blank_node_predicates_are_dropped_as_owlrl_drops_them(tmp_path):
     for engine in ("incremental", "owlrl"):
         kb = tmp_path / f"{engine}.kb"
         assert Run(kb)("assert", "--ontology", str(onto), str(scene), "--reasoner", engine).exit_code == 0
-        store = Store.open_read(kb)
+        store = backends.open_read(kb)
         try:
             # blank nodes are labelled per KB: compare the rest, predicates included
             rows[engine] = {(s, p, o) for g, s, p, o in store.all_rows()
@@ -156,14 +157,14 @@ def test_classes_read_back_equal_an_owlrl_closure_of_the_same_input(template_kb,
     import owlrl
     import rdflib
 
-    from pmk_cli.core import ontology as onto
+    from pmk_cli.reasoning import ontology as onto
 
     scene = tmp_path / "gen.json"
     scene.write_text(_scene(25, seed=4))
     kb = tmp_path / "kb.kb"
     shutil.copy(template_kb, kb)
     assert Run(kb)("assert", str(scene)).exit_code == 0
-    store = Store.open_read(kb)
+    store = backends.open_read(kb)
     try:
         rows = [(s, p, o) for g, s, p, o in store.all_rows() if g in (G.ONTOLOGY, G.ASSERTED)]
     finally:

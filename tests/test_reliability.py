@@ -5,16 +5,16 @@ restore, and fuzzed scene and detection files."""
 import json
 import os
 import random
-
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
-from conftest import Run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+from conftest import Run
 
 
 def _pmk(args, cwd, env=None, **kw):
@@ -72,7 +72,7 @@ def test_kill_9_at_many_points_leaves_the_old_or_the_new_state(kb, tmp_path):
 
 
 def test_a_held_lock_times_out_naming_its_holder(kb, tmp_path, scene_file):
-    from pmk_cli.core.store import write_lock
+    from pmk_cli.storage.lock import write_lock
 
     with write_lock(kb):
         proc = _pmk(["assert", scene_file("serve-wineglass"), "--kb", str(kb)], tmp_path, env={"PMK_LOCK_TIMEOUT": "0.5"})
@@ -253,7 +253,7 @@ def test_a_schema_4_file_is_read_as_it_is_and_marked_5_by_a_delta(run, kb, scene
     first delta written marks it 5, so that a pmk for schema 4 refuses what it cannot read."""
     import sqlite3
 
-    from pmk_cli.core import situation
+    from pmk_cli.situation import stored as situation
 
     run("assert", scene_file("serve-wineglass"))
     before = run.json("query", "spatial")

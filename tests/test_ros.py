@@ -3,11 +3,9 @@ poses against transforms worked out by hand (ioc-lab.md's frames); provenance; w
 bad input refused with the KB unchanged."""
 
 import json
-
 from pathlib import Path
 
 import pytest
-
 
 ROS = Path(__file__).parent / "data" / "ros"
 # fixedCam's optical frame: (0.45, 0, 1.0), rotated 180 degrees about x (looking down), so a
@@ -163,7 +161,7 @@ ALVAR, TF = "ar_track_alvar_msgs/msg/AlvarMarkers", "tf2_msgs/msg/TFMessage"
 
 def write_bag(path: Path, kind: str, messages):
     """messages: (topic, msgtype, sec, build(store, ros2) -> message)."""
-    from pmk_cli.core.ros.bags import typestore
+    from pmk_cli.perception.ros.bags import typestore
 
     ros2 = kind != "ros1"
     store = typestore(ros2)
@@ -255,7 +253,7 @@ def test_episodes_over_stamped_scenes(run, tmp_path):
     ((0, 1), (0, 1), "equals"), ((2, 3), (0, 2), "metBy"),
 ])
 def test_allen_relations(a, b, name):
-    from pmk_cli.core.temporal import allen
+    from pmk_cli.situation.temporal import allen
 
     assert allen(a, b) == name
 

@@ -9,7 +9,7 @@ import urllib.request
 
 import pytest
 
-from pmk_cli.core.server import Server, serve_http
+from pmk_cli.service.server import Server, serve_http
 
 
 def _serve(kb, lines: list[str]) -> list[dict]:

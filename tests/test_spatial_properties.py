@@ -3,8 +3,8 @@
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pmk_cli.core.geometry import quat_from_rpy
-from pmk_cli.core.spatial import Box, relations
+from pmk_cli.situation.geometry import quat_from_rpy
+from pmk_cli.situation.relations import Box, relations
 
 coord = st.floats(-1, 1, allow_nan=False).map(lambda v: round(v, 2))
 extent = st.floats(0.02, 0.6, allow_nan=False).map(lambda v: round(v, 2))
@@ -65,7 +65,7 @@ def _as_set(pairs):
 @settings(max_examples=150, deadline=None)
 @given(scenes(), st.sampled_from([0.0, 0.01, 0.05]), st.sampled_from([None, 0.0, 0.3]))
 def test_sweep_equals_dense_on_random_scenes(boxes, eps, max_distance):
-    from pmk_cli.core.spatial import relation_pairs
+    from pmk_cli.situation.relations import relation_pairs
 
     dense = relation_pairs(boxes, eps, max_distance=max_distance, dense=True)
     sweep = relation_pairs(boxes, eps, max_distance=max_distance, dense=False)
@@ -75,7 +75,7 @@ def test_sweep_equals_dense_on_random_scenes(boxes, eps, max_distance):
 def test_sweep_equals_dense_on_1000_objects():
     import random
 
-    from pmk_cli.core.spatial import relation_pairs
+    from pmk_cli.situation.relations import relation_pairs
 
     rng = random.Random(11)
     for spread in (1.0, 8.0):  # crowded (300,000 facts) and spread out
@@ -123,9 +123,9 @@ def test_edits_stored_as_deltas_equal_a_fresh_computation(tmp_path_factory, temp
     import shutil
 
     import pytest
-    from conftest import Run
 
-    from pmk_cli.core import situation
+    from conftest import Run
+    from pmk_cli.situation import stored as situation
 
     scene, edits = run_data
     tmp = tmp_path_factory.mktemp("edits")

@@ -1,4 +1,9 @@
-"""The thin command line: parse, call one core function, render. See `pmk --help`."""
+"""The thin command line: parse, call one core function, render (:mod:`render`, the only
+module that imports rich). See `pmk --help`.
+
+Imports: every package (each command imports the core function it calls when it runs, so a
+read never pays for the write path's imports).
+"""
 
 import os
 import sys

@@ -73,12 +73,12 @@ def assert_(
 
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
     """
-    from pmk_cli.core.kb import assert_files
-    from pmk_cli.core.perceive import Options
-    from pmk_cli.core.results import Result, Table
+    from pmk_cli.assertion.scenes import assert_files
+    from pmk_cli.perception.detections import Options
+    from pmk_cli.results import Result, Table
 
     opts = Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose))
-    from pmk_cli.core.kb import KEEP
+    from pmk_cli.situation.stored import KEEP
 
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
     done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit)
@@ -90,7 +90,7 @@ def assert_(
 
 
 def _distance_option(text: str) -> float:
-    from pmk_cli.core.errors import UsageError
+    from pmk_cli.errors import UsageError
 
     try:
         value = float(text)
@@ -104,7 +104,7 @@ def _distance_option(text: str) -> float:
 def _pose_option(text: Optional[str]):
     if text is None:
         return None
-    from pmk_cli.core.errors import UsageError
+    from pmk_cli.errors import UsageError
 
     try:
         nums = [float(v) for v in text.split(",")]
@@ -125,8 +125,8 @@ def retract(
 
     Example: pmk retract can01
     """
-    from pmk_cli.core.kb import retract as do_retract
-    from pmk_cli.core.results import Result, Table
+    from pmk_cli.assertion.retract import retract as do_retract
+    from pmk_cli.results import Result, Table
 
     done = do_retract(kb, ids)
     return Result({"retracted": done.retracted}, [Table(["retracted"], [[i] for i in done.retracted])])
@@ -149,7 +149,7 @@ def query_spatial(
 
     Example: pmk query spatial --relation inside --json
     """
-    from pmk_cli.core.situation import query_spatial as run
+    from pmk_cli.situation.query import query_spatial as run
 
     return run(kb, subject, relation.value if relation else None, object_, eps, frame, max_distance, iri)
 
@@ -165,7 +165,7 @@ def query_features(
 
     Example: pmk query features wineglass01 --json
     """
-    from pmk_cli.core.features import query_features as run
+    from pmk_cli.world.features import query_features as run
 
     return run(kb, obj, iri)
 
@@ -182,7 +182,7 @@ def query_sparql(
     """
     import sys
 
-    from pmk_cli.core.sparql import query_sparql as run
+    from pmk_cli.storage.sparql import query_sparql as run
 
     return run(kb, sys.stdin.read() if query == "-" else query)
 
@@ -194,7 +194,7 @@ def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
 
     Example: pmk ontology check -o ../shared/data/ieee1872-owl/cora.owl
     """
-    from pmk_cli.core.check import check_ontology
+    from pmk_cli.reasoning.ontology_check import check_ontology
 
     return check_ontology(kb, ontology or [], progress)
 
@@ -206,8 +206,8 @@ def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None):
 
     Example: pmk kb init --kb lab.kb
     """
-    from pmk_cli.core.kb import init_kb
-    from pmk_cli.core.results import Result, Table
+    from pmk_cli.assertion.ontologies import init_kb
+    from pmk_cli.results import Result, Table
 
     done = init_kb(kb, ontology or [], progress)
     data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
@@ -221,7 +221,7 @@ def kb_check(kb: KbOpt = None):
 
     Example: pmk kb check --kb lab.kb
     """
-    from pmk_cli.core.backup import check_kb
+    from pmk_cli.storage.integrity import check_kb
 
     return check_kb(kb)
 
@@ -237,7 +237,7 @@ def kb_export(
 
     Example: pmk kb export --out lab.nq
     """
-    from pmk_cli.core.backup import export_kb
+    from pmk_cli.storage.backup import export_kb
 
     return export_kb(kb, out, fmt)
 
@@ -252,6 +252,6 @@ def kb_import(
 
     Example: pmk kb import lab.nq --kb restored.kb
     """
-    from pmk_cli.core.backup import import_kb
+    from pmk_cli.assertion.restore import import_kb
 
     return import_kb(kb, source)

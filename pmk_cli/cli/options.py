@@ -31,7 +31,7 @@ def command(func):
 
     @functools.wraps(func)
     def wrapper(*args, json_: bool = False, ndjson: bool = False, **kwargs):
-        from pmk_cli.core.errors import PmkError
+        from pmk_cli.errors import PmkError
 
         fmt = Format.json if json_ else Format.ndjson if ndjson else Format.table
         try:

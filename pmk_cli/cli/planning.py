@@ -35,7 +35,7 @@ def feasible(
 
     Example: pmk feasible can01 --action pick || pmk feasible can01 --action push
     """
-    from pmk_cli.core.feasibility import feasible as run
+    from pmk_cli.planning.feasibility import feasible as run
 
     return run(kb, obj, action.value if action else None, robot, arm)
 
@@ -53,8 +53,8 @@ def reach(
 
     Example: pmk reach wineglass01 --json; pmk reach --arm yumi_left_arm --placement
     """
-    from pmk_cli.core.errors import UsageError
-    from pmk_cli.core.reach import reach_object, reach_placement
+    from pmk_cli.errors import UsageError
+    from pmk_cli.planning.reach import reach_object, reach_placement
 
     if placement:
         if not arm or obj:
@@ -74,7 +74,7 @@ def query_placement(obj: ObjArg, robot: RobotOpt = None, kb: KbOpt = None):
 
     Example: pmk query placement wineglass01 --json
     """
-    from pmk_cli.core.placement import query_placement as run
+    from pmk_cli.planning.placement import query_placement as run
 
     return run(kb, obj, robot)
 
@@ -88,7 +88,7 @@ def query_constraints(obj: ObjArg, kb: KbOpt = None):
 
     Example: pmk query constraints cup01 --json
     """
-    from pmk_cli.core.constraints import query_constraints as run
+    from pmk_cli.planning.constraints import query_constraints as run
 
     return run(kb, obj)
 
@@ -105,7 +105,7 @@ def query_perception(
 
     Example: pmk query perception --object wineglass01 --without fixedCam
     """
-    from pmk_cli.core.perception import query_perception as run
+    from pmk_cli.perception.sensors import query_perception as run
 
     return run(kb, robot, obj, without or [])
 
@@ -120,7 +120,7 @@ def query_task(
 
     Example: pmk query task serveWine --json
     """
-    from pmk_cli.core.tasks import query_task as run
+    from pmk_cli.planning.tasks import query_task as run
 
     return run(kb, task)
 
@@ -146,7 +146,7 @@ def plan(
 
     Example: pmk plan serve wineglass01 --to PR5
     """
-    from pmk_cli.core.plan import plan as run
+    from pmk_cli.planning.plan import plan as run
 
     return run(kb, task, obj, to, robot, planner.value)
 
@@ -162,7 +162,7 @@ def pddl_domain(kb: KbOpt = None):
 
     Example: pmk pddl domain > domain.pddl
     """
-    from pmk_cli.core.pddl import pddl_domain as run
+    from pmk_cli.planning.pddl import pddl_domain as run
 
     return run(kb)
 
@@ -182,7 +182,7 @@ def pddl_problem(
 
     Example: pmk pddl problem --task serve --object wineglass01 --to PR5 > problem.pddl
     """
-    from pmk_cli.core.pddl import pddl_problem as run
+    from pmk_cli.planning.pddl import pddl_problem as run
 
     return run(kb, task, obj, to, robot)
 
@@ -203,8 +203,8 @@ def serve(
     import sys
 
     from pmk_cli.cli.render import progress
-    from pmk_cli.core.errors import PmkError
-    from pmk_cli.core.server import serve_http, serve_lines
+    from pmk_cli.errors import PmkError
+    from pmk_cli.service.server import serve_http, serve_lines
 
     try:
         if http is not None:
@@ -233,6 +233,6 @@ def query_temporal(
 
     Example: pmk query temporal --at 12.5 --json
     """
-    from pmk_cli.core.temporal import query_temporal as run
+    from pmk_cli.situation.temporal import query_temporal as run
 
     return run(kb, at, allen)

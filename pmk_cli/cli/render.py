@@ -9,7 +9,7 @@ import os
 import sys
 from enum import Enum
 
-from pmk_cli.core.results import Result, Table
+from pmk_cli.results import Result, Table
 
 
 class Format(str, Enum):

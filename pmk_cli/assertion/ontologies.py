@@ -1,0 +1,112 @@
+"""Ontology files into a knowledge base: which sources changed (by content), their OWL 2 RL
+closure (owlrl, the reference), and writing the ontology, closure, compiled TBox and names.
+Used by every write that may bring ontologies (`pmk assert --ontology`, `pmk kb init`)."""
+
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from pmk_cli.errors import UsageError
+from pmk_cli.reasoning import ontology as onto
+from pmk_cli.reasoning.tbox import TBox
+from pmk_cli.reasoning.values import resolve
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.protocol import Backend, G
+
+Progress = Callable[[str], None]
+Triple = tuple[str, str, str]
+ONTOLOGY_SRC = "#ontology"
+
+
+@dataclass
+class InitResult:
+    kb: str
+    ontologies: list[str]
+    triples: int
+    seconds: float
+
+
+def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[onto.Source], list[dict[str, object]]]:
+    """The ontology sources to (re)load and the knowledge base's new list of sources; no
+    sources when nothing changed."""
+    known = list(store.meta("ontologies", [])) if store else []
+    # The bundled files too: a newer pmk with a changed ontology re-closes it on the next write.
+    incoming = onto.bundled_sources() + [onto.read_source(f) for f in files]
+    changed = [s for s in incoming if not any(k["name"] == s.name and k["sha256"] == s.sha256 for k in known)]
+    if not changed:
+        return [], known
+    names = {s.name for s in changed}
+    listing = [k for k in known if k["name"] not in names]
+    listing += [{"name": s.name, "sha256": s.sha256, "bundled": s.bundled} for s in changed]
+    return changed, listing
+
+
+def closure_of(store: Backend | None, changed: list[onto.Source], progress: Progress | None) -> onto.Closure:
+    triples: dict[str, list[Triple]] = defaultdict(list)
+    if store:
+        for s, p, o, src in store.graph_rows(G.ONTOLOGY):
+            triples[src].append((s, p, o))
+    for name in [s.name for s in changed]:
+        triples.pop(name, None)
+    triples.update(onto.parse_all(changed))
+    return onto.materialise(dict(triples), progress)
+
+
+def write_ontology(store: Backend, closure: onto.Closure, listing: list[dict[str, object]]) -> None:
+    tb = closure.tbox
+    store.clear(G.ONTOLOGY)
+    store.clear(G.CLOSURE)
+    for name, triples in closure.source.items():
+        store.insert((int(G.ONTOLOGY), s, p, o, name) for s, p, o in triples)
+    source = {tr for triples in closure.source.values() for tr in triples}
+    store.insert((int(G.CLOSURE), s, p, o, "") for s, p, o in _resolve_closure(tb, source, closure.inferred))
+    store.set_meta("ontologies", listing)
+    store.set_meta("tbox", tb.to_json())
+    store.set_meta("single_valued", tb.single_valued)
+    store.set_meta("ontology_errors", closure.errors)
+    store.set_meta("ontology_seconds", round(closure.seconds, 3))
+    store.delete_names([ONTOLOGY_SRC])
+    classes = set(tb.classes)
+    individuals = {s for s, p, o in source | set(closure.inferred) if p == t.TYPE and t.is_iri(s) and s not in classes}
+    store.add_names((t.local_name(s), s, ONTOLOGY_SRC) for s in individuals)
+
+
+def _resolve_closure(tb: TBox, source: set[Triple], inferred: list[Triple]) -> list[Triple]:
+    """The closure with one value per single-valued property of each ontology individual."""
+    own: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    entailed: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    types: dict[str, set[str]] = defaultdict(set)
+    for s, p, o in source:
+        if p in tb.single_set:
+            own[s][p].add(o)
+        elif p == t.TYPE:
+            types[s].add(o)
+    for s, p, o in inferred:
+        if p in tb.single_set:
+            entailed[s][p].add(o)
+        elif p == t.TYPE:
+            types[s].add(o)
+    drop: set[Triple] = set()
+    for s in entailed:
+        winners, _ = resolve(tb, types[s], own.get(s, {}), entailed[s])
+        for p, values in entailed[s].items():
+            drop.update((s, p, v) for v in values if p in own.get(s, {}) or v != winners.get(p))
+    return [tr for tr in inferred if tr not in drop]
+
+
+def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Progress | None = None) -> InitResult:
+    target = backends.kb_path(path)
+    if backends.exists(path):
+        raise UsageError(f"{target} already exists", hint="add ontologies with `pmk assert --ontology FILE`, or choose another --kb")
+    start = time.perf_counter()
+    changed, listing = plan_ontology(None, ontology_files)
+    closure = closure_of(None, changed, progress)
+    with backends.create(target) as store:
+        with store.transaction():
+            write_ontology(store, closure, listing)
+        count = store.count()
+    return InitResult(str(target), [str(k["name"]) for k in listing], count, time.perf_counter() - start)

@@ -1,0 +1,316 @@
+"""`pmk assert`: what perception saw (scene files, ROS dumps and bags) into the knowledge base.
+
+Every write validates everything first, then changes the knowledge base in one transaction, so
+bad input leaves it byte for byte as it was. The steps, in order: read the input
+(:mod:`pmk_cli.perception.inputs`), load changed ontologies (:mod:`ontologies`), interpret
+detections, plan each individual's triples, reason over them
+(:mod:`pmk_cli.reasoning.individuals`), store, update the situation and the episodes.
+"""
+
+from __future__ import annotations
+
+import gc
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pmk_cli.assertion.ontologies import closure_of, plan_ontology, write_ontology
+from pmk_cli.errors import InputError, Problem, UsageError
+from pmk_cli.perception import scene as scenes
+from pmk_cli.perception.detections import Interpreter, Options
+from pmk_cli.reasoning.classes import Classes, DetectorClasses
+from pmk_cli.reasoning.individuals import reason
+from pmk_cli.reasoning.tbox import TBox, load_tbox
+from pmk_cli.situation import temporal
+from pmk_cli.situation.geometry import compose
+from pmk_cli.situation.layout import boxes, frame_pose
+from pmk_cli.situation.stored import KEEP, update_situation
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.protocol import Backend, G, KBAppeared
+from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
+
+Progress = Callable[[str], None]
+Triple = tuple[str, str, str]
+MASS, FILLED = t.pmk("mass"), t.pmk("filled")
+REASONERS = ("incremental", "owlrl")
+
+
+@dataclass
+class AssertResult:
+    asserted: list[str]
+    kb: str
+    facts: int = 0
+    warnings: list[str] = field(default_factory=list)
+    perception: dict[str, object] | None = None  # messages read, detections, skipped: for ROS input
+
+
+def _kind(tb: TBox, types: set[str]) -> str | None:
+    """The PMK branch an individual belongs to, or None for the WSubject branch."""
+    if t.pmk("WSubject") in types:
+        return None
+    for root in ("Actor", "Sensor", "Workspace", "Action", "Feature", "ContextReasoning"):
+        if t.pmk(root) in types:
+            return f"{'an' if root[0] in 'AEIOU' else 'a'} {root}"
+    return "something outside the WSubject branch"
+
+
+def _default_size(tb: TBox, types: Iterable[str]) -> bool:
+    return any(tb.has_value.get(r, [None])[0] == HAS_SIZE for c in types for r in tb.superclasses(c))
+
+
+def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: float | None,
+                    pose) -> list[Triple]:
+    lid = t.local_name(x)
+    position, orientation = obj.position, obj.orientation
+    if pose:
+        position, orientation = compose(pose, (position, orientation))
+    pose_node, size_node = t.kb(f"{lid}.pose"), t.kb(f"{lid}.size")
+    out: list[Triple] = []
+    if cls:
+        out.append((x, t.TYPE, cls))
+    out += [(x, HAS_POSE, pose_node), (pose_node, t.TYPE, t.pmk("Pose"))]
+    out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("x", "y", "z"), position)]
+    out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("qx", "qy", "qz", "qw"), orientation)]
+    if obj.size:
+        out += [(x, HAS_SIZE, size_node), (size_node, t.TYPE, t.pmk("Size"))]
+        out += [(size_node, t.pmk(k), t.double(v)) for k, v in zip(("dx", "dy", "dz"), obj.size)]
+    if obj.mass is not None:
+        out.append((x, MASS, t.double(obj.mass)))
+    if obj.filled is not None:
+        out.append((x, FILLED, t.boolean(obj.filled)))
+    if obj.tag is not None:
+        out.append((x, t.pmk("tagId"), t.integer(obj.tag)))
+    if stamp is not None:
+        out.append((x, t.pmk("stamp"), t.double(stamp)))
+    src = obj.source
+    if src:  # provenance, on the pose it is about
+        if src.sensor:
+            out.append((pose_node, t.pmk("observedBy"), src.sensor))
+        if src.process:
+            out.append((pose_node, t.pmk("observedWith"), src.process))
+        if src.stamp is not None:
+            out.append((pose_node, t.pmk("stamp"), t.double(src.stamp)))
+        out.append((pose_node, t.pmk("origin"), t.string(src.origin)))
+    return out
+
+
+def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem]) -> dict[str, list[Triple]]:
+    classes = Classes(tb)
+    plan: dict[str, list[Triple]] = {}
+    pose = frame_pose(view, sc.frame)
+    if pose is False:
+        problems.append(Problem(sc.file, "", "frame", f"unknown frame '{sc.frame}': the knowledge base knows no pose for it; "
+                                "use 'world' or the id of a sensor or object with a pose"))
+        return plan
+    names = view.store.lookup_many([obj.id for obj in sc.objects])  # one query per 500, not one per object
+    sized: dict[frozenset[str], bool] = {}  # types -> a class of them gives a default size
+    for obj in sc.objects:
+        where = f"object '{obj.id}'"
+        known = names.get(obj.id, [])
+        x = known[0] if known else t.kb(obj.id)
+        old_types = view.types(x) if known else set()
+        if known:
+            kind = _kind(tb, old_types)
+            if kind:
+                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names {kind} "
+                                        f"({', '.join(sorted(t.local_name(c) for c in view.asserted_types(x)))}); choose another id"))
+                continue
+        cls = None
+        if obj.cls:
+            cls, why = classes.find(obj.cls)
+            if why:
+                problems.append(Problem(sc.file, where, "class", why))
+                continue
+            assert cls is not None
+            if t.pmk("WSubject") not in tb.superclasses(cls):
+                problems.append(Problem(sc.file, where, "class", f"'{obj.cls}' is not in the WSubject branch "
+                                        "(artifacts, their components, collections): robots, sensors and regions are ontology knowledge, not scene objects"))
+                continue
+        elif not known:
+            problems.append(Problem(sc.file, where, "class", f"missing, and '{obj.id}' is not known to the knowledge base; say what it is"))
+            continue
+        else:
+            previous = [o for g, o in view.rows(x, t.TYPE) if g == G.ASSERTED]
+            cls = previous[0] if previous else None
+        if obj.size is None:
+            types = frozenset(({cls} if cls else set()) | old_types)
+            has_own = bool(known) and any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
+            if types not in sized:
+                sized[types] = _default_size(tb, types)
+            if not has_own and not sized[types]:
+                problems.append(Problem(sc.file, where, "size", f"missing, and class '{t.local_name(cls) if cls else '?'}' has no default size; "
+                                        "give size: [x, y, z] in metres"))
+                continue
+        plan[x] = _object_triples(x, obj, cls, sc.stamp, pose or None)
+    return plan
+
+
+def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
+                 max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
+                 engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
+                 perception: Options | None = None, max_distance: object = KEEP) -> AssertResult:
+    """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`)."""
+    from pmk_cli.perception import inputs
+
+    if engine not in REASONERS:
+        raise UsageError(f"unknown reasoner '{engine}'; choose one of {', '.join(REASONERS)}")
+    read = inputs.read(list(files), fmt, list(topics) or None, max_bytes)
+    if progress and sum(len(m) for _, m in read.messages) > 1000:
+        progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
+    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance)
+
+
+def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
+                progress: Progress | None = None, engine: str = "incremental",
+                messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
+                max_distance: object = KEEP) -> AssertResult:
+    """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
+    with _collector_paused():
+        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance)
+
+
+@contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Python's cycle collector off for the duration: an assert allocates hundreds of thousands
+    of tuples and none of them cyclic, and the collector's passes over them were 10% of a
+    1,000-object assert (measured: median 540 -> 480 ms). Back on afterwards, for `pmk serve`."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
+def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str],
+                 progress: Progress | None, engine: str, messages: Sequence[tuple[str, list]],
+                 perception: Options | None, max_distance: object) -> AssertResult:
+    problems: list[Problem] = []
+    parsed: list[scenes.Scene] = []
+    for name, data in sources:
+        try:
+            parsed.append(scenes.parse_scene(name, data))
+        except InputError as exc:
+            problems.extend(exc.problems)
+    if problems:
+        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+    if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
+        raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
+    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance)
+    target = kb_path(path)
+    if not target.exists():
+        try:
+            with backends.create(target) as store:
+                return _assert_into(store, job, creating=True, target=target)
+        except KBAppeared:  # two first asserts at once: this one goes into what the other made
+            pass
+    store = backends.open_write(target)
+    try:
+        return _assert_into(store, job, creating=False)
+    finally:
+        store.close()
+
+
+@dataclass
+class _Job:
+    scenes: list[scenes.Scene]
+    messages: list[tuple[str, list]]  # (name, [ros.messages.Message]): interpreted once the ontology is loaded
+    perception: Options
+    ontology_files: Sequence[str]
+    progress: Progress | None
+    engine: str
+    max_distance: object = KEEP
+
+
+def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
+    """The messages as scenes, with the timeline of what moved, and the perception report."""
+    timeline, reports = [], []
+    perceived: list[scenes.Scene] = []
+    view = Reader(view.store, cache=True)  # nothing is written while messages are interpreted
+    interpreter = Interpreter(view, DetectorClasses(view, tb), job.perception)
+    for name, messages in job.messages:
+        seen = interpreter.read(messages, name, problems)
+        if seen.scene:
+            perceived.append(seen.scene)
+        timeline.extend(seen.timeline)
+        reports.append(seen.report)
+        for skip in seen.report.skipped:
+            warnings.append(f"{skip['source']}: message {skip['message']}, {skip['field']}: {skip['reason']}; not asserted")
+        if seen.report.low_score:
+            warnings.append(f"{name}: {seen.report.low_score} detections under --min-score {job.perception.min_score} skipped")
+    merged = {"messages": sum(r.messages for r in reports), "detections": sum(r.detections for r in reports),
+              "asserted": sum(r.asserted for r in reports), "low_score": sum(r.low_score for r in reports),
+              "skipped": [s for r in reports for s in r.skipped]}
+    return timeline, merged, perceived
+
+
+def _assert_into(store: Backend, job: _Job, creating: bool, target: Path | None = None) -> AssertResult:
+    changed, listing = plan_ontology(None if creating else store, job.ontology_files)
+    closure = closure_of(None if creating else store, changed, job.progress) if changed else None
+    warnings: list[str] = []
+    perception = None
+    with store.transaction():
+        if closure:
+            write_ontology(store, closure, listing)
+        tb = load_tbox(store)
+        view = Reader(store)
+        problems: list[Problem] = []
+        timeline: list = []
+        all_scenes = list(job.scenes)  # the job may be retried: it is not changed
+        if job.messages:
+            timeline, perception, perceived = _perceive(view, tb, job, problems, warnings)
+            all_scenes += perceived
+        plan: dict[str, list[Triple]] = {}
+        for sc in all_scenes:
+            plan.update(_plan_scene(view, tb, sc, problems))
+        if problems:
+            raise InputError(problems, hint="fix the listed fields; nothing was written")
+        if closure and not creating:  # the TBox changed: re-reason what was asserted before
+            for src in store.sources(G.ASSERTED):
+                for iri in store.lookup(src):
+                    if iri not in plan:
+                        plan[iri] = [(s, p, o) for g, s, p, o in store.rows_for_subjects([iri, t.kb(f"{src}.pose"), t.kb(f"{src}.size")])
+                                     if g == G.ASSERTED]
+        stamped = [sc for sc in job.scenes if sc.stamp is not None]  # the perceived ones are in the timeline
+        before_iris: dict[str, str] = {}
+        before = boxes(store, before_iris) if timeline or stamped else []
+        sources = sorted({t.local_name(x) for x in plan})
+        store.delete_src(G.ASSERTED, sources)
+        store.delete_src(G.INFERRED, sources)
+        if job.progress and len(plan) > 200:
+            job.progress(f"reasoning over {len(plan)} individuals ({job.engine})...")
+        rows = reason(store, tb, plan, job.engine, warnings)
+        if job.progress and len(plan) > 200:
+            job.progress(f"writing {len(rows) + sum(len(v) for v in plan.values())} rows, then the situation...")
+        store.insert((int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples)
+        store.delete_names(sources)
+        store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
+        store.insert(rows)
+        facts = update_situation(store, tb, None if closure else set(plan), job.max_distance)
+        if timeline or stamped:
+            warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
+    kb_file = str(target if target else store.path)
+    named = {o.id for sc in all_scenes for o in sc.objects}
+    asserted = sorted({t.local_name(x) for x in plan} & named)
+    return AssertResult(asserted, kb_file, facts, warnings, perception)
+
+
+def _record_episodes(store: Backend, plan: dict[str, list[Triple]], stamped: list[scenes.Scene], timeline: list,
+                     before: list, before_iris: dict[str, str]) -> list[str]:
+    """Advance the episodes by this assertion's stamped steps: the perceived timeline, and each
+    stamped scene file with its objects where they are now."""
+    iris = dict(before_iris)
+    after = boxes(store, iris)
+    by_name = {b.id: b for b in after}
+    steps = list(timeline)
+    for sc in stamped:
+        in_scene = {o.id for o in sc.objects}
+        boxes_now = [by_name[t.local_name(x)] for x in plan if t.local_name(x) in in_scene and t.local_name(x) in by_name]
+        steps.append((sc.stamp, {iris[b.id]: (b.center, b.orientation) for b in boxes_now}))
+    return temporal.record(store, before, after, iris, steps)
+
+

@@ -1,0 +1,190 @@
+"""Action feasibility (section 5.6, the Pickup predicate; ioc-lab.md's feasibility rules).
+
+One check per action, registered in CHECKS; each decides one arm and says why not, with the
+figures that decided it:
+
+- pick: a grasp part no wider than the gripper's aperture, the object's mass (in its current
+  state) within the arm's payload, and the arm reaches the object;
+- push: a push region, friction x mass x g within the gripper's push force, and reach;
+- place: the arm could hold the object (a grasp part that fits, the mass within its payload;
+  it may have been handed over, so reaching the object is not asked) and one of the object's
+  tagged placement regions is free (nothing else occupies it) and reached by the arm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from pmk_cli.errors import UsageError
+from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region
+from pmk_cli.results import Result, Table
+from pmk_cli.storage.reader import KB, opened
+from pmk_cli.world.model import GRAVITY, Arm, World, fmt, metres
+from pmk_cli.world.objects import Target, occupants, target
+
+
+@dataclass
+class ArmCheck:
+    arm: str
+    feasible: bool
+    reasons: list[str] = field(default_factory=list)
+    grasps: list[dict[str, object]] = field(default_factory=list)  # pick, place: the parts that fit
+    regions: list[str] = field(default_factory=list)  # place: free tagged regions the arm reaches
+    force: float | None = None  # push: newtons needed to slide the object
+
+    def as_json(self) -> dict[str, object]:
+        out: dict[str, object] = {"arm": self.arm, "feasible": self.feasible, "reasons": self.reasons}
+        if self.grasps:
+            out["grasps"] = self.grasps
+        if self.regions:
+            out["regions"] = self.regions
+        if self.force is not None:
+            out["force"] = self.force
+        return out
+
+
+def _grasp(obj: Target, arm: Arm, check: ArmCheck) -> None:
+    if not obj.grasp:
+        check.reasons.append(f"{obj.id} has no graspable part")
+        return
+    gripper = arm.gripper
+    if gripper is None or gripper.max_aperture is None:
+        check.reasons.append("no gripper with a known aperture")
+        return
+    low = gripper.min_aperture or 0.0
+    for part in obj.grasp:
+        if part.width is None:
+            check.reasons.append(f"graspable part {part.label} has no width")
+        elif part.width > gripper.max_aperture:
+            check.reasons.append(f"graspable part {part.label} {fmt(part.width, 'm')} wider than the "
+                                 f"{fmt(gripper.max_aperture, 'm')} aperture")
+        elif part.width < low:
+            check.reasons.append(f"graspable part {part.label} {fmt(part.width, 'm')} narrower than the "
+                                 f"{fmt(low, 'm')} smallest opening")
+        else:
+            check.grasps.append({"part": part.label, "id": part.id, "width": part.width, "approach": part.approach})
+    if check.grasps:  # one part that fits is enough: the others are not reasons
+        check.reasons = [r for r in check.reasons if not r.startswith("graspable part")]
+
+
+def _payload(obj: Target, arm: Arm, check: ArmCheck) -> None:
+    if obj.mass is None:
+        check.reasons.append(f"{obj.id} has no known mass")
+    elif arm.payload is None:
+        check.reasons.append("no known payload")
+    elif obj.mass > arm.payload:
+        check.reasons.append(f"mass {fmt(obj.mass, 'kg')} over the {fmt(arm.payload, 'kg')} payload")
+
+
+def _reach(world: World, obj: Target, arm: Arm, check: ArmCheck) -> None:
+    why = arm_reaches_object(world, arm, obj.term)
+    if why:
+        check.reasons.append(why)
+
+
+def can_hold(obj: Target, arm: Arm) -> ArmCheck:
+    """Whether the arm could hold the object wherever it is: a part that fits, the mass within
+    the payload. What the PDDL problem calls (graspable ?object ?arm)."""
+    check = ArmCheck(arm.id, False)
+    _grasp(obj, arm, check)
+    _payload(obj, arm, check)
+    check.feasible = not check.reasons
+    return check
+
+
+def can_push(obj: Target, arm: Arm) -> ArmCheck:
+    """Whether the arm could slide the object: a push region, the force within the gripper's
+    push force. What the PDDL problem calls (pushable ?object ?arm)."""
+    check = ArmCheck(arm.id, False)
+    gripper = arm.gripper
+    if not obj.push:
+        check.reasons.append(f"{obj.id} has no push region")
+    if obj.friction is None or obj.mass is None:
+        check.reasons.append(f"{obj.id} has no known {'friction' if obj.friction is None else 'mass'}: the force to slide it is unknown")
+    elif gripper is None or gripper.max_push_force is None:
+        check.reasons.append("no gripper with a known push force")
+    else:
+        check.force = obj.friction * obj.mass * GRAVITY
+        if check.force > gripper.max_push_force:
+            check.reasons.append(f"sliding it takes {check.force:.2f} N (friction {metres(obj.friction)} x {fmt(obj.mass, 'kg')} x {GRAVITY}), "
+                                 f"over the {fmt(gripper.max_push_force, 'N')} push force")
+    check.feasible = not check.reasons
+    return check
+
+
+def check_pick(world: World, obj: Target, arm: Arm) -> ArmCheck:
+    check = can_hold(obj, arm)
+    _reach(world, obj, arm, check)
+    check.feasible = not check.reasons
+    return check
+
+
+def check_push(world: World, obj: Target, arm: Arm) -> ArmCheck:
+    check = can_push(obj, arm)
+    _reach(world, obj, arm, check)
+    check.feasible = not check.reasons
+    return check
+
+
+def check_place(world: World, obj: Target, arm: Arm) -> ArmCheck:
+    check = can_hold(obj, arm)
+    regions = world.tagged_regions(obj.term)
+    if not regions:
+        check.reasons.append(f"{obj.id} has no tagged placement region")
+    occupied = occupants(world)
+    why_not = []
+    for region in regions:
+        others = [o for o in occupied.get(region.id, []) if o != obj.id]
+        unreached = arm_reaches_region(arm, region)
+        if others:
+            why_not.append(f"{region.id} occupied by {', '.join(others)}")
+        elif unreached:
+            why_not.append(f"{region.id} not reached")
+        else:
+            check.regions.append(region.id)
+    if regions and not check.regions:
+        check.reasons.append(f"no free tagged placement region it reaches ({'; '.join(why_not)})")
+    check.feasible = not check.reasons
+    return check
+
+
+Check = Callable[[World, Target, Arm], ArmCheck]
+CHECKS: dict[str, Check] = {"pick": check_pick, "push": check_push, "place": check_place}
+
+
+def _merge(checks: list[ArmCheck]) -> list[str]:
+    """The reasons of the arms for which it is not feasible: a reason every arm has, once (the
+    object's, or a limit all the arms share); the others prefixed with their arm."""
+    failing = [c for c in checks if not c.feasible]
+    if not failing:
+        return []
+    shared = [r for r in failing[0].reasons if len(failing) == len(checks) and all(r in c.reasons for c in failing)]
+    out = list(shared)
+    for c in failing:
+        out.extend(r if r.startswith(c.arm) else f"{c.arm}: {r}" for r in c.reasons if r not in shared)
+    return out
+
+
+def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = None,
+             arm: str | None = None) -> Result:
+    if action is not None and action not in CHECKS:
+        raise UsageError(f"unknown action '{action}'; choose one of {', '.join(CHECKS)}")
+    with opened(path) as reader:
+        world = World.of(reader)
+        r = world.robot(robot)
+        arms = [r.arm(arm)] if arm else list(r.arms)
+        if not arms:
+            raise UsageError(f"robot {r.id} has no arms in the knowledge base", hint="give it pmk:hasArm in an ontology file")
+        thing = target(world, obj)
+        actions = []
+        for name in [action] if action else list(CHECKS):
+            checks = [CHECKS[name](world, thing, a) for a in arms]
+            actions.append({"action": name, "feasible": any(c.feasible for c in checks),
+                            "arms": sorted(c.arm for c in checks if c.feasible), "reasons": _merge(checks),
+                            "checks": [c.as_json() for c in checks]})
+    data = {"object": thing.id, "robot": r.id, "actions": actions}
+    rows = [[a["action"], "yes" if a["feasible"] else "no", ", ".join(a["arms"]) or "-", "; ".join(a["reasons"]) or "-"]
+            for a in actions]
+    table = Table(["action", "feasible", "arms", "reasons"], rows, title=f"feasibility for {thing.id} ({r.id})")
+    return Result(data, [table], answer=actions[0]["feasible"] if action else None)

@@ -1,0 +1,250 @@
+"""PDDL for planners: a typed STRIPS domain from the ontology's operators, and a problem from
+the knowledge base's current situation (sections 2.3, 5.9: PMK as a black box for planners).
+
+The domain is not written here: every sub-task individual with a pmk:pddlName (pmk.ttl's
+pickOperator, placeOperator, pushOperator) becomes an action whose parameters are the
+variables its pmk:precondition and pmk:effect literals use, typed by name (VAR_TYPES). The
+problem's facts are pmk's own answers: reach, can_hold / can_push (feasibility), occupancy,
+tagged regions, and regions sharing a surface (adjacent: where a push can slide an object).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from pmk_cli.errors import NotFoundError, UsageError
+from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region
+from pmk_cli.results import Result
+from pmk_cli.situation.query import stored_facts
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.reader import KB, opened
+from pmk_cli.world.model import Robot, World
+from pmk_cli.world.objects import occupants, target
+
+DOMAIN = "pmk-manipulation"
+VAR_TYPES = {"arm": "arm", "object": "movable", "from": "location", "to": "location", "sensor": "sensor"}
+# A movable object is also a location: things are in box01 or on it, and box01 itself moves.
+TYPES = "arm sensor location - object movable - location"
+SUBTASK, TASK, MOVABLE = t.pmk("SubTask"), t.pmk("Task"), t.pmk("MovableObject")
+INSIDE, ON = t.pmk("inside"), t.pmk("on")
+_LITERAL = re.compile(r"^\(\s*(not\s*\(\s*)?([A-Za-z][\w-]*)((?:\s+\?[A-Za-z][\w-]*)*)\s*\)?\s*\)$")
+
+
+@dataclass(frozen=True)
+class Literal:
+    name: str
+    args: tuple[str, ...]  # variables without the '?'
+    negated: bool = False
+
+    def pddl(self) -> str:
+        atom = f"({self.name}{''.join(' ?' + a for a in self.args)})"
+        return f"(not {atom})" if self.negated else atom
+
+
+@dataclass(frozen=True)
+class Operator:
+    name: str
+    subtask: str  # the ontology individual it comes from
+    params: tuple[str, ...]
+    pre: tuple[Literal, ...]
+    eff: tuple[Literal, ...]
+
+    def pddl(self) -> str:
+        params = " ".join(f"?{p} - {VAR_TYPES[p]}" for p in self.params)
+        pre = " ".join(lit.pddl() for lit in self.pre)
+        eff = " ".join(lit.pddl() for lit in self.eff)
+        return f"  (:action {self.name}\n    :parameters ({params})\n    :precondition (and {pre})\n    :effect (and {eff}))"
+
+
+def parse_literal(text: str, where: str) -> Literal:
+    m = _LITERAL.match(text.strip())
+    if not m:
+        raise UsageError(f"{where}: '{text}' is not a PDDL literal like (at ?object ?to) or (not (free ?to))",
+                         hint="fix the pmk:precondition / pmk:effect value in the ontology")
+    args = tuple(a[1:] for a in m.group(3).split())
+    unknown = [a for a in args if a not in VAR_TYPES]
+    if unknown:
+        raise UsageError(f"{where}: unknown parameter ?{unknown[0]} in '{text}'",
+                         hint=f"operators' parameters are {', '.join('?' + v for v in VAR_TYPES)}")
+    return Literal(m.group(2).lower(), args, bool(m.group(1)))
+
+
+def operators(world: World) -> list[Operator]:
+    v = world.view
+    out = []
+    for s in sorted({x for _, x in world.store.subjects(t.TYPE, SUBTASK)}):
+        name = v.value(s, t.pmk("pddlName"))
+        if not name:
+            continue
+        where = f"operator {t.local_name(s)}"
+        pre = tuple(parse_literal(str(t.value(x)), where) for x in v.values(s, t.pmk("precondition")))
+        eff = tuple(parse_literal(str(t.value(x)), where) for x in v.values(s, t.pmk("effect")))
+        used = {a for lit in pre + eff for a in lit.args}
+        params = tuple(p for p in VAR_TYPES if p in used)
+        out.append(Operator(str(t.value(name)).lower(), t.local_name(s), params, pre, eff))
+    if not out:
+        raise NotFoundError("the ontology defines no PDDL operator (a sub-task individual with pmk:pddlName)")
+    return out
+
+
+def domain_text(ops: list[Operator]) -> str:
+    predicates: dict[str, tuple[str, ...]] = {}
+    for op in ops:
+        for lit in op.pre + op.eff:
+            predicates.setdefault(lit.name, lit.args)
+    preds = "\n".join(f"    ({n}{''.join(f' ?{a} - {VAR_TYPES[a]}' for a in args)})" for n, args in sorted(predicates.items()))
+    actions = "\n".join(op.pddl() for op in ops)
+    return (f"(define (domain {DOMAIN})\n  (:requirements :strips :typing)\n  (:types {TYPES})\n"
+            f"  (:predicates\n{preds})\n{actions})\n")
+
+
+@dataclass
+class Problem:
+    """A planning problem over pmk ids; PDDL names are their lower-case forms (PDDL is
+    case-insensitive), mapped back by ``names``."""
+
+    task: str
+    robot: str
+    objects: dict[str, list[str]]  # PDDL type -> ids
+    init: list[tuple[str, ...]]  # (predicate, id, ...)
+    goal: list[tuple[str, ...]]
+    names: dict[str, str] = field(default_factory=dict)  # pddl name -> id
+    notes: dict[str, object] = field(default_factory=dict)  # what the explanation of a failure needs
+
+    def pddl_name(self, id_: str) -> str:
+        return id_.lower()
+
+    def text(self) -> str:
+        objs = "\n".join(f"    {' '.join(sorted(self.pddl_name(i) for i in ids))} - {typ}" for typ, ids in self.objects.items() if ids)
+        init = "\n".join(f"    ({f[0]} {' '.join(self.pddl_name(a) for a in f[1:])})" for f in sorted(self.init))
+        goal = " ".join(f"({g[0]} {' '.join(self.pddl_name(a) for a in g[1:])})" for g in self.goal)
+        name = re.sub(r"[^a-z0-9_-]", "-", f"{self.task}-{self.goal[0][1]}-{self.goal[0][2]}".lower())
+        return (f"(define (problem {name})\n  (:domain {DOMAIN})\n  (:objects\n{objs})\n  (:init\n{init})\n"
+                f"  (:goal (and {goal})))\n")
+
+
+def task_term(world: World, task: str) -> str:
+    """A task individual (serveWine) or a task class (Serve), by id, label or IRI, any case."""
+    tasks = sorted({x for _, x in world.store.subjects(t.TYPE, TASK)})
+    classes = sorted({c for x in tasks for c in world.view.asserted_types(x)})
+    wanted = task.lower()
+    for term in tasks + classes:
+        if wanted in (t.local_name(term).lower(), world.view.label(term).lower(), t.lexical(term).lower()):
+            return term
+    raise NotFoundError(f"unknown task '{task}'",
+                        hint=f"tasks: {', '.join(t.local_name(x) for x in tasks) or 'none'}, or their class: "
+                             f"{', '.join(t.local_name(c) for c in classes) or 'none'}")
+
+
+def _location(world: World, term: str, occupied_by: dict[str, list[str]]) -> str | None:
+    """Where a movable object is now: the placement region it occupies, else what it is
+    inside, else what it is on."""
+    name = t.local_name(term)
+    regions = sorted(r for r, objs in occupied_by.items() if name in objs)
+    if regions:
+        return regions[0]
+    facts = stored_facts(world.store, {INSIDE, ON}, subject=term)
+    for rel in (INSIDE, ON):
+        holders = sorted(t.local_name(o) for s, p, o in facts if s == term and p == rel)
+        if holders:
+            return holders[0]
+    return None
+
+
+def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None) -> Problem:
+    task_id = t.local_name(task_term(world, task))
+    r: Robot = world.robot(robot)
+    goal_term, region_term = world.resolve(obj), world.resolve(to, "region")
+    goal_obj, goal_region = t.local_name(goal_term), t.local_name(region_term)
+    regions = world.regions()
+    if goal_region not in {g.id for g in regions}:
+        raise UsageError(f"'{to}' is not a placement region", hint=f"regions: {', '.join(g.id for g in regions)}")
+    occupied_by = occupants(world)
+    movable_terms = sorted({s for _, s in world.store.subjects(t.TYPE, MOVABLE)})
+    init: list[tuple[str, ...]] = []
+    movables, spots, unplaced = [], {}, []
+    for m in movable_terms:
+        loc = _location(world, m, occupied_by) if world.centre(m) else None
+        if loc is None:
+            if m == goal_term:
+                raise NotFoundError(f"{goal_obj} is not in the current situation (no pose, or on nothing)",
+                                    hint=f"assert a scene that puts {goal_obj} somewhere")
+            unplaced.append(t.local_name(m))
+            continue
+        movables.append(m)
+        init.append(("at", t.local_name(m), loc))
+        if loc not in {g.id for g in regions}:
+            spots.setdefault(loc, []).append(m)
+    for arm in r.arms:
+        init.append(("hand-empty", arm.id))
+        for g in regions:
+            if arm_reaches_region(arm, g) is None:
+                init.append(("reaches", arm.id, g.id))
+        for spot, objs in spots.items():  # a container or surface: reached when every object there is
+            if all(arm_reaches_object(world, arm, m) is None for m in objs):
+                init.append(("reaches", arm.id, spot))
+        for m in movables:
+            thing = target(world, t.local_name(m))
+            if can_hold(thing, arm).feasible:
+                init.append(("graspable", thing.id, arm.id))
+            if can_push(thing, arm).feasible:
+                init.append(("pushable", thing.id, arm.id))
+    for g in regions:
+        if not occupied_by.get(g.id):
+            init.append(("free", g.id))
+        for h in regions:
+            if g.id != h.id and g.surface and g.surface == h.surface:
+                init.append(("adjacent", g.id, h.id))
+    for m in movables:
+        for g in world.tagged_regions(m):
+            init.append(("tagged", t.local_name(m), g.id))
+    movable_ids = [t.local_name(m) for m in movables]
+    objects = {"arm": [a.id for a in r.arms], "movable": movable_ids,
+               "location": sorted(({g.id for g in regions} | set(spots)) - set(movable_ids))}
+    problem = Problem(task_id, r.id, objects, sorted(set(init)), [("at", goal_obj, goal_region)],
+                      notes={"unplaced": unplaced, "occupied_by": occupied_by})
+    ids = [i for ids in objects.values() for i in ids]
+    clash = sorted({i for i in ids if [j.lower() for j in ids].count(i.lower()) > 1})
+    if clash:
+        raise UsageError(f"ids that differ only in case cannot be told apart in PDDL: {', '.join(clash)}")
+    problem.names = {i.lower(): i for i in ids}
+    return problem
+
+
+def simulate(ops: list[Operator], init: list[tuple[str, ...]], goal: list[tuple[str, ...]],
+             plan: list[tuple[str, ...]]) -> str | None:
+    """Apply each step's effects after checking its preconditions (STRIPS semantics: delete
+    then add). None when the plan is valid and reaches the goal, else what is wrong."""
+    by_name = {op.name: op for op in ops}
+    state = set(init)
+    for k, step in enumerate(plan, 1):
+        op = by_name.get(step[0])
+        if op is None or len(step) - 1 != len(op.params):
+            return f"step {k}: {step} is not an action of the domain"
+        bind = dict(zip(op.params, step[1:]))
+        ground = lambda lit: (lit.name, *(bind[a] for a in lit.args))  # noqa: E731
+        missing = [ground(lit) for lit in op.pre if not lit.negated and ground(lit) not in state]
+        if missing:
+            return f"step {k} ({' '.join(step)}): precondition {missing[0]} does not hold"
+        state -= {ground(lit) for lit in op.eff if lit.negated}
+        state |= {ground(lit) for lit in op.eff if not lit.negated}
+    unmet = [g for g in goal if g not in state]
+    return f"goal {unmet[0]} not reached" if unmet else None
+
+
+def pddl_domain(path: KB) -> Result:
+    with opened(path) as reader:
+        world = World.of(reader)
+        text = domain_text(operators(world))
+    return Result({"domain": text}, [], text=text)
+
+
+def pddl_problem(path: KB, task: str, obj: str, to: str, robot: str | None = None) -> Result:
+    with opened(path) as reader:
+        world = World.of(reader)
+        problem = build_problem(world, task, obj, to, robot)
+    text = problem.text()
+    return Result({"problem": text, "task": problem.task, "robot": problem.robot, "init": [list(f) for f in problem.init],
+                   "goal": [list(g) for g in problem.goal]}, [], text=text)

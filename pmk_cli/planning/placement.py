@@ -1,0 +1,34 @@
+"""Placement regions (placementRegion(Artifact, ?Region) and OccupiedPlacementRegion): an
+object's tagged regions, what occupies each (relations.md's occupancy, computed with the
+situation), and which arms reach it."""
+
+from __future__ import annotations
+
+from pmk_cli.planning.reach import arm_reaches_region
+from pmk_cli.results import Result, Table
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.reader import KB, opened
+from pmk_cli.world.model import World
+from pmk_cli.world.objects import occupants
+
+
+def query_placement(path: KB, obj: str, robot: str | None = None) -> Result:
+    with opened(path) as reader:
+        world = World.of(reader)
+        term = world.resolve(obj)
+        name = t.local_name(term)
+        occupied = occupants(world)
+        arms = [a for r in world.robots(robot) for a in r.arms]
+        regions = []
+        for region in world.tagged_regions(term):
+            by = occupied.get(region.id, [])
+            regions.append({"region": region.id, "surface": region.surface, "occupied_by": by,
+                            "free": not [o for o in by if o != name],
+                            "arms": sorted(a.id for a in arms if arm_reaches_region(a, region) is None)})
+    regions.sort(key=lambda r: r["region"])
+    data = {"object": name, "regions": regions}
+    rows = [[r["region"], r["surface"] or "-", ", ".join(r["occupied_by"]) or "-", "yes" if r["free"] else "no",
+             ", ".join(r["arms"]) or "-"] for r in regions]
+    table = Table(["region", "surface", "occupied by", "free", "arms"], rows, title=f"placement regions of {name}")
+    warnings = [] if regions else [f"{name} has no tagged placement region (pmk:hasPlacementRegion)"]
+    return Result(data, [table], warnings=warnings)

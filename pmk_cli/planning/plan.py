@@ -1,0 +1,143 @@
+"""`pmk plan TASK OBJ --to REGION`: the PDDL problem of the current situation, solved by a real
+planner, checked step by step against the domain, and each step enriched from the knowledge
+base (grasp part and approach of a pick, the surface of a place, the push region and forces of
+a push). When there is no plan, say why in the user's terms: which object blocks, and why it
+can be neither picked nor pushed.
+"""
+
+from __future__ import annotations
+
+import time
+
+from pmk_cli.errors import InternalError, UsageError
+from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.pddl import (
+    Problem,
+    build_problem,
+    domain_text,
+    operators,
+    simulate,
+)
+from pmk_cli.planning.planners import PLANNERS
+from pmk_cli.results import Result, Table
+from pmk_cli.storage.reader import KB, opened
+from pmk_cli.world.model import Robot, World, metres
+from pmk_cli.world.objects import target
+
+
+def _steps(world: World, problem: Problem, raw: list[tuple[str, ...]], ops) -> list[dict[str, object]]:
+    params = {op.name: op.params for op in ops}
+    robot = world.robot(problem.robot)
+    held_from: dict[str, str] = {}
+    out = []
+    for step in raw:
+        bind = {p: problem.names.get(v, v) for p, v in zip(params[step[0]], step[1:])}
+        arm = robot.arm(bind["arm"]) if "arm" in bind else None
+        obj = target(world, bind["object"]) if "object" in bind else None
+        entry: dict[str, object] = {"action": step[0], "arm": bind.get("arm"), "object": bind.get("object"),
+                                    "from": bind.get("from"), "to": bind.get("to")}
+        if step[0] == "pick" and obj and arm:
+            held_from[obj.id] = str(bind.get("from"))
+            grasps = can_hold(obj, arm).grasps
+            if grasps:
+                entry["grasp"] = grasps[0]
+        elif step[0] == "place" and obj:
+            entry["from"] = held_from.pop(obj.id, None)
+            region = world.region(world.resolve(str(bind["to"])))
+            entry["surface"] = region.surface if region else None
+        elif step[0] == "push" and obj and arm:
+            check = can_push(obj, arm)
+            entry["push"] = {"regions": [r.label for r in obj.push], "friction": obj.friction, "mass": obj.mass,
+                             "force": check.force,
+                             "max_force": arm.gripper.max_push_force if arm.gripper else None}
+        out.append(entry)
+    return out
+
+
+def _blocked(world: World, robot: Robot, blocker: str) -> str | None:
+    """Why ``blocker`` cannot be moved by any arm of the robot; None when some arm can."""
+    thing = target(world, blocker)
+    holds = [can_hold(thing, a) for a in robot.arms]
+    pushes = [can_push(thing, a) for a in robot.arms]
+    if any(c.feasible for c in holds + pushes):
+        return None
+
+    def why(checks) -> str:
+        seen: list[str] = []
+        for c in checks:
+            seen.extend(r for r in c.reasons if r not in seen)
+        return "; ".join(seen)
+
+    return f"can be neither picked ({why(holds)}) nor pushed ({why(pushes)})"
+
+
+def explain(world: World, problem: Problem) -> list[str]:
+    """Reasons a user can act on, for a problem the planner found no plan for."""
+    _, obj, goal = problem.goal[0]
+    robot = world.robot(problem.robot)
+    reasons = []
+    term = world.resolve(obj)
+    tagged = [r.id for r in world.tagged_regions(term)]
+    if goal not in tagged:
+        reasons.append(f"{goal} is not one of {obj}'s placement regions ({', '.join(tagged) or 'none'})")
+    if not any(f[0] == "graspable" and f[1] == obj for f in problem.init) and \
+            not any(f[0] == "pushable" and f[1] == obj for f in problem.init):
+        reasons.append(f"{obj} itself {_blocked(world, robot, obj) or 'cannot be moved'}")
+    at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == obj), None)
+    if at and not any(f[0] == "reaches" and f[2] == at for f in problem.init):
+        reasons.append(f"no arm of {robot.id} reaches {obj} where it is ({at})")
+    if not any(f[0] == "reaches" and f[2] == goal for f in problem.init):
+        reasons.append(f"no arm of {robot.id} reaches {goal}")
+    occupied = problem.notes.get("occupied_by", {})
+    for region in tagged:
+        for other in occupied.get(region, []):  # type: ignore[union-attr]
+            if other != obj:
+                why = _blocked(world, robot, other)
+                if why:
+                    reasons.append(f"{region} is occupied by {other}, which {why}")
+    if not reasons:
+        reasons.append(f"no sequence of {', '.join(op.name for op in operators(world))} gets {obj} to {goal} "
+                       "from the current situation")
+    return reasons
+
+
+def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, planner: str = "pyperplan") -> Result:
+    if planner not in PLANNERS:
+        raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
+    with opened(path) as reader:
+        world = World.of(reader)
+        ops = operators(world)
+        problem = build_problem(world, task, obj, to, robot)
+        start = time.perf_counter()
+        raw = PLANNERS[planner](domain_text(ops), problem.text())
+        seconds = time.perf_counter() - start
+        name = "fast-downward" if planner == "fd" else planner
+        data: dict[str, object] = {"task": problem.task, "object": problem.goal[0][1], "to": problem.goal[0][2],
+                                   "robot": problem.robot, "planner": name, "seconds": round(seconds, 4)}
+        if raw is None:
+            data.update({"plan": [], "reasons": explain(world, problem)})
+            table = Table(["no plan: why"], [[r] for r in data["reasons"]], title=f"{problem.task}: {obj} to {to}")  # type: ignore[union-attr]
+            return Result(data, [table], answer=False)
+        ids = [tuple([step[0], *(problem.names.get(a, a) for a in step[1:])]) for step in raw]
+        wrong = simulate(ops, problem.init, problem.goal, ids)
+        if wrong:
+            raise InternalError(f"the {name} plan does not check against the domain: {wrong}")
+        data["plan"] = _steps(world, problem, raw, ops)
+    rows = [[k, s["action"], s["arm"] or "-", s["object"] or "-", s["from"] or "-", s["to"] or "-", _detail(s)]
+            for k, s in enumerate(data["plan"], 1)]  # type: ignore[arg-type]
+    table = Table(["#", "action", "arm", "object", "from", "to", "how"], rows,
+                  title=f"{problem.task}: {data['object']} to {data['to']} ({name}, {metres(seconds)} s)")
+    return Result(data, [table], answer=True)
+
+
+def _detail(step: dict[str, object]) -> str:
+    if "grasp" in step:
+        g = step["grasp"]
+        return f"{g['part']} ({g['width']} m), {g['approach']} approach"  # type: ignore[index]
+    if "push" in step:
+        p = step["push"]
+        force = f"{p['force']:.2f} N" if p["force"] is not None else "? N"  # type: ignore[index]
+        return f"push on {', '.join(p['regions'])}: {force} of {p['max_force']:g} N"  # type: ignore[index]
+    if step.get("surface"):
+        return f"on {step['surface']}"
+    return "-"

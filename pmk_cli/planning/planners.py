@@ -1,0 +1,55 @@
+"""The planners pmk runs, each behind one function: PDDL text in, a plan (a list of ground
+actions, lower-case names as PDDL gives them) or None out.
+
+- pyperplan (the default, a dependency): its Python API, in-process, A* with the admissible
+  h_max heuristic, so plans are shortest. Its command line is not used: it exits 0 and leaves a
+  stale .soln file behind when it finds nothing.
+- Fast Downward (`pip install "pmk[fd]"`), through unified-planning and up-fast-downward, with
+  its optimal configuration. unified-planning parses the PDDL itself: a second, independent
+  reading of what pmk exports.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from pmk_cli.errors import UsageError
+
+Plan = list[tuple[str, ...]]
+
+
+def pyperplan(domain: str, problem: str) -> Plan | None:
+    from pyperplan import grounding
+    from pyperplan.heuristics.relaxation import hMaxHeuristic
+    from pyperplan.pddl.parser import Parser
+    from pyperplan.search import astar_search
+
+    parser = Parser(None)
+    parser.domInput = domain
+    parsed_domain = parser.parse_domain(read_from_file=False)
+    parser.probInput = problem
+    task = grounding.ground(parser.parse_problem(parsed_domain, read_from_file=False))
+    solution = astar_search(task, hMaxHeuristic(task))
+    if solution is None:
+        return None
+    return [tuple(op.name.strip("()").split()) for op in solution]
+
+
+def fast_downward(domain: str, problem: str) -> Plan | None:
+    try:
+        import up_fast_downward  # noqa: F401 - registers the engine
+        from unified_planning.engines import PlanGenerationResultStatus as Status
+        from unified_planning.io import PDDLReader
+        from unified_planning.shortcuts import OneshotPlanner, get_environment
+    except ImportError:
+        raise UsageError("Fast Downward is not installed", hint='pip install "pmk[fd]" (unified-planning and up-fast-downward)') from None
+    get_environment().credits_stream = None  # no banner on our stdout
+    parsed = PDDLReader().parse_problem_string(domain, problem)
+    with OneshotPlanner(name="fast-downward-opt") as planner:
+        result = planner.solve(parsed)
+    if result.status not in (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY):
+        return None
+    return [(a.action.name.lower(), *(str(p).lower() for p in a.actual_parameters)) for a in result.plan.actions]
+
+
+PLANNERS: dict[str, Callable[[str, str], Plan | None]] = {"pyperplan": pyperplan, "fd": fast_downward}

@@ -1,0 +1,75 @@
+"""Arm reachability (section 5.8): robot-reachability-grasping(Artifact, ?reachableArm) and
+robot-reachability-placement(Arm, ?PlacementTargetRgn).
+
+An arm reaches an object when the object's box centre lies in one of the arm's reachability
+areas (pmk:reaches), edges included (ioc-lab.md); it reaches a placement region when the
+region's centre, at the height of its surface's top, does.
+"""
+
+from __future__ import annotations
+
+from pmk_cli.errors import NotFoundError
+from pmk_cli.results import Result, Table
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.reader import KB, opened
+from pmk_cli.world.model import Arm, Region, World, metres
+
+
+def point(p) -> str:
+    return "(" + ", ".join(metres(v) for v in p) + ")"
+
+
+def arm_reaches_object(world: World, arm: Arm, term: str) -> str | None:
+    """None when the arm reaches the object, else why not (with the figures)."""
+    centre = world.centre(term)
+    name = t.local_name(term)
+    if centre is None:
+        return f"{name} has no pose in the knowledge base: assert it in a scene"
+    if arm.reaches(centre):
+        return None
+    inside = sorted({a.id for r in world.robots(None) for other in r.arms for a in other.areas if a.contains(centre)})
+    where = f"in area {', '.join(inside)}" if inside else "in no reachability area"
+    return (f"{arm.id} does not reach {name}: its centre {point(centre)} is {where}; "
+            f"the arm works in {', '.join(a.id for a in arm.areas) or 'no area'}")
+
+
+def arm_reaches_region(arm: Arm, region: Region) -> str | None:
+    centre = region.centre
+    if centre is None:
+        return f"{region.id}'s surface {region.surface or '?'} has no pose and size: its height is unknown"
+    if arm.reaches(centre):
+        return None
+    return f"{arm.id} does not reach {region.id} (centre {point(centre)})"
+
+
+def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
+    with opened(path) as reader:
+        world = World.of(reader)
+        term = world.resolve(obj)
+        centre = world.centre(term)
+        if centre is None:
+            raise NotFoundError(f"{obj} has no pose in the knowledge base",
+                                hint=f"assert a scene that gives {obj} a pose, e.g. `pmk assert scene.yaml`")
+        rows = []
+        for r in world.robots(robot):
+            for arm in r.arms:
+                rows.append((arm.id, r.id, arm.reaches(centre)))
+    arms = sorted(a for a, _r, areas in rows if areas)
+    data = {"object": t.local_name(term), "arms": arms, "position": list(centre)}
+    table = Table(["arm", "robot", "reaches", "areas"],
+                  [[a, r, "yes" if areas else "no", ", ".join(areas) or "-"] for a, r, areas in sorted(rows)],
+                  title=f"arms reaching {t.local_name(term)} at {point(centre)}")
+    return Result(data, [table])
+
+
+def reach_placement(path: KB, arm_name: str) -> Result:
+    with opened(path) as reader:
+        world = World.of(reader)
+        arm = world.arm(arm_name)
+        regions = world.regions()
+        rows = [(r.id, r.surface or "-", arm_reaches_region(arm, r) is None) for r in regions]
+    reached = sorted(r for r, _s, ok in rows if ok)
+    data = {"arm": arm.id, "regions": reached}
+    table = Table(["region", "surface", "reached"], [[r, s, "yes" if ok else "no"] for r, s, ok in rows],
+                  title=f"placement regions {arm.id} reaches")
+    return Result(data, [table])

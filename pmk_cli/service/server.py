@@ -1,0 +1,220 @@
+"""`pmk serve`: answer a planner's questions over JSON lines, the knowledge base loaded once
+(the analogue of the paper's ROS service).
+
+One request per line, one response line per request, in order:
+
+    {"id": 7, "query": "reach", "args": {"object": "wineglass01"}}
+    {"id": 7, "result": {"object": "wineglass01", "arms": ["yumi_right_arm"], ...}}
+    {"id": 8, "error": {"code": 2, "type": "NotFoundError", "message": "...", "hint": "..."}}
+
+``result`` is exactly the JSON the CLI prints with --json; yes/no queries add ``answer`` and
+warnings come as ``warnings``. A line that is not a request gets an error response; nothing a
+client sends stops the server but end of input. Writes (assert, retract) go through the same
+code as the CLI, and later answers see them; a write by another process is noticed too
+(the backend's version token), so the cached look-ups are never stale.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import IO, Any
+
+from pmk_cli.errors import PmkError, UsageError
+from pmk_cli.results import Result
+from pmk_cli.storage import backends
+from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.reader import KB, Reader
+
+Args = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Query:
+    run: Callable[[KB, Args], Result]
+    required: tuple[str, ...] = ()
+    optional: tuple[str, ...] = ()
+    writes: bool = False
+
+
+def _q(module: str, name: str) -> Callable[..., Result]:
+    """The core function, imported when first asked for: a server that only answers reach
+    never imports pyoxigraph or the planners."""
+    import importlib
+
+    return getattr(importlib.import_module(f"pmk_cli.{module}"), name)
+
+
+def _assert(kb: Any, a: Args) -> Result:
+    from pmk_cli.assertion.scenes import assert_data, assert_files
+
+    if ("scene" in a) == ("files" in a):
+        raise UsageError("assert takes either 'scene' (a scene document) or 'files' (paths)")
+    if "files" in a:
+        done = assert_files(kb, _strings(a["files"], "files"), _strings(a.get("ontology", []), "ontology"))
+    else:
+        done = assert_data(kb, [("<request>", json.dumps(a["scene"]).encode())], _strings(a.get("ontology", []), "ontology"))
+    return Result({"asserted": done.asserted, "kb": done.kb, "facts": done.facts}, warnings=done.warnings)
+
+
+def _retract(kb: Any, a: Args) -> Result:
+    from pmk_cli.assertion.retract import retract
+
+    done = retract(kb, _strings(a["ids"], "ids"))
+    return Result({"retracted": done.retracted})
+
+
+def _strings(value: Any, name: str) -> list[str]:
+    if isinstance(value, str):
+        return [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise UsageError(f"'{name}' must be a string or a list of strings")
+    return value
+
+
+QUERIES: dict[str, Query] = {
+    "spatial": Query(lambda kb, a: _q("situation.query", "query_spatial")(kb, a.get("subject"), a.get("relation"), a.get("object"),
+                                                                    a.get("eps"), a.get("frame"), a.get("max_distance"), bool(a.get("iri"))),
+                     optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri")),
+    "features": Query(lambda kb, a: _q("world.features", "query_features")(kb, a["object"], bool(a.get("iri"))), ("object",), ("iri",)),
+    "sparql": Query(lambda kb, a: _q("storage.sparql", "query_sparql")(kb, a["query"]), ("query",)),
+    "feasible": Query(lambda kb, a: _q("planning.feasibility", "feasible")(kb, a["object"], a.get("action"), a.get("robot"), a.get("arm")),
+                      ("object",), ("action", "robot", "arm")),
+    "reach": Query(lambda kb, a: _q("planning.reach", "reach_object")(kb, a["object"], a.get("robot")), ("object",), ("robot",)),
+    "reach_placement": Query(lambda kb, a: _q("planning.reach", "reach_placement")(kb, a["arm"]), ("arm",)),
+    "placement": Query(lambda kb, a: _q("planning.placement", "query_placement")(kb, a["object"], a.get("robot")), ("object",), ("robot",)),
+    "constraints": Query(lambda kb, a: _q("planning.constraints", "query_constraints")(kb, a["object"]), ("object",)),
+    "perception": Query(lambda kb, a: _q("perception.sensors", "query_perception")(kb, a.get("robot"), a.get("object"),
+                                                                            _strings(a.get("without", []), "without")),
+                        optional=("robot", "object", "without")),
+    "task": Query(lambda kb, a: _q("planning.tasks", "query_task")(kb, a["task"]), ("task",)),
+    "plan": Query(lambda kb, a: _q("planning.plan", "plan")(kb, a["task"], a["object"], a["to"], a.get("robot"), a.get("planner", "pyperplan")),
+                  ("task", "object", "to"), ("robot", "planner")),
+    "pddl_domain": Query(lambda kb, a: _q("planning.pddl", "pddl_domain")(kb)),
+    "pddl_problem": Query(lambda kb, a: _q("planning.pddl", "pddl_problem")(kb, a["task"], a["object"], a["to"], a.get("robot")),
+                          ("task", "object", "to"), ("robot",)),
+    "temporal": Query(lambda kb, a: _q("situation.temporal", "query_temporal")(kb, a.get("at"), tuple(_strings(a["allen"], "allen")) if "allen" in a else None),
+                      optional=("at", "allen")),
+    "assert": Query(_assert, optional=("scene", "files", "ontology"), writes=True),
+    "retract": Query(_retract, ("ids",), writes=True),
+}
+
+
+class Server:
+    """The knowledge base held open between requests; :meth:`handle` answers one line."""
+
+    def __init__(self, path: str | None) -> None:
+        self.path = str(kb_path(path))
+        self.reader: Reader | None = None
+        self.version: object = None
+
+    def _reader(self) -> Reader:
+        if self.reader is not None:
+            if self.reader.store.version() == self.version:
+                return self.reader
+            self.close()  # another process wrote: drop every cached look-up
+        store = backends.open_read(self.path)
+        self.reader = Reader(store, cache=True)
+        self.version = store.version()
+        return self.reader
+
+    def close(self) -> None:
+        if self.reader is not None:
+            self.reader.store.close()
+            self.reader = None
+
+    def handle(self, line: str) -> dict[str, Any]:
+        rid = None
+        try:
+            try:
+                request = json.loads(line)
+            except json.JSONDecodeError as exc:
+                raise UsageError(f"not JSON: {exc.msg} at column {exc.colno}",
+                                 hint='send one object per line: {"id": 1, "query": "reach", "args": {"object": "can01"}}') from None
+            if not isinstance(request, dict):
+                raise UsageError("a request is a JSON object with 'query' and 'args'")
+            rid = request.get("id")
+            name, args = request.get("query"), request.get("args", {})
+            if name == "ping":
+                return {"id": rid, "result": "pong"}
+            if name not in QUERIES:
+                raise UsageError(f"unknown query {name!r}", hint=f"queries: ping, {', '.join(sorted(QUERIES))}")
+            query = QUERIES[name]
+            if not isinstance(args, dict):
+                raise UsageError("'args' must be a JSON object")
+            missing = [k for k in query.required if k not in args]
+            unknown = sorted(set(args) - set(query.required) - set(query.optional))
+            if missing or unknown:
+                raise UsageError(f"{name}: " + "; ".join(([f"missing {', '.join(missing)}"] if missing else [])
+                                                         + ([f"unknown {', '.join(unknown)}"] if unknown else [])),
+                                 hint=f"{name} takes {', '.join(query.required + query.optional) or 'no args'}")
+            if query.writes:
+                self.close()  # the write opens its own connection; answers after it reload
+                result = query.run(self.path, args)
+            else:
+                result = query.run(self._reader(), args)
+        except PmkError as exc:
+            return {"id": rid, "error": {"code": exc.exit_code, "type": type(exc).__name__, "message": exc.message, "hint": exc.hint}}
+        except (TypeError, ValueError) as exc:  # a wrongly typed argument, say
+            return {"id": rid, "error": {"code": 2, "type": "UsageError", "message": f"bad arguments: {exc}", "hint": None}}
+        except Exception as exc:  # a bug: report it, keep serving
+            return {"id": rid, "error": {"code": 3, "type": "InternalError", "message": f"{type(exc).__name__}: {exc}", "hint": None}}
+        out: dict[str, Any] = {"id": rid, "result": result.data}
+        if result.answer is not None:
+            out["answer"] = result.answer
+        if result.warnings:
+            out["warnings"] = result.warnings
+        return out
+
+
+def serve_lines(path: str | None, lines: Iterable[str], out: IO[str]) -> int:
+    """Answer every non-blank line; returns how many were answered."""
+    server = Server(path)
+    count = 0
+    try:
+        for line in lines:
+            if not line.strip():
+                continue
+            out.write(json.dumps(server.handle(line), ensure_ascii=False, separators=(",", ":")) + "\n")
+            out.flush()
+            count += 1
+    finally:
+        server.close()
+    return count
+
+
+def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None = None) -> None:
+    """The same requests over HTTP on 127.0.0.1 only: POST one or more request lines, get the
+    response lines back (application/x-ndjson). One request at a time, like the line server."""
+    from http.server import BaseHTTPRequestHandler, HTTPServer
+
+    server = Server(path)
+
+    class Handler(BaseHTTPRequestHandler):
+        def do_POST(self) -> None:  # noqa: N802 - http.server's name
+            length = int(self.headers.get("Content-Length") or 0)
+            body = self.rfile.read(length).decode("utf-8", errors="replace")
+            lines = [line for line in body.splitlines() if line.strip()] or [""]
+            reply = "".join(json.dumps(server.handle(line), ensure_ascii=False, separators=(",", ":")) + "\n" for line in lines)
+            data = reply.encode()
+            self.send_response(200)
+            self.send_header("Content-Type", "application/x-ndjson")
+            self.send_header("Content-Length", str(len(data)))
+            self.end_headers()
+            self.wfile.write(data)
+
+        def log_message(self, format: str, *args: Any) -> None:  # quiet: stdout/stderr stay clean
+            pass
+
+    try:
+        httpd = HTTPServer(("127.0.0.1", port), Handler)
+    except OSError as exc:
+        raise UsageError(f"cannot listen on 127.0.0.1:{port}: {exc.strerror}", hint="choose another --http port (0 picks a free one)") from None
+    if ready:
+        ready(httpd.server_address[1])
+    try:
+        httpd.serve_forever()
+    finally:
+        httpd.server_close()
+        server.close()

@@ -1,0 +1,51 @@
+"""`pmk kb check`: is a knowledge base whole? The backend's own integrity check, then what
+pmk's readers rely on: every asserted individual has a name, a type and a pose with x, y, z,
+and the packed situation decodes with in-range indexes."""
+
+from __future__ import annotations
+
+from pmk_cli.results import Result, Table
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.protocol import G
+
+
+def check_kb(path: str | None) -> Result:
+    """Open, count, and verify: SQLite's integrity check, the schema, that every asserted
+    individual has a type, a pose with x, y, z and a name, and that the packed situation
+    decodes with in-range indexes. Answer False (exit 1) when something is wrong."""
+    target = kb_path(path)
+    store = backends.open_read(path)
+    problems: list[str] = []
+    try:
+        integrity = store.integrity()
+        if integrity != "ok":
+            problems.append(f"SQLite integrity check: {integrity}")
+        counts = {g.name.lower(): store.count(g) for g in G}
+        asserted = store.sources(G.ASSERTED)
+        for src in asserted:
+            iris = store.lookup(src)
+            if not iris:
+                problems.append(f"{src}: asserted but has no name entry")
+                continue
+            rows = store.rows_for_subjects(iris)
+            if not any(p == t.TYPE for _g, _s, p, _o in rows):
+                problems.append(f"{src}: no type")
+            poses = [o for _g, _s, p, o in rows if p == t.pmk("hasPose")]
+            if poses:
+                keys = {p for _g, _s, p, _o in store.rows_for_subjects(poses)}
+                if not {t.pmk("x"), t.pmk("y"), t.pmk("z")} <= keys:
+                    problems.append(f"{src}: its pose lacks x, y or z")
+        for g in (G.SITUATION, G.INFERRED):
+            terms, flat = store.situation_ids(g)
+            if flat and max(flat) >= len(terms):
+                problems.append(f"the packed {g.name.lower()} part refers to term {max(flat)} of {len(terms)}")
+            if len(flat) % 3:
+                problems.append(f"the packed {g.name.lower()} part is truncated")
+    finally:
+        store.close()
+    data = {"kb": str(target), "ok": not problems, "problems": problems, "asserted": len(asserted), "triples": counts}
+    rows_ = [["graph " + k, v] for k, v in counts.items()] + [["asserted individuals", len(asserted)]]
+    rows_ += [["problem", p] for p in problems] or [["problems", "none"]]
+    return Result(data, [Table(["check", "value"], rows_, title=f"check of {target}")], answer=not problems)

@@ -1,0 +1,148 @@
+"""Reading the knowledge base: one value per single-valued property, types, names, poses.
+
+Everything here is look-ups through the backend's protocol on stored N-Triples terms: no
+rdflib, no numpy, no reasoning, so that read commands start in milliseconds. :func:`opened` is
+how every read family opens a knowledge base: a location, or a Reader already open (the
+server's, loaded once and renewed when the backend's version changes).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from functools import cached_property
+from typing import TypeVar, Union
+
+from pmk_cli.errors import NotFoundError
+from pmk_cli.storage import backends
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.protocol import Backend, G, winners
+
+HAS_POSE = t.pmk("hasPose")
+HAS_SIZE = t.pmk("hasSize")
+POSE_KEYS = ("x", "y", "z", "qx", "qy", "qz", "qw")
+SIZE_KEYS = ("dx", "dy", "dz")
+WSUBJECT = t.pmk("WSubject")
+
+
+T = TypeVar("T")
+KB = Union[str, None, "Reader"]  # what every read family takes: a location (None: the default) or an open Reader
+
+
+@contextmanager
+def opened(kb: KB) -> Iterator[Reader]:
+    """A cached Reader of the knowledge base at ``kb`` (read-only), closed afterwards; an open
+    Reader is used as it is."""
+    if isinstance(kb, Reader):
+        yield kb
+        return
+    store = backends.open_read(kb)
+    try:
+        yield Reader(store, cache=True)
+    finally:
+        store.close()
+
+
+class Reader:
+    """Look-ups over one open backend. With ``cache``, every (s, p) look-up is remembered, and
+    :meth:`memo` keeps what the families build from them (the world model, a SPARQL index):
+    for readers of a knowledge base that does not change under them (one command; the server,
+    which makes a new Reader after each write)."""
+
+    def __init__(self, store: Backend, cache: bool = False) -> None:
+        self.store = store
+        self._rows: dict[tuple[str, str], list[tuple[int, str]]] | None = {} if cache else None
+        self._memo: dict[object, object] = {}
+
+    def memo(self, key: object, make: Callable[[], T]) -> T:
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]  # type: ignore[return-value]
+
+    @cached_property
+    def single_valued(self) -> set[str]:
+        return set(self.store.meta("single_valued", []))
+
+    # ---- names ------------------------------------------------------------------------
+    def resolve(self, name: str, what: str = "object") -> str:
+        """The IRI term of an individual named by its local name (or a full IRI)."""
+        if name.startswith(("http://", "https://", "urn:")):
+            term = t.iri(name)
+            if self.store.objects(term, t.TYPE):
+                return term
+            matches: list[str] = []
+        else:
+            matches = self.store.lookup(name)
+        if len(matches) == 1:
+            return matches[0]
+        if not matches:
+            raise NotFoundError(f"unknown {what} '{name}': the knowledge base has no individual of that name",
+                                hint="list what it knows with `pmk query spatial` or "
+                                     "`pmk query sparql 'SELECT ?s WHERE { ?s a ?c }'`")
+        raise NotFoundError(f"'{name}' names {len(matches)} individuals: {', '.join(m[1:-1] for m in matches)}",
+                            hint="give the full IRI")
+
+    # ---- values -------------------------------------------------------------------------
+    def rows(self, s: str, p: str) -> list[tuple[int, str]]:
+        if self._rows is None:
+            return self.store.objects(s, p)
+        key = (s, p)
+        if key not in self._rows:
+            self._rows[key] = self.store.objects(s, p)
+        return self._rows[key]
+
+    def values(self, s: str, p: str) -> list[str]:
+        """Every value (deduplicated, sorted); for a single-valued property, the winner."""
+        rows = self.rows(s, p)
+        if p in self.single_valued:
+            return self._winner(rows)
+        return sorted({o for _, o in rows})
+
+    def _winner(self, rows: list[tuple[int, str]]) -> list[str]:
+        won = winners((g, None, o) for g, o in rows)
+        return [won[None]] if won else []
+
+    def value(self, s: str, p: str) -> str | None:
+        found = self.values(s, p)
+        return found[0] if found else None
+
+    def number(self, s: str, p: str) -> float | None:
+        term = self.value(s, p)
+        return None if term is None else t.number(term)
+
+    def types(self, s: str) -> set[str]:
+        """Every type of s: the stored ones and their superclasses (implied types of scene
+        individuals are not stored)."""
+        direct = {o for _, o in self.rows(s, t.TYPE)}
+        return direct | self.store.supers(direct) if direct else direct
+
+    def asserted_types(self, s: str) -> list[str]:
+        rows = self.rows(s, t.TYPE)
+        for g in (G.ASSERTED, G.ONTOLOGY):
+            found = sorted(o for gg, o in rows if gg == g and t.is_iri(o))
+            if found:
+                return found
+        return []
+
+    def pose(self, s: str, prop: str = HAS_POSE) -> tuple[tuple[float, float, float], tuple[float, float, float, float]] | None:
+        node = self.value(s, prop)
+        if node is None:
+            return None
+        nums = [self.number(node, t.pmk(k)) for k in POSE_KEYS]
+        if any(v is None for v in nums[:3]):
+            return None
+        q = tuple(v if v is not None else d for v, d in zip(nums[3:], (0.0, 0.0, 0.0, 1.0)))
+        return (nums[0], nums[1], nums[2]), q  # type: ignore[return-value]
+
+    def size(self, s: str) -> tuple[float, float, float] | None:
+        node = self.value(s, HAS_SIZE)
+        if node is None:
+            return None
+        nums = [self.number(node, t.pmk(k)) for k in SIZE_KEYS]
+        return None if any(v is None for v in nums) else tuple(nums)  # type: ignore[return-value]
+
+    def label(self, term: str) -> str:
+        if not t.is_iri(term):
+            return str(t.value(term))
+        labels = self.values(term, t.LABEL)
+        return str(t.value(labels[0])) if labels else t.local_name(term)

@@ -1,0 +1,337 @@
+"""The embedded backend: the knowledge base as one SQLite file (the default; :mod:`backends`).
+
+SQLite gives what a knowledge base shared by perception and planners on one machine needs
+without a server: atomic transactions, a bounded wait for the write lock, readers that never
+see half a write, and a standard-library import of a few milliseconds. Terms are N-Triples
+strings (:mod:`terms`), the graphs those of :mod:`protocol`. Episodes are a table (one row per
+interval a fact held, ``end`` NULL while it still holds), seen as pmk:Episode triples.
+
+The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
+for 1,000 objects), so it is not stored as rows but packed (:mod:`packed`, whose methods the
+store has). The whole-graph reads (graph_rows, all_rows, count) see it as ordinary quads; the
+per-node look-ups do not, as nothing per node needs the situation.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager, nullcontext
+from pathlib import Path
+
+from pmk_cli.errors import KBError
+from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
+from pmk_cli.storage.packed import PackedParts
+from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
+from pmk_cli.storage.terms import SUBCLASS, TYPE
+
+SCHEMA_VERSION = 5
+READABLE_SCHEMAS = (4, 5)  # 5 adds the parts' delta rows: a schema-4 file is a schema-5 file without them
+
+
+_DDL = """
+CREATE TABLE quads (g INTEGER NOT NULL, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
+                    src TEXT NOT NULL DEFAULT '');
+CREATE INDEX quads_sp ON quads (s, p);
+CREATE INDEX quads_po ON quads (p, o);
+CREATE INDEX quads_gsrc ON quads (g, src);
+CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE situation (g INTEGER NOT NULL, chunk INTEGER NOT NULL, first INTEGER NOT NULL,
+                        terms TEXT NOT NULL, triples BLOB NOT NULL, PRIMARY KEY (g, chunk));
+CREATE TABLE episodes (id INTEGER PRIMARY KEY AUTOINCREMENT, s TEXT NOT NULL, p TEXT NOT NULL, o TEXT NOT NULL,
+                       start REAL NOT NULL, "end" REAL);
+CREATE INDEX episodes_open ON episodes ("end");
+CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
+                    PRIMARY KEY (name, iri, src));
+"""
+
+class SQLiteStore(PackedParts):
+    """One open knowledge base file (a :class:`protocol.Backend`)."""
+
+    def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool, lock: bool = True) -> None:
+        self.conn = conn
+        self.path = path
+        self.writable = writable
+        self.lock = lock  # False while it is a private temporary file being created
+    # ---- opening ----------------------------------------------------------------------
+    @classmethod
+    def open_read(cls, path: Path, any_schema: bool = False) -> SQLiteStore:
+        """Open for reading; ``any_schema`` (export) accepts knowledge bases of older pmk
+        versions too, whose quads and meta tables have the same layout."""
+        if not path.is_file():
+            raise KBError(f"no knowledge base at {path}",
+                          hint="create it with `pmk assert SCENE.yaml` (or `pmk kb init`), "
+                               "or point --kb / PMK_KB at an existing one")
+        if Path(f"{path}-journal").exists():
+            cls._recover(path)
+        try:
+            conn = sqlite3.connect(f"file:{path}?mode=ro", uri=True, timeout=LOCK_TIMEOUT_S,
+                                   isolation_level=None)
+            store = cls(conn, path, writable=False)
+            if not any_schema:
+                store._check_version()
+            elif store.meta("schema_version") is None:
+                raise sqlite3.DatabaseError("no schema version")
+        except sqlite3.DatabaseError as exc:
+            raise KBError(f"{path} is not a pmk knowledge base ({exc})",
+                          hint="pass --kb with the path of a knowledge base made by pmk") from None
+        return store
+
+    @staticmethod
+    def _recover(path: Path) -> None:
+        """A writer was killed mid-transaction and left a hot journal: a read-only connection
+        cannot roll it back, so roll it back here (under the write lock), restoring the state
+        before that write."""
+        try:
+            with write_lock(path):
+                conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
+                conn.execute("SELECT COUNT(*) FROM meta").fetchone()  # any read rolls a hot journal back
+                conn.close()
+        except (sqlite3.DatabaseError, KBError):
+            pass  # not ours to mend (or a read-only place): the open below says what is wrong
+
+    @classmethod
+    def open_write(cls, path: Path) -> SQLiteStore:
+        """Open an existing knowledge base for writing."""
+        store = cls.open_read(path)
+        store.conn.close()
+        conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
+        conn.execute("PRAGMA synchronous=FULL")
+        return cls(conn, path, writable=True)
+
+    @classmethod
+    @contextmanager
+    def create(cls, path: Path) -> Iterator[SQLiteStore]:
+        """Build a new knowledge base beside ``path`` and move it into place only when the
+        block succeeds: a failed first assert leaves no file behind."""
+        import tempfile
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        conn = sqlite3.connect(tmp, isolation_level=None)
+        try:
+            conn.executescript(_DDL)
+            store = cls(conn, Path(tmp), writable=True, lock=False)
+            store.set_meta("schema_version", SCHEMA_VERSION)
+            yield store
+            conn.close()
+            with open(tmp, "rb+") as handle:
+                os.fsync(handle.fileno())
+            if path.exists():
+                raise KBAppeared(f"{path} appeared while it was being created; nothing was changed")
+            os.replace(tmp, path)
+            store.path = path
+        finally:
+            try:
+                conn.close()
+            except sqlite3.Error:
+                pass
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+    def close(self) -> None:
+        self.conn.close()
+
+    def version(self) -> object:
+        """SQLite's data_version: it changes when another connection commits."""
+        return self.conn.execute("PRAGMA data_version").fetchone()[0]
+
+    def integrity(self) -> str:
+        """SQLite's integrity check: 'ok' or what is damaged; KBError when it cannot even run."""
+        try:
+            return str(self.conn.execute("PRAGMA integrity_check").fetchone()[0])
+        except sqlite3.DatabaseError as exc:
+            raise KBError(f"{self.path} is damaged: {exc}", hint="restore it from a `pmk kb export` backup") from None
+
+    def mark_current_schema(self) -> None:
+        """This file now holds what only this schema's readers understand (a packed part's delta)."""
+        self.set_meta("schema_version", SCHEMA_VERSION)
+
+    def _check_version(self) -> None:
+        version = self.meta("schema_version")
+        if version not in READABLE_SCHEMAS:
+            raise KBError(f"{self.path} has knowledge-base schema {version!r}; this pmk reads {SCHEMA_VERSION}",
+                          hint="move it to this version: `pmk kb export --kb OLD --out kb.nq && pmk kb import kb.nq --kb NEW`")
+
+    # ---- transactions ---------------------------------------------------------------
+    @contextmanager
+    def transaction(self) -> Iterator[None]:
+        """All or nothing: BEGIN IMMEDIATE takes the write lock up front (waiting at most
+        LOCK_TIMEOUT_S), so two writers never interleave."""
+        with write_lock(self.path) if self.lock else nullcontext():
+            try:
+                self.conn.execute("BEGIN IMMEDIATE")
+            except sqlite3.OperationalError as exc:
+                raise KBError(f"{self.path} is locked by another process ({exc})",
+                              hint="wait for it to finish and try again") from None
+            try:
+                yield
+            except BaseException:
+                self.conn.execute("ROLLBACK")
+                raise
+            else:
+                self.conn.execute("COMMIT")
+
+    # ---- meta -------------------------------------------------------------------------
+    def meta(self, key: str, default: object = None) -> object:
+        row = self.conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return default if row is None else json.loads(row[0])
+
+    def set_meta(self, key: str, value: object) -> None:
+        self.conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
+                          (key, json.dumps(value, sort_keys=True)))
+
+    # ---- triples ----------------------------------------------------------------------
+    def insert(self, rows: Iterable[Row]) -> None:
+        self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
+
+    def delete_src(self, graph: G, sources: Sequence[str]) -> None:
+        for chunk in _chunks(list(sources), 500):
+            marks = ",".join("?" * len(chunk))
+            self.conn.execute(f"DELETE FROM quads WHERE g = ? AND src IN ({marks})", (int(graph), *chunk))
+
+    def clear(self, graph: G) -> None:
+        self.conn.execute("DELETE FROM quads WHERE g = ?", (int(graph),))
+
+    def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]:
+        """Every (g, s, p, o) whose subject is one of ``subjects``."""
+        return [(g, s, p, o) for g, s, p, o, _src in self.quads_for_subjects(subjects)]
+
+    def quads_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str, str]]:
+        """Every (g, s, p, o, src) whose subject is one of ``subjects``: one query per 500."""
+        out: list[tuple[int, str, str, str, str]] = []
+        for chunk in _chunks(list(subjects), 500):
+            marks = ",".join("?" * len(chunk))
+            out.extend(self.conn.execute(
+                f"SELECT g, s, p, o, src FROM quads WHERE s IN ({marks})", chunk).fetchall())
+        return out
+
+    def objects_src(self, s: str, p: str) -> list[tuple[int, str, str]]:
+        return self.conn.execute("SELECT g, src, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+
+    def subjects_src(self, p: str, o: str) -> list[tuple[int, str, str]]:
+        return self.conn.execute("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
+
+    def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
+        marks = ",".join("?" * len(predicates))
+        return self.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(predicates)).fetchall()
+
+    def quads(self, graphs: Sequence[G], skip_src: str | None = None) -> Iterator[Row]:
+        marks = ",".join("?" * len(graphs))
+        skip = "" if skip_src is None else " AND src != ?"
+        yield from self.conn.execute(f"SELECT g, s, p, o, src FROM quads WHERE g IN ({marks}){skip} ORDER BY g, src, s, p, o",
+                                     [*(int(g) for g in graphs), *([] if skip_src is None else [skip_src])])
+
+    def subjects_with(self, p: str) -> list[tuple[int, str]]:
+        return self.conn.execute("SELECT g, s FROM quads WHERE p = ?", (p,)).fetchall()
+
+    def objects(self, s: str, p: str) -> list[tuple[int, str]]:
+        return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+
+    def subjects(self, p: str, o: str) -> list[tuple[int, str]]:
+        """(g, s) of the rows s p o. For rdf:type, the members of o's subclasses too: a scene
+        individual's implied types are not stored, only its most specific ones."""
+        if p == TYPE:
+            return self.conn.execute(  # two index searches, not a scan of every type row
+                "SELECT g, s FROM quads WHERE p = ? AND o = ? UNION ALL "
+                "SELECT q.g, q.s FROM (SELECT s AS c FROM quads WHERE p = ? AND o = ?) AS sub "
+                "JOIN quads AS q ON q.p = ? AND q.o = sub.c WHERE sub.c != ?",
+                (p, o, SUBCLASS, o, p, o)).fetchall()
+        return self.conn.execute("SELECT g, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
+
+    def supers(self, classes: Iterable[str]) -> set[str]:
+        """Every superclass of ``classes`` (the closure is transitive)."""
+        out: set[str] = set()
+        for chunk in _chunks(sorted(set(classes)), 500):
+            marks = ",".join("?" * len(chunk))
+            out.update(r[0] for r in self.conn.execute(f"SELECT o FROM quads WHERE p = ? AND s IN ({marks})", (SUBCLASS, *chunk)))
+        return out
+
+    def graph_rows(self, graph: G) -> list[tuple[str, str, str, str]]:
+        rows = self.conn.execute("SELECT s, p, o, src FROM quads WHERE g = ?", (int(graph),)).fetchall()
+        if graph in SITUATION_PARTS:
+            rows.extend((s, p, o, SITUATION_SRC) for s, p, o in self.situation_triples(graph))
+        return rows
+
+    def all_rows(self) -> Iterator[tuple[int, str, str, str]]:
+        yield from self.conn.execute("SELECT g, s, p, o FROM quads")
+        for g in SITUATION_PARTS:
+            yield from ((int(g), s, p, o) for s, p, o in self.situation_triples(g))
+        yield from ((int(G.TEMPORAL), s, p, o) for s, p, o in self.episode_triples())
+
+    # ---- episodes ---------------------------------------------------------------------
+    def episodes(self, open_only: bool = False) -> list[tuple[int, str, str, str, float, float | None]]:
+        where = ' WHERE "end" IS NULL' if open_only else ""
+        return self.conn.execute(f'SELECT id, s, p, o, start, "end" FROM episodes{where} ORDER BY id').fetchall()
+
+    def open_episodes(self, rows: Iterable[tuple[str, str, str, float]]) -> None:
+        self.conn.executemany("INSERT INTO episodes (s, p, o, start) VALUES (?, ?, ?, ?)", rows)
+
+    def close_episodes(self, ids: Iterable[int], end: float) -> None:
+        self.conn.executemany('UPDATE episodes SET "end" = ? WHERE id = ?', [(end, i) for i in ids])
+
+    def add_episodes(self, rows: Iterable[tuple[str, str, str, float, float | None]]) -> None:
+        self.conn.executemany('INSERT INTO episodes (s, p, o, start, "end") VALUES (?, ?, ?, ?, ?)', rows)
+
+    def last_stamp(self) -> float | None:
+        row = self.conn.execute('SELECT MAX(MAX(start, COALESCE("end", start))) FROM episodes').fetchone()
+        return row[0] if row else None
+
+    def episode_triples(self) -> Iterator[tuple[str, str, str]]:
+        from pmk_cli.storage import terms as t
+
+        try:
+            rows = self.episodes()
+        except sqlite3.OperationalError:  # a knowledge base from before episodes (schema < 3)
+            rows = []
+        for i, s, p, o, start, end in rows:
+            node = t.kb(f"episode-{i}")
+            yield node, t.TYPE, t.pmk("Episode")
+            yield node, t.pmk("episodeSubject"), s
+            yield node, t.pmk("episodeRelation"), p
+            yield node, t.pmk("episodeObject"), o
+            yield node, t.pmk("start"), t.double(start)
+            if end is not None:
+                yield node, t.pmk("end"), t.double(end)
+
+    def add_names(self, rows: Iterable[tuple[str, str, str]]) -> None:
+        self.conn.executemany("INSERT OR IGNORE INTO names (name, iri, src) VALUES (?, ?, ?)", rows)
+
+    def delete_names(self, sources: Sequence[str]) -> None:
+        for chunk in _chunks(list(sources), 500):
+            self.conn.execute(f"DELETE FROM names WHERE src IN ({','.join('?' * len(chunk))})", chunk)
+
+    def lookup(self, name: str) -> list[str]:
+        return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE name = ?", (name,))})
+
+    def lookup_many(self, names: Sequence[str]) -> dict[str, list[str]]:
+        """:meth:`lookup` for many names in a few queries; names nothing is known by are absent."""
+        found: dict[str, set[str]] = {}
+        for chunk in _chunks(sorted(set(names)), 500):
+            marks = ",".join("?" * len(chunk))
+            for name, iri in self.conn.execute(f"SELECT name, iri FROM names WHERE name IN ({marks})", chunk):
+                found.setdefault(name, set()).add(iri)
+        return {name: sorted(iris) for name, iris in found.items()}
+
+    def count(self, graph: G | None = None) -> int:
+        if graph is None:
+            rows = self.conn.execute("SELECT COUNT(*) FROM quads").fetchone()[0]
+        else:
+            rows = self.conn.execute("SELECT COUNT(*) FROM quads WHERE g = ?", (int(graph),)).fetchone()[0]
+        packed = sum(self.part_count(g) for g in SITUATION_PARTS if graph in (None, g))
+        episodes = 0
+        if graph in (None, G.TEMPORAL):
+            episodes = sum(5 + (e is not None) for e in (r[0] for r in self.conn.execute('SELECT "end" FROM episodes')))
+        return rows + packed + episodes
+
+    def sources(self, graph: G) -> list[str]:
+        return [r[0] for r in self.conn.execute(
+            "SELECT DISTINCT src FROM quads WHERE g = ? ORDER BY src", (int(graph),))]
+
+
+def _chunks(items: list[str], size: int) -> Iterator[list[str]]:
+    for start in range(0, len(items), size):
+        yield items[start:start + size]

@@ -1,0 +1,214 @@
+"""The robots, arms, grippers, areas, regions and objects of the knowledge base, as values.
+
+Every planning family (reach, feasibility, placement, constraints, perception) asks about the
+same few things; they are read here from the materialised graph, so a robot or a gripper
+described in an ontology file is seen exactly like the YuMi. Nothing about the IOC-Lab is
+written in code: what a YuMiArm's payload is, the KB says (a class default the reasoner gave
+every arm of that class).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TypeVar
+
+from pmk_cli.errors import NotFoundError, UsageError
+from pmk_cli.situation.geometry import Vec3, aabb
+from pmk_cli.storage import terms as t
+from pmk_cli.storage.reader import Reader
+
+ROBOT, ARM = t.pmk("Robot"), t.pmk("Arm")
+PLACEMENT_REGION = t.pmk("PlacementRegion")
+GRAVITY = 9.81  # m/s^2, for the force that slides an object: friction x mass x g
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Area:
+    """A reachability area: an axis-aligned box of the world; edges belong to it."""
+
+    id: str
+    lo: Vec3
+    hi: Vec3
+
+    def contains(self, p: Vec3) -> bool:
+        return all(self.lo[k] <= p[k] <= self.hi[k] for k in range(3))
+
+
+@dataclass(frozen=True)
+class Gripper:
+    id: str
+    min_aperture: float | None
+    max_aperture: float | None
+    max_push_force: float | None
+
+
+@dataclass(frozen=True)
+class Arm:
+    id: str
+    term: str
+    robot: str
+    payload: float | None
+    gripper: Gripper | None
+    areas: tuple[Area, ...]
+
+    def reaches(self, p: Vec3) -> list[str]:
+        """The ids of this arm's areas that contain point p."""
+        return [a.id for a in self.areas if a.contains(p)]
+
+
+@dataclass(frozen=True)
+class Robot:
+    id: str
+    term: str
+    arms: tuple[Arm, ...]
+
+    def arm(self, name: str) -> Arm:
+        for a in self.arms:
+            if name in (a.id, a.term, t.lexical(a.term)):
+                return a
+        raise NotFoundError(f"unknown arm '{name}' of robot {self.id}",
+                            hint=f"its arms are: {', '.join(a.id for a in self.arms) or 'none'}")
+
+
+@dataclass(frozen=True)
+class Region:
+    """A placement region: a rectangle on the top of its surface."""
+
+    id: str
+    term: str
+    surface: str | None
+    min_x: float
+    max_x: float
+    min_y: float
+    max_y: float
+    z: float | None  # the surface's top, None when the surface has no pose and size
+
+    @property
+    def centre(self) -> Vec3 | None:
+        if self.z is None:
+            return None
+        return ((self.min_x + self.max_x) / 2, (self.min_y + self.max_y) / 2, self.z)
+
+
+class World:
+    """Typed look-ups over one open knowledge base, remembered while it is open (in its
+    Reader's memo, so the server's World lives as long as its Reader)."""
+
+    def __init__(self, view: Reader) -> None:
+        self.view = view
+        self.store = view.store
+
+    @staticmethod
+    def of(reader: Reader) -> World:
+        """The reader's world model, built once."""
+        return reader.memo("world", lambda: World(reader))
+
+    def memo(self, key: object, make: Callable[[], T]) -> T:
+        return self.view.memo(("world", key), make)
+
+    # ---- robots and arms -------------------------------------------------------------
+    def robot_terms(self) -> list[str]:
+        return sorted({s for _, s in self.view.store.subjects(t.TYPE, ROBOT)})
+
+    def robot(self, name: str | None) -> Robot:
+        """The robot named, or the only one; a clear error when there are several."""
+        return self.memo(("robot", name), lambda: self._find_robot(name))
+
+    def _find_robot(self, name: str | None) -> Robot:
+        if name is None:
+            terms = self.robot_terms()
+            if not terms:
+                raise NotFoundError("the knowledge base has no robot",
+                                    hint="describe one in an ontology file (a pmk:Robot with pmk:hasArm) and pass it with --ontology")
+            if len(terms) > 1:
+                raise UsageError(f"the knowledge base has {len(terms)} robots: {', '.join(t.local_name(r) for r in terms)}",
+                                 hint="choose one with --robot")
+            term = terms[0]
+        else:
+            term = self.view.resolve(name, "robot")
+            if ROBOT not in self.view.types(term):
+                raise NotFoundError(f"'{name}' is not a robot", hint=f"robots: {', '.join(t.local_name(r) for r in self.robot_terms()) or 'none'}")
+        return self._robot(term)
+
+    def _robot(self, term: str) -> Robot:
+        arms = tuple(self._arm(a, term) for a in self.view.values(term, t.pmk("hasArm")))
+        return Robot(t.local_name(term), term, arms)
+
+    def robots(self, name: str | None) -> list[Robot]:
+        """The robot named, or every robot (for questions that are about all arms)."""
+        if name:
+            return [self.robot(name)]
+        return self.memo("robots", lambda: [self._robot(r) for r in self.robot_terms()])
+
+    def arm(self, name: str) -> Arm:
+        term = self.view.resolve(name, "arm")
+        if ARM not in self.view.types(term):
+            raise NotFoundError(f"'{name}' is not an arm", hint="arms: " + ", ".join(a.id for r in self.robots(None) for a in r.arms))
+        robot = self.view.value(term, t.pmk("armOf"))
+        return self._arm(term, robot or "")
+
+    def _arm(self, term: str, robot: str) -> Arm:
+        v = self.view
+        gripper = v.value(term, t.pmk("hasGripper"))
+        return Arm(t.local_name(term), term, t.local_name(robot), v.number(term, t.pmk("payload")),
+                   self._gripper(gripper) if gripper else None,
+                   tuple(a for a in (self._area(x) for x in v.values(term, t.pmk("reaches"))) if a))
+
+    def _gripper(self, term: str) -> Gripper:
+        v = self.view
+        return Gripper(t.local_name(term), v.number(term, t.pmk("minAperture")), v.number(term, t.pmk("maxAperture")),
+                       v.number(term, t.pmk("maxPushForce")))
+
+    def _area(self, term: str) -> Area | None:
+        nums = [self.view.number(term, t.pmk(k)) for k in ("minX", "minY", "minZ", "maxX", "maxY", "maxZ")]
+        if any(n is None for n in nums):
+            return None
+        return Area(t.local_name(term), (nums[0], nums[1], nums[2]), (nums[3], nums[4], nums[5]))  # type: ignore[arg-type]
+
+    # ---- objects and regions -----------------------------------------------------------
+    def resolve(self, name: str, what: str = "object") -> str:
+        return self.view.resolve(name, what)
+
+    def centre(self, term: str) -> Vec3 | None:
+        pose = self.view.pose(term)
+        return pose[0] if pose else None
+
+    def top(self, term: str) -> float | None:
+        """The height of an object's top face (the max z of its world AABB)."""
+        pose, size = self.view.pose(term), self.view.size(term)
+        if not pose or not size:
+            return None
+        return aabb(pose[0], size, pose[1])[1][2]
+
+    def region(self, term: str) -> Region | None:
+        return self.memo(("region", term), lambda: self._region(term))
+
+    def _region(self, term: str) -> Region | None:
+        v = self.view
+        nums = [v.number(term, t.pmk(k)) for k in ("minX", "maxX", "minY", "maxY")]
+        if any(n is None for n in nums):
+            return None
+        surface = v.value(term, t.pmk("onSurface"))
+        return Region(t.local_name(term), term, t.local_name(surface) if surface else None,
+                      *nums, self.top(surface) if surface else None)  # type: ignore[arg-type]
+
+    def regions(self) -> list[Region]:
+        terms = self.memo("regions", lambda: sorted({s for _, s in self.view.store.subjects(t.TYPE, PLACEMENT_REGION)}))
+        return [r for r in (self.region(x) for x in terms) if r]
+
+    def tagged_regions(self, obj: str) -> list[Region]:
+        return [r for r in (self.region(x) for x in self.view.values(obj, t.pmk("hasPlacementRegion"))) if r]
+
+
+def metres(x: float) -> str:
+    """A length as people write it: 0.10, 0.05, 0.006, -0.35 (two decimals unless it has more)."""
+    if x != x or x in (float("inf"), float("-inf")):
+        return str(x)
+    return f"{x:.2f}" if abs(x - round(x, 2)) < 1e-9 else f"{x:g}"
+
+
+def fmt(x: float, unit: str) -> str:
+    """A figure with its unit: lengths as :func:`metres`, others as few digits as they need."""
+    return f"{metres(x) if unit == 'm' else f'{x:g}'} {unit}"
