@@ -24,9 +24,7 @@ def _check(kb, task, obj, to, plan):
         world = World.of(reader)
         ops = pddl.operators(world)
         problem = pddl.build_problem(world, task, obj, to)
-    raw = [(s["action"], *[s[k] for k in ("arm", "object") if s[k]],
-            *([s["from"], s["to"]] if s["action"] == "push" else [s["from"]] if s["action"] == "pick" else [s["to"]]))
-           for s in plan]
+    raw = [tuple(problem.names.get(a, a) for a in s["pddl"].strip("()").split()) for s in plan]  # the planner's own step
     assert pddl.simulate(ops, problem.init, problem.goal, raw) is None
 
 

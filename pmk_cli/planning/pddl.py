@@ -4,8 +4,10 @@ the knowledge base's current situation (sections 2.3, 5.9: PMK as a black box fo
 The domain is not written here: every sub-task individual with a pmk:pddlName (pmk.ttl's
 pickOperator, placeOperator, pushOperator) becomes an action whose parameters are the
 variables its pmk:precondition and pmk:effect literals use, typed by name (VAR_TYPES). The
-problem's facts are pmk's own answers: reach, can_hold / can_push (feasibility), occupancy,
-tagged regions, and regions sharing a surface (adjacent: where a push can slide an object).
+problem's facts are pmk's own answers, from the functions the commands use: reach (of
+regions, and of each object where it stands: an object no placement region holds has a
+location of its own, start-<id>), can_hold / can_push (feasibility), occupancy, tagged regions,
+and regions sharing a surface (adjacent: where a push can slide an object).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
-from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region
+from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, point
 from pmk_cli.results import Result
 from pmk_cli.situation.query import stored_facts
 from pmk_cli.storage import terms as t
@@ -25,10 +27,14 @@ from pmk_cli.world.objects import occupants, target
 
 DOMAIN = "pmk-manipulation"
 VAR_TYPES = {"arm": "arm", "object": "movable", "from": "location", "to": "location", "sensor": "sensor"}
-# A movable object is also a location: things are in box01 or on it, and box01 itself moves.
-TYPES = "arm sensor location - object movable - location"
+# The ontology's conditions say ?object; PDDL's root type is `object`, and strict parsers refuse
+# a variable of that name, so the PDDL text calls it ?obj.
+PDDL_VAR = {"object": "obj"}
+TYPES = "arm sensor location movable - object"
+START = "start-"  # the location where a movable object stands now, when no placement region holds it
 SUBTASK, TASK, MOVABLE = t.pmk("SubTask"), t.pmk("Task"), t.pmk("MovableObject")
 INSIDE, ON = t.pmk("inside"), t.pmk("on")
+TARGET_CLASS = t.pmk("targetClass")
 _LITERAL = re.compile(r"^\(\s*(not\s*\(\s*)?([A-Za-z][\w-]*)((?:\s+\?[A-Za-z][\w-]*)*)\s*\)?\s*\)$")
 
 
@@ -39,7 +45,7 @@ class Literal:
     negated: bool = False
 
     def pddl(self) -> str:
-        atom = f"({self.name}{''.join(' ?' + a for a in self.args)})"
+        atom = f"({self.name}{''.join(' ?' + PDDL_VAR.get(a, a) for a in self.args)})"
         return f"(not {atom})" if self.negated else atom
 
 
@@ -52,7 +58,7 @@ class Operator:
     eff: tuple[Literal, ...]
 
     def pddl(self) -> str:
-        params = " ".join(f"?{p} - {VAR_TYPES[p]}" for p in self.params)
+        params = " ".join(f"?{PDDL_VAR.get(p, p)} - {VAR_TYPES[p]}" for p in self.params)
         pre = " ".join(lit.pddl() for lit in self.pre)
         eff = " ".join(lit.pddl() for lit in self.eff)
         return f"  (:action {self.name}\n    :parameters ({params})\n    :precondition (and {pre})\n    :effect (and {eff}))"
@@ -94,7 +100,7 @@ def domain_text(ops: list[Operator]) -> str:
     for op in ops:
         for lit in op.pre + op.eff:
             predicates.setdefault(lit.name, lit.args)
-    preds = "\n".join(f"    ({n}{''.join(f' ?{a} - {VAR_TYPES[a]}' for a in args)})" for n, args in sorted(predicates.items()))
+    preds = "\n".join(f"    ({n}{''.join(f' ?{PDDL_VAR.get(a, a)} - {VAR_TYPES[a]}' for a in args)})" for n, args in sorted(predicates.items()))
     actions = "\n".join(op.pddl() for op in ops)
     return (f"(define (domain {DOMAIN})\n  (:requirements :strips :typing)\n  (:types {TYPES})\n"
             f"  (:predicates\n{preds})\n{actions})\n")
@@ -112,6 +118,12 @@ class Problem:
     goal: list[tuple[str, ...]]
     names: dict[str, str] = field(default_factory=dict)  # pddl name -> id
     notes: dict[str, object] = field(default_factory=dict)  # what the explanation of a failure needs
+    places: dict[str, str] = field(default_factory=dict)  # a start location -> where that is, for people
+
+    def place(self, location: str | None) -> str | None:
+        """A location as people say it: a region's id, else what the object stood in or on,
+        else its position."""
+        return self.places.get(location, location) if location else location
 
     def pddl_name(self, id_: str) -> str:
         return id_.lower()
@@ -138,55 +150,80 @@ def task_term(world: World, task: str) -> str:
                              f"{', '.join(t.local_name(c) for c in classes) or 'none'}")
 
 
-def _location(world: World, term: str, occupied_by: dict[str, list[str]]) -> str | None:
-    """Where a movable object is now: the placement region it occupies, else what it is
-    inside, else what it is on."""
+def _standing(world: World, term: str, occupied_by: dict[str, list[str]]) -> tuple[str, str] | None:
+    """(PDDL location, where that is for people) of a movable object now: the placement region
+    it occupies, else a location of its own (start-<id>), shown as what it is inside or on,
+    else as its position. None without a pose. Reach of a start location is the object's reach
+    where it stands: the same question `pmk reach` and `pmk feasible` answer."""
     name = t.local_name(term)
     regions = sorted(r for r, objs in occupied_by.items() if name in objs)
     if regions:
-        return regions[0]
+        return regions[0], regions[0]
+    centre = world.centre(term)
+    if centre is None:
+        return None
     facts = stored_facts(world.store, {INSIDE, ON}, subject=term)
     for rel in (INSIDE, ON):
         holders = sorted(t.local_name(o) for s, p, o in facts if s == term and p == rel)
         if holders:
-            return holders[0]
-    return None
+            return START + name, holders[0]
+    return START + name, point(centre)
+
+
+def _applicable(world: World, task: str, obj_term: str) -> None:
+    """A task individual names the class of object it is for (pmk:targetClass): refuse any
+    other object, and say which tasks are for it. A task class (Serve) is for any object."""
+    targets = world.view.values(task, TARGET_CLASS)
+    if not targets:
+        return
+    types = world.view.types(obj_term)
+    if any(c in types for c in targets):
+        return
+    tasks = sorted({x for _, x in world.store.subjects(t.TYPE, TASK)})
+    fitting = [t.local_name(x) for x in tasks if any(c in types for c in world.view.values(x, TARGET_CLASS))]
+    classes = ", ".join(sorted(t.local_name(c) for c in world.view.asserted_types(obj_term))) or "?"
+    raise UsageError(f"{t.local_name(task)} is a task for {' or '.join(t.local_name(c) for c in targets)} objects "
+                     f"(its pmk:targetClass); {t.local_name(obj_term)} is a {classes}",
+                     hint=(f"tasks for {t.local_name(obj_term)}: {', '.join(fitting)}" if fitting else
+                           "no task individual is for it; plan with its task class (e.g. `pmk plan serve ...`)"))
 
 
 def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None) -> Problem:
-    task_id = t.local_name(task_term(world, task))
+    task_node = task_term(world, task)
+    task_id = t.local_name(task_node)
     r: Robot = world.robot(robot)
-    goal_term, region_term = world.resolve(obj), world.resolve(to, "region")
+    goal_term, region_term = world.object_term(obj), world.resolve(to, "region")
     goal_obj, goal_region = t.local_name(goal_term), t.local_name(region_term)
+    _applicable(world, task_node, goal_term)
     regions = world.regions()
     if goal_region not in {g.id for g in regions}:
         raise UsageError(f"'{to}' is not a placement region", hint=f"regions: {', '.join(g.id for g in regions)}")
     occupied_by = occupants(world)
     movable_terms = sorted({s for _, s in world.store.subjects(t.TYPE, MOVABLE)})
     init: list[tuple[str, ...]] = []
-    movables, spots, unplaced = [], {}, []
+    movables, places, unplaced = [], {}, []
     for m in movable_terms:
-        loc = _location(world, m, occupied_by) if world.centre(m) else None
-        if loc is None:
+        where = _standing(world, m, occupied_by)
+        if where is None:
             if m == goal_term:
-                raise NotFoundError(f"{goal_obj} is not in the current situation (no pose, or on nothing)",
+                raise NotFoundError(f"{goal_obj} has no pose: it is not in the current situation",
                                     hint=f"assert a scene that puts {goal_obj} somewhere")
             unplaced.append(t.local_name(m))
             continue
+        loc, shown = where
         movables.append(m)
         init.append(("at", t.local_name(m), loc))
-        if loc not in {g.id for g in regions}:
-            spots.setdefault(loc, []).append(m)
+        if loc.startswith(START):
+            places[loc] = shown
     for arm in r.arms:
         init.append(("hand-empty", arm.id))
         for g in regions:
             if arm_reaches_region(arm, g) is None:
                 init.append(("reaches", arm.id, g.id))
-        for spot, objs in spots.items():  # a container or surface: reached when every object there is
-            if all(arm_reaches_object(world, arm, m) is None for m in objs):
-                init.append(("reaches", arm.id, spot))
         for m in movables:
             thing = target(world, t.local_name(m))
+            if START + thing.id in places and arm_reaches_object(world, arm, m) is None:
+                init.append(("reaches", arm.id, START + thing.id))
             if can_hold(thing, arm).feasible:
                 init.append(("graspable", thing.id, arm.id))
             if can_push(thing, arm).feasible:
@@ -202,9 +239,9 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
             init.append(("tagged", t.local_name(m), g.id))
     movable_ids = [t.local_name(m) for m in movables]
     objects = {"arm": [a.id for a in r.arms], "movable": movable_ids,
-               "location": sorted(({g.id for g in regions} | set(spots)) - set(movable_ids))}
+               "location": sorted({g.id for g in regions} | set(places))}
     problem = Problem(task_id, r.id, objects, sorted(set(init)), [("at", goal_obj, goal_region)],
-                      notes={"unplaced": unplaced, "occupied_by": occupied_by})
+                      notes={"unplaced": unplaced, "occupied_by": occupied_by}, places=places)
     ids = [i for ids in objects.values() for i in ids]
     clash = sorted({i for i in ids if [j.lower() for j in ids].count(i.lower()) > 1})
     if clash:

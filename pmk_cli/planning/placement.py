@@ -15,7 +15,7 @@ from pmk_cli.world.objects import occupants
 def query_placement(path: KB, obj: str, robot: str | None = None) -> Result:
     with opened(path) as reader:
         world = World.of(reader)
-        term = world.resolve(obj)
+        term = world.object_term(obj)
         name = t.local_name(term)
         occupied = occupants(world)
         arms = [a for r in world.robots(robot) for a in r.arms]

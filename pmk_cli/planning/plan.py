@@ -35,9 +35,10 @@ def _steps(world: World, problem: Problem, raw: list[tuple[str, ...]], ops) -> l
         arm = robot.arm(bind["arm"]) if "arm" in bind else None
         obj = target(world, bind["object"]) if "object" in bind else None
         entry: dict[str, object] = {"action": step[0], "arm": bind.get("arm"), "object": bind.get("object"),
-                                    "from": bind.get("from"), "to": bind.get("to")}
+                                    "from": problem.place(bind.get("from")), "to": bind.get("to"),
+                                    "pddl": f"({' '.join(step)})"}
         if step[0] == "pick" and obj and arm:
-            held_from[obj.id] = str(bind.get("from"))
+            held_from[obj.id] = str(problem.place(bind.get("from")))
             grasps = can_hold(obj, arm).grasps
             if grasps:
                 entry["grasp"] = grasps[0]
@@ -85,7 +86,9 @@ def explain(world: World, problem: Problem) -> list[str]:
         reasons.append(f"{obj} itself {_blocked(world, robot, obj) or 'cannot be moved'}")
     at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == obj), None)
     if at and not any(f[0] == "reaches" and f[2] == at for f in problem.init):
-        reasons.append(f"no arm of {robot.id} reaches {obj} where it is ({at})")
+        shown = problem.place(at)
+        where = f"at {shown}" if str(shown).startswith("(") else f"where it is ({shown})"
+        reasons.append(f"no arm of {robot.id} reaches {obj} {where}")
     if not any(f[0] == "reaches" and f[2] == goal for f in problem.init):
         reasons.append(f"no arm of {robot.id} reaches {goal}")
     occupied = problem.notes.get("occupied_by", {})

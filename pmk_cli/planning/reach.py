@@ -45,19 +45,19 @@ def arm_reaches_region(arm: Arm, region: Region) -> str | None:
 def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
     with opened(path) as reader:
         world = World.of(reader)
-        term = world.resolve(obj)
+        term = world.object_term(obj)
         centre = world.centre(term)
         if centre is None:
             raise NotFoundError(f"{obj} has no pose in the knowledge base",
                                 hint=f"assert a scene that gives {obj} a pose, e.g. `pmk assert scene.yaml`")
         rows = []
         for r in world.robots(robot):
-            for arm in r.arms:
-                rows.append((arm.id, r.id, arm.reaches(centre)))
-    arms = sorted(a for a, _r, areas in rows if areas)
+            for arm in r.arms:  # the same decision as the PDDL problem's and feasibility's
+                rows.append((arm.id, r.id, arm_reaches_object(world, arm, term) is None, arm.reaches(centre)))
+    arms = sorted(a for a, _r, ok, _areas in rows if ok)
     data = {"object": t.local_name(term), "arms": arms, "position": list(centre)}
     table = Table(["arm", "robot", "reaches", "areas"],
-                  [[a, r, "yes" if areas else "no", ", ".join(areas) or "-"] for a, r, areas in sorted(rows)],
+                  [[a, r, "yes" if ok else "no", ", ".join(areas) or "-"] for a, r, ok, areas in sorted(rows)],
                   title=f"arms reaching {t.local_name(term)} at {point(centre)}")
     return Result(data, [table])
 

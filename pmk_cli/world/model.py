@@ -20,6 +20,7 @@ from pmk_cli.storage.reader import Reader
 
 ROBOT, ARM = t.pmk("Robot"), t.pmk("Arm")
 PLACEMENT_REGION = t.pmk("PlacementRegion")
+WSUBJECT = t.pmk("WSubject")
 GRAVITY = 9.81  # m/s^2, for the force that slides an object: friction x mass x g
 T = TypeVar("T")
 
@@ -170,6 +171,25 @@ class World:
     # ---- objects and regions -----------------------------------------------------------
     def resolve(self, name: str, what: str = "object") -> str:
         return self.view.resolve(name, what)
+
+    def object_term(self, name: str) -> str:
+        """The term of a physical object (the WSubject branch: what scenes assert); a clear
+        error naming what it is instead (a region, an arm...), since only objects are
+        picked, pushed, placed or reached."""
+        term = self.resolve(name)
+        types = self.view.types(term)
+        if WSUBJECT in types:
+            return term
+        kinds = [(PLACEMENT_REGION, "a placement region", "ask `pmk query placement OBJECT` or `pmk reach --arm ARM --placement` about regions"),
+                 (ARM, "an arm", "ask `pmk reach --arm ARM --placement` about what it reaches"),
+                 (ROBOT, "a robot", "choose it with --robot")]
+        for cls, kind, hint in kinds:
+            if cls in types:
+                break
+        else:
+            kind, hint = "not a physical object", "objects are what scenes assert (the WSubject branch)"
+        raise UsageError(f"'{name}' is {kind}, not an object: regions, arms, robots and sensors are ontology "
+                         "knowledge, not things to manipulate", hint=hint)
 
     def centre(self, term: str) -> Vec3 | None:
         pose = self.view.pose(term)

@@ -50,7 +50,7 @@ def target(world: World, name: str) -> Target:
 
 def _target(world: World, name: str) -> Target:
     v = world.view
-    term = world.resolve(name)
+    term = world.object_term(name)
     parts = []
     for p in v.values(term, t.pmk("hasGraspPart")):
         approach = v.value(p, t.pmk("approach"))
