@@ -11,8 +11,11 @@ the YuMi and for a robot known only from a user ontology, and checks that
 4. the exported `pddl domain` + `pddl problem`, solved by an independent search (pyperplan's
    breadth-first search, and the strict `pddl` parser reading both), give the same length."""
 
+import json
 import shutil
 import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -44,6 +47,17 @@ def _assert_at(run: Run, obj: str, cls: str, pos, mass=None) -> None:
     scene = f"pmk: 1\nobjects:\n  - {{id: {obj}, class: {cls}, pose: {{position: [{pos[0]}, {pos[1]}, {pos[2]}]}}{mass_field}}}\n"
     result = run("assert", "-", input=scene)
     assert result.exit_code == 0, result.output
+
+
+@contextmanager
+def _moved(base: Path, obj: str, cls: str, pos, mass=None) -> Iterator[Run]:
+    """A throwaway copy of ``base`` with ``obj`` asserted at ``pos``."""
+    with tempfile.TemporaryDirectory() as tmp:
+        kb = Path(tmp) / "pmk.kb"
+        shutil.copy(base, kb)
+        run = Run(kb)
+        _assert_at(run, obj, cls, pos, mass)
+        yield run
 
 
 def _arms(run: Run, obj: str, action: str, flags: list[str]) -> list[str]:
@@ -94,18 +108,12 @@ STATES = st.tuples(st.sampled_from(["wineglass01", "cup01"]), st.sampled_from(["
 def _check_state(base: Path, robot: str, state) -> None:
     obj, cls, pos, mass = state
     flags = ROBOTS[robot]
-    with tempfile.TemporaryDirectory() as tmp:
-        kb = Path(tmp) / "pmk.kb"
-        shutil.copy(base, kb)
-        run = Run(kb)
-        _assert_at(run, obj, cls, pos, mass)
+    with _moved(base, obj, cls, pos, mass) as run:
         reach = run.json("reach", obj, *flags)["arms"]
         pick, push = _arms(run, obj, "pick", flags), _arms(run, obj, "push", flags)
         pr5 = next(r for r in run.json("query", "placement", obj, *flags)["regions"] if r["region"] == "PR5")
         result = run("plan", "serve", obj, "--to", "PR5", *flags, "--json")
         assert result.exit_code in (0, 1), result.output
-        import json
-
         answer_ = json.loads(result.stdout)
         plan, found = answer_["plan"], result.exit_code == 0  # found with no step: it is there already
         # 1. the answers' verdicts
@@ -144,11 +152,7 @@ def test_the_same_for_a_robot_of_a_user_ontology(bases, state):
 
 def test_a_glass_on_the_left_of_the_main_table_is_served_by_the_left_arm(bases):
     """The issue's example: reach and feasible said the left arm, plan said no arm."""
-    with tempfile.TemporaryDirectory() as tmp:
-        kb = Path(tmp) / "pmk.kb"
-        shutil.copy(bases["yumi"], kb)
-        run = Run(kb)
-        _assert_at(run, "wineglass01", "Wineglass", (0.40, 0.30, 0.09))
+    with _moved(bases["yumi"], "wineglass01", "Wineglass", (0.40, 0.30, 0.09)) as run:
         assert run.json("reach", "wineglass01")["arms"] == ["yumi_left_arm"]
         for planner in ("pyperplan", "fd"):
             steps = [(s["action"], s["arm"], s["from"], s["to"]) for s in run.json("plan", "serve", "wineglass01", "--to", "PR5",
@@ -157,11 +161,7 @@ def test_a_glass_on_the_left_of_the_main_table_is_served_by_the_left_arm(bases):
 
 
 def test_an_object_on_nothing_is_a_state_with_a_reason(bases):
-    with tempfile.TemporaryDirectory() as tmp:
-        kb = Path(tmp) / "pmk.kb"
-        shutil.copy(bases["yumi"], kb)
-        run = Run(kb)
-        _assert_at(run, "wineglass01", "Wineglass", (0.90, 0.00, 0.09))
+    with _moved(bases["yumi"], "wineglass01", "Wineglass", (0.90, 0.00, 0.09)) as run:
         result = run("plan", "serve", "wineglass01", "--to", "PR5")
         assert result.exit_code == 1
         assert "no arm of yumi reaches wineglass01 at (0.90, 0.00, 0.09)" in result.output
