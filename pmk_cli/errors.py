@@ -64,5 +64,10 @@ class OntologyError(PmkError):
     """An ontology file cannot be read or is unusable."""
 
 
+class InconsistentError(PmkError):
+    """The write would make the knowledge base inconsistent (an OWL 2 RL rule's conclusion is
+    false), and it was asked to refuse that (`pmk assert --refuse-inconsistent`)."""
+
+
 class InternalError(PmkError):
     exit_code = 3

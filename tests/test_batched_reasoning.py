@@ -9,9 +9,11 @@ import json
 import random
 
 from conftest import Run
+from owl_reference import differences, kb_view
 from pmk_cli.assertion import scenes as kbmod
 from pmk_cli.perception import scene as scenes
 from pmk_cli.reasoning import engine as reasoner
+from pmk_cli.reasoning import shapes
 from pmk_cli.reasoning.individuals import KBContext
 from pmk_cli.reasoning.tbox import load_tbox
 from pmk_cli.storage import backends
@@ -59,14 +61,17 @@ def _batch(kb, tmp_path, n=60):
 
 
 def _compare(store, tb, individuals, monkeypatch):
-    calls = []  # how many individuals each entail call reasoned over
+    """How many individuals each entail call of the fast path reasoned over, and whether it
+    gave an answer (None: the individuals interact, the caller closes them together)."""
+    calls = []
     real = reasoner.entail
-    monkeypatch.setattr(reasoner, "entail", lambda tb, delta, ctx=None: calls.append(len({d[3] for d in delta})) or real(tb, delta, ctx))
-    fast = reasoner.entail_individuals(tb, individuals, KBContext(store, set(individuals)))
-    joint = real(tb, reasoner._flat(individuals), KBContext(store, set(individuals)))
-    assert fast.triples == joint.triples
-    assert fast.errors == joint.errors
-    return calls
+    monkeypatch.setattr(shapes, "entail", lambda tb, delta, ctx=None: calls.append(len({d[3] for d in delta})) or real(tb, delta, ctx))
+    fast = shapes.entail_individuals(tb, individuals, KBContext(store, tb))
+    joint = real(tb, [(s, p, o, src) for src, triples in individuals.items() for s, p, o in triples], KBContext(store, tb))
+    if fast is not None:
+        assert set(fast.triples) == set(joint.triples)
+        assert set(fast.errors) == set(joint.errors)
+    return calls, fast
 
 
 def _init(tmp_path, text):
@@ -80,7 +85,8 @@ def _init(tmp_path, text):
 def test_renamed_entailments_equal_the_joint_closure(tmp_path, monkeypatch):
     kb = _init(tmp_path, RULES)
     store, tb, individuals = _batch(kb, tmp_path)
-    calls = _compare(store, tb, individuals, monkeypatch)
+    calls, fast = _compare(store, tb, individuals, monkeypatch)
+    assert fast is not None
     # the fast path was taken: one individual per call, one call per shape, fewer than 60
     assert set(calls) == {1} and 4 <= len(calls) < 60
     full = [x for x, triples in individuals.items() if (f"<{t.KB}{x}>", t.pmk("filled"), t.boolean(True)) in triples]
@@ -90,8 +96,8 @@ def test_renamed_entailments_equal_the_joint_closure(tmp_path, monkeypatch):
 def test_a_transitive_property_through_shared_nodes_takes_the_joint_path(tmp_path, monkeypatch):
     kb = _init(tmp_path, CHAIN)
     store, tb, individuals = _batch(kb, tmp_path, n=20)
-    calls = _compare(store, tb, individuals, monkeypatch)
-    assert calls[-1] == len(individuals)  # representatives first, then the whole batch: they interact
+    _calls, fast = _compare(store, tb, individuals, monkeypatch)
+    assert fast is None  # they interact: the caller closes them together
 
 
 NEAR = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
@@ -105,30 +111,13 @@ STACKED = NEAR + """ex:OnSomething owl:equivalentClass [ a owl:Restriction ; owl
 
 
 def _situation_vs_owlrl(kb, tmp_path, text, scene_file):
-    import owlrl
-    import rdflib
-
+    """The KB after asserting the case-study scene under ``text``, against owlrl's closure of
+    the same input (ontology, asserted triples, computed spatial facts); pmk's union view."""
     onto = tmp_path / "near.ttl"
     onto.write_text(text)
     assert Run(kb)("assert", "--ontology", str(onto), scene_file("serve-wineglass")).exit_code == 0
-    store = backends.open_read(kb)
-    facts = {(s, p, o) for s, p, o, _ in store.graph_rows(G.SITUATION)}
-    ours = {(s, p, o) for s, p, o, src in store.graph_rows(G.INFERRED) if src == "#situation"}
-    before = {(s, p, o) for g, s, p, o in store.all_rows() if g in (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)
-              and (g, s, p, o) not in {(int(G.INFERRED), *tr) for tr in ours}}
-    store.close()
-    from pmk_cli.reasoning import ontology as onto_mod
-
-    graph = onto_mod.graph_of(list(before | facts))
-    owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
-    boxes = {s for s, _p, _o in facts} | {o for _s, _p, o in facts}
-    theirs = {(onto_mod.to_nt(s), onto_mod.to_nt(p), onto_mod.to_nt(o)) for s, p, o in graph
-              if isinstance(s, rdflib.URIRef) and onto_mod.to_nt(s) in boxes}
-    same = "<http://www.w3.org/2002/07/owl#sameAs>"  # reflexive sameAs: dropped by design
-    new = {tr for tr in theirs - before - facts if not t.is_bnode(tr[2]) and tr[1] != same}
-    ours = {tr for tr in ours if not t.is_bnode(tr[2])}
-    assert ours == new
-    return ours
+    assert differences(kb) == {}
+    return kb_view(kb)[0]
 
 
 def test_situation_entailments_per_property_equal_owlrl(kb, tmp_path, scene_file):
@@ -136,12 +125,14 @@ def test_situation_entailments_per_property_equal_owlrl(kb, tmp_path, scene_file
     beside = t.iri("https://example.org/near#beside")
     touches = t.iri("https://example.org/near#touches")
     assert any(p == beside for _s, p, _o in ours) and any(p == touches for _s, p, _o in ours)
+    store = backends.open_read(kb)
+    assert not any(src == "#abox" for _g, _s, _p, _o, src in store.quads((G.INFERRED,)))  # the fast path: no rule reads them
+    store.close()
 
 
 def test_situation_entailments_through_a_restriction_equal_owlrl(kb, tmp_path, scene_file):
     ours = _situation_vs_owlrl(kb, tmp_path, STACKED, scene_file)
     assert ("<https://w3id.org/pmk/ioc-lab#can01>", t.TYPE, t.iri("https://example.org/near#OnSomething")) in ours
-
 
 
 def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_path, template_kb, scene_file, monkeypatch):
@@ -171,12 +162,17 @@ def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_p
         shutil.copy(template_kb, kb)
     on_something = ("<https://w3id.org/pmk/kb#cup9>", t.TYPE, t.iri("https://example.org/near#OnSomething"))
     assert Run(kbs["moved"])("assert", "--ontology", str(onto), scene_file("serve-wineglass"), str(stack)).exit_code == 0
-    assert on_something in _part(kbs["moved"], G.INFERRED)
+    assert on_something in kb_view(kbs["moved"])[0]
     assert Run(kbs["moved"])("assert", str(moved)).exit_code == 0
     assert Run(kbs["fresh"])("assert", "--ontology", str(onto), str(final), str(stack)).exit_code == 0
     for g in (G.SITUATION, G.INFERRED):
         assert _part(kbs["moved"], g) == _part(kbs["fresh"], g)
-    assert on_something not in _part(kbs["moved"], G.INFERRED)
+    assert _view(kbs["moved"]) == _view(kbs["fresh"])
+    assert on_something not in kb_view(kbs["moved"])[0]
+
+
+def _view(kb):
+    return {tr for tr in kb_view(kb)[0] if not any(map(t.is_bnode, tr))}
 
 
 def _part(kb, g):
@@ -204,8 +200,7 @@ def test_an_individual_the_kb_knows_is_not_renamed(tmp_path, monkeypatch):
     cup = t.iri("https://w3id.org/pmk/ioc-lab#Cup")
     for order in (["u0", "u1", "u2"], ["u1", "u2", "u0"]):
         individuals = {x: [(t.kb(x), t.TYPE, cup)] for x in order}
-        _compare(store, tb, individuals, monkeypatch)
-        fast = reasoner.entail_individuals(tb, individuals, KBContext(store, set(individuals)))
+        _calls, fast = _compare(store, tb, individuals, monkeypatch)
         tagged = {t.local_name(s) for s, p, o in fast.triples if p == t.TYPE and o == t.iri("https://example.org/tagged#TaggedCup")}
         assert tagged == {"u0"}
     store.close()

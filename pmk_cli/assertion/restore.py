@@ -5,7 +5,6 @@ half-overwrites one."""
 from __future__ import annotations
 
 from pmk_cli.errors import UsageError
-from pmk_cli.reasoning.individuals import KBContext
 from pmk_cli.reasoning.tbox import load_tbox
 from pmk_cli.results import Result, Table
 from pmk_cli.situation.stored import store_situation
@@ -37,7 +36,7 @@ def import_kb(path: str | None, source: str) -> Result:
             store.add_names({(t.local_name(s), s, ONTOLOGY_SRC) for g, s, p, _o, _x in rows
                              if g in (G.ONTOLOGY, G.CLOSURE) and p == t.TYPE and t.is_iri(s) and s not in classes})
             store.add_episodes(backup.episodes)
-            store_situation(store, tb, KBContext(store, set()))
+            store_situation(store, tb)
         count = store.count()
     return Result({"kb": str(target), "triples": count, "asserted": len(srcs)},
                   [Table(["kb", "triples", "asserted individuals"], [[str(target), count, len(srcs)]])])

@@ -6,9 +6,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from pmk_cli.assertion.closure import close
 from pmk_cli.errors import NotFoundError
 from pmk_cli.reasoning.tbox import load_tbox
-from pmk_cli.situation.stored import update_situation
 from pmk_cli.storage import backends
 from pmk_cli.storage.protocol import G
 
@@ -33,7 +33,8 @@ def retract(path: str | None, ids: Sequence[str]) -> RetractResult:
             store.delete_src(G.ASSERTED, list(ids))
             store.delete_src(G.INFERRED, list(ids))
             store.delete_names(list(ids))
-            update_situation(store, load_tbox(store), gone)
+            engine = str((store.meta("reasoning", {}) or {}).get("engine", "incremental"))  # type: ignore[union-attr]
+            close(store, load_tbox(store), {}, engine, [], gone)
     finally:
         store.close()
     return RetractResult(sorted(set(ids)), str(target))

@@ -15,17 +15,17 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pmk_cli.assertion.closure import close
 from pmk_cli.assertion.ontologies import closure_of, plan_ontology, write_ontology
 from pmk_cli.errors import InputError, Problem, UsageError
 from pmk_cli.perception import scene as scenes
 from pmk_cli.perception.detections import Interpreter, Options
 from pmk_cli.reasoning.classes import Classes, DetectorClasses
-from pmk_cli.reasoning.individuals import reason
 from pmk_cli.reasoning.tbox import TBox, load_tbox
 from pmk_cli.situation import temporal
 from pmk_cli.situation.geometry import compose
 from pmk_cli.situation.layout import boxes, frame_pose
-from pmk_cli.situation.stored import KEEP, update_situation
+from pmk_cli.situation.stored import KEEP
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
@@ -151,7 +151,8 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
-                 perception: Options | None = None, max_distance: object = KEEP) -> AssertResult:
+                 perception: Options | None = None, max_distance: object = KEEP,
+                 refuse_inconsistent: bool = False) -> AssertResult:
     """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`)."""
     from pmk_cli.perception import inputs
 
@@ -160,16 +161,17 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
     read = inputs.read(list(files), fmt, list(topics) or None, max_bytes)
     if progress and sum(len(m) for _, m in read.messages) > 1000:
         progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
-    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance)
+    return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance,
+                       refuse_inconsistent)
 
 
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
                 progress: Progress | None = None, engine: str = "incremental",
                 messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
-                max_distance: object = KEEP) -> AssertResult:
+                max_distance: object = KEEP, refuse_inconsistent: bool = False) -> AssertResult:
     """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
     with _collector_paused():
-        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance)
+        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance, refuse_inconsistent)
 
 
 @contextmanager
@@ -188,7 +190,7 @@ def _collector_paused() -> Iterator[None]:
 
 def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str],
                  progress: Progress | None, engine: str, messages: Sequence[tuple[str, list]],
-                 perception: Options | None, max_distance: object) -> AssertResult:
+                 perception: Options | None, max_distance: object, refuse_inconsistent: bool = False) -> AssertResult:
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
     for name, data in sources:
@@ -200,7 +202,7 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
     if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
         raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
-    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance)
+    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance, refuse_inconsistent)
     target = kb_path(path)
     if not target.exists():
         try:
@@ -224,6 +226,7 @@ class _Job:
     progress: Progress | None
     engine: str
     max_distance: object = KEEP
+    refuse_inconsistent: bool = False
 
 
 def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
@@ -281,16 +284,12 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: Path | None 
         sources = sorted({t.local_name(x) for x in plan})
         store.delete_src(G.ASSERTED, sources)
         store.delete_src(G.INFERRED, sources)
-        if job.progress and len(plan) > 200:
-            job.progress(f"reasoning over {len(plan)} individuals ({job.engine})...")
-        rows = reason(store, tb, plan, job.engine, warnings)
-        if job.progress and len(plan) > 200:
-            job.progress(f"writing {len(rows) + sum(len(v) for v in plan.values())} rows, then the situation...")
         store.insert((int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples)
         store.delete_names(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
-        store.insert(rows)
-        facts = update_situation(store, tb, None if closure else set(plan), job.max_distance)
+        if job.progress and len(plan) > 200:
+            job.progress(f"reasoning over {len(plan)} individuals ({job.engine}), then the situation...")
+        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance, job.refuse_inconsistent)
         if timeline or stamped:
             warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
     kb_file = str(target if target else store.path)

@@ -63,8 +63,9 @@ def assert_(
     mount_pose: Annotated[Optional[str], typer.Option(metavar="X,Y,Z[,QX,QY,QZ,QW]", help="Detections of a mounted sensor: the world pose of the part it is on.")] = None,
     max_distance: Annotated[Optional[str], typer.Option("--max-distance", metavar="D|none", help="Store only spatial facts between boxes at most D m apart (big scenes); kept for later asserts; 'none' lifts it.")] = None,
     max_bytes: Annotated[int, typer.Option("--max-bytes", min=1, help="Largest scene file accepted.")] = 64 * 1024 * 1024,
-    reasoner: Annotated[Reasoner, typer.Option(help="incremental: entailments of the new individuals only; "
-                                                    "owlrl: owlrl's full closure (the slow reference).")] = Reasoner.incremental,
+    reasoner: Annotated[Reasoner, typer.Option(help="incremental: pmk's OWL 2 RL engine (each new individual alone when none can interact, else the whole ABox); "
+                                                    "owlrl: owlrl's full closure of the whole KB (the slow reference).")] = Reasoner.incremental,
+    refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the assert makes the KB inconsistent (disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
 ):
     """Assert what perception saw: scene files, ROS message dumps or bags; all or nothing.
 
@@ -81,7 +82,8 @@ def assert_(
     from pmk_cli.situation.stored import KEEP
 
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
-    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit)
+    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
+                        refuse_inconsistent)
     data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
     if done.perception is not None:
         data["perception"] = done.perception

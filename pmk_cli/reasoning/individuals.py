@@ -1,15 +1,26 @@
-"""Reasoning about newly asserted individuals: their OWL RL entailments (pmk's incremental
-engine, or owlrl's full closure as the reference), one value per single-valued property, and
-only their most specific types kept (the rest is read back through the class hierarchy).
-Called by the write path (:mod:`pmk_cli.assertion.scenes`) inside its transaction."""
+"""Reasoning about the asserted individuals: their OWL 2 RL entailments, one value per
+single-valued property, and only their most specific types kept (the rest is read back through
+the class hierarchy). Called by the write path (:mod:`pmk_cli.assertion`) inside its transaction.
+
+Two ways to the same closure (README, "What is entailed"):
+- the fast path (:mod:`shapes`): each new individual closed alone with the ontology, one per
+  shape, stored under its own src, when no rule can join two individuals' facts: a re-assert or
+  retract then replaces exactly that individual's rows;
+- the complete path: the whole ABox (every asserted individual, and the situation when rules
+  read the spatial properties) closed at once, stored under ``#abox`` and recomputed on every
+  write while the knowledge base needs it; with ``--reasoner owlrl`` by owlrl itself.
+"""
 
 from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable
+from dataclasses import dataclass, field
 
 from pmk_cli.reasoning import engine as reasoner
 from pmk_cli.reasoning import ontology as onto
+from pmk_cli.reasoning.rules import Inconsistency
+from pmk_cli.reasoning.shapes import entail_individuals
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.reasoning.values import resolve
 from pmk_cli.storage import terms as t
@@ -18,121 +29,183 @@ from pmk_cli.storage.protocol import Backend, G
 Triple = tuple[str, str, str]
 Row = tuple[int, str, str, str, str]
 MASS, CONTENT_MASS, FILLED = t.pmk("mass"), t.pmk("contentMass"), t.pmk("filled")
+ABOX_SRC = "#abox"  # the src of a whole-ABox closure's rows
+ONTOLOGY_GRAPHS = (G.ONTOLOGY, G.CLOSURE)
 
 
 class KBContext(reasoner.Context):
-    """Reasoner context over the stored graphs, minus the rows being replaced. Look-ups are
-    cached, and :meth:`prefetch` loads many nodes in a few queries: a 1,000-object scene
-    otherwise costs thousands of single-row queries."""
+    """The reasoner's context: the ontology and its closure as stored (never other
+    individuals' facts: those are either independent, or closed together with the new ones).
+    Look-ups are cached, and :meth:`prefetch` loads many nodes in a few queries: a
+    1,000-object scene otherwise costs thousands of single-row queries."""
 
-    def __init__(self, store: Backend, replaced: set[str], tb: TBox | None = None) -> None:
+    def __init__(self, store: Backend, tb: TBox) -> None:
         self.store = store
-        self.replaced = replaced
         self.tb = tb
         self._types: dict[str, set[str]] = {}
         self._rows: dict[tuple[str, str], set[str]] = {}
         self._complete: set[str] = set()  # nodes whose every row is in _rows
+        self._by_subject: dict[str, set[tuple[str, str]]] = defaultdict(set)
         self._subjects: dict[tuple[str, str], set[str]] = {}
-
-    def _kept(self, g: int, src: str) -> bool:
-        return not (g in (G.ASSERTED, G.INFERRED) and src in self.replaced)
+        self._pointing: dict[str, set[tuple[str, str]]] | None = None
 
     def prefetch(self, nodes: Iterable[str]) -> None:
-        todo = sorted({n for n in nodes if n not in self._complete})
-        for g, s, p, o, src in self.store.quads_for_subjects(todo):
-            if self._kept(g, src):
+        todo = sorted({n for n in nodes if n not in self._complete and not t.is_literal(n)})
+        for g, s, p, o, _src in self.store.quads_for_subjects(todo):
+            if g in ONTOLOGY_GRAPHS:
                 self._rows.setdefault((s, p), set()).add(o)
+                self._by_subject[s].add((p, o))
         self._complete.update(todo)
 
     def present(self, nodes: Iterable[str]) -> set[str]:
         todo = list(nodes)
         self.prefetch(todo)
-        return {s for (s, _p), objs in self._rows.items() if objs}.intersection(todo)
+        return {n for n in todo if self._by_subject.get(n) or n in self.tb.kb_mentioned_set}
 
     def objects(self, s: str, p: str) -> set[str]:
         key = (s, p)
         if key not in self._rows:
-            if s in self._complete:
+            if s in self._complete or t.is_literal(s):
                 return set()
-            rows = self.store.objects_src(s, p)
-            self._rows[key] = {o for g, src, o in rows if self._kept(g, src)}
+            self._rows[key] = {o for g, _src, o in self.store.objects_src(s, p) if g in ONTOLOGY_GRAPHS}
         return self._rows[key]
 
     def types(self, node: str) -> set[str]:
-        """Stored types and their superclasses: the new individuals' implied types are not
-        stored (see _most_specific_types)."""
+        """Stored types and their superclasses."""
         if node not in self._types:
             direct = self.objects(node, t.TYPE)
-            self._types[node] = direct | {d for c in direct for d in self.tb.super_sets.get(c, ())} if self.tb else direct
+            self._types[node] = direct | {d for c in direct for d in self.tb.super_sets.get(c, ())}
         return self._types[node]
 
     def subjects(self, p: str, o: str) -> set[str]:
         key = (p, o)
         if key not in self._subjects:
-            rows = self.store.subjects_src(p, o)
-            self._subjects[key] = {s for g, src, s in rows if self._kept(g, src)}
+            self._subjects[key] = {s for g, _src, s in self.store.subjects_src(p, o) if g in ONTOLOGY_GRAPHS}
         return self._subjects[key]
 
+    def about(self, node: str) -> set[tuple[str, str]]:
+        self.prefetch([node])
+        return self._by_subject.get(node, set())
 
-def _owlrl_entail(store: Backend, delta: list[tuple[str, str, str, str]], owner: dict[str, str]) -> reasoner.Entailment:
-    """The reference path: owlrl's full closure of the ontology plus every asserted triple."""
+    def pointing(self, node: str) -> set[tuple[str, str]]:
+        if self._pointing is None:  # only equality needs it: the whole ontology, once
+            self._pointing = defaultdict(set)
+            for _g, s, p, o, _src in self.store.quads(ONTOLOGY_GRAPHS):
+                self._pointing[o].add((s, p))
+        return self._pointing.get(node, set())
+
+
+@dataclass
+class Reasoned:
+    rows: list[Row]  # INFERRED rows to write
+    complete: bool  # from a closure of the whole ABox: they replace every individual's rows
+    errors: list[Inconsistency] = field(default_factory=list)
+
+
+def reason(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str],
+           others: dict[str, list[Triple]] | None = None, situation: list[Triple] | None = None,
+           fast: bool = True) -> Reasoned:
+    """INFERRED rows for the planned individuals (IRI -> triples), one value per single-valued
+    property. ``others``: every other asserted individual, when the knowledge base's last
+    closure was complete (their rows must be redone with these). ``situation``: the spatial
+    facts, when rules read the spatial properties (the complete path then closes them too).
+    ``fast``: the fast path may be tried (not when the situation will join the closure)."""
+    ctx = KBContext(store, tb)
+    if engine != "owlrl" and fast and situation is None:
+        batch = {**(others or {}), **plan}
+        found = entail_individuals(tb, _by_src(batch), ctx, implier(tb))
+        if found is not None:
+            return Reasoned(_rows(store, tb, batch, found, warnings), complete=False, errors=found.errors)
+    everything = {**(others if others is not None else asserted_individuals(store, set(plan))), **plan}
+    delta = [(s, p, o, ABOX_SRC) for triples in everything.values() for s, p, o in triples]
+    delta += [(s, p, o, ABOX_SRC) for s, p, o in situation or ()]
+    if engine == "owlrl":
+        found = _owlrl_entail(store, delta)
+    else:
+        ctx.prefetch(list(everything) + [s for s, _p, _o, _src in delta])
+        found = reasoner.entail(tb, delta, ctx)
+    return Reasoned(_rows(store, tb, everything, found, warnings), complete=True, errors=found.errors)
+
+
+def asserted_individuals(store: Backend, skip: set[str] = frozenset()) -> dict[str, list[Triple]]:  # type: ignore[assignment]
+    """Every asserted individual (IRI -> its asserted triples) but those in ``skip``."""
+    by_src: dict[str, list[Triple]] = defaultdict(list)
+    for _g, s, p, o, src in store.quads((G.ASSERTED,)):
+        by_src[src].append((s, p, o))
+    out: dict[str, list[Triple]] = {}
+    for src, triples in by_src.items():
+        x = next((s for s, _p, _o in triples if t.local_name(s) == src), None)
+        if x is not None and x not in skip:
+            out[x] = triples
+    return out
+
+
+def _by_src(individuals: dict[str, list[Triple]]) -> dict[str, list[Triple]]:
+    return {t.local_name(x): triples for x, triples in individuals.items()}
+
+
+def _owlrl_entail(store: Backend, delta: list[tuple[str, str, str, str]]) -> reasoner.Entailment:
+    """The reference: owlrl's full closure of the ontology files plus every asserted triple
+    (and the situation, when given), less what was given and what the ontology's own closure
+    holds. Its inconsistency reports become errors under the rule name "owlrl"."""
     import owlrl
     import rdflib
 
-    replaced = set(owner.values())
-    graph = onto.graph_of([(s, p, o) for g, s, p, o, src in store.quads((G.ONTOLOGY, G.ASSERTED))
-                           if g == G.ONTOLOGY or src not in replaced]
-                          + [(s, p, o) for s, p, o, _src in delta])
-    base = set(graph)
+    base_rows = [(s, p, o) for _g, s, p, o, _src in store.quads(ONTOLOGY_GRAPHS)]
+    graph = onto.graph_of([(s, p, o) for _g, s, p, o, _src in store.quads((G.ONTOLOGY,))] + [(s, p, o) for s, p, o, _ in delta])
+    known = set(base_rows) | {(s, p, o) for s, p, o, _ in delta}
     owlrl.DeductiveClosure(owlrl.OWLRL_Semantics).expand(graph)
     result = reasoner.Entailment()
+    error_nodes = set(graph.subjects(rdflib.RDF.type, rdflib.URIRef(t.ERRNS + "ErrorMessage")))
+    for node in error_nodes:
+        for m in graph.objects(node, rdflib.URIRef(t.ERRNS + "error")):
+            if "does not match its datatype" not in str(m):  # owlrl's bug: it rejects "0.0"^^xsd:double
+                result.errors.append(Inconsistency("owlrl", (), str(m).replace("{", "{{").replace("}", "}}")))
+    schema = _schema_terms(graph)
     for s, p, o in graph:
-        if (s, p, o) in base or isinstance(s, (rdflib.Literal, rdflib.BNode)) or (p == rdflib.OWL.sameAs and s == o):
+        if isinstance(s, (rdflib.Literal, rdflib.BNode)) or isinstance(p, rdflib.BNode) or (p == rdflib.OWL.sameAs and s == o) or s in schema:
             continue
         triple = (onto.to_nt(s), onto.to_nt(p), onto.to_nt(o))
-        if triple[0] in owner or triple[2] in owner:
-            result.triples[triple] = owner.get(triple[0]) or owner[triple[2]]
+        if triple not in known:
+            result.triples[triple] = ABOX_SRC
     return result
 
 
-def reason(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str]) -> list[tuple[int, str, str, str, str]]:
-    """INFERRED rows for the planned individuals, one value per single-valued property."""
-    owner: dict[str, str] = {}
-    delta = []
-    for x, triples in plan.items():
-        src = t.local_name(x)
-        for s, p, o in triples:
-            owner.setdefault(s, src)
-            delta.append((s, p, o, src))
-    replaced = set(owner.values())
-    if engine == "incremental" and reasoner.needs_full_closure(tb, [(s, p, o) for s, p, o, _ in delta]):
-        warnings.append("the ontology needs equality or property-chain reasoning for these objects: using owlrl's full closure")
-        engine = "owlrl"
-    if engine == "owlrl":
-        entailment = _owlrl_entail(store, delta, owner)
-    else:
-        context = KBContext(store, replaced, tb)
-        individuals: dict[str, list[Triple]] = defaultdict(list)
-        for s, p, o, src in delta:
-            individuals[src].append((s, p, o))
-        entailment = reasoner.entail_individuals(tb, individuals, context, implier(tb))
-    warnings.extend(entailment.errors)
+def _schema_terms(graph) -> set:
+    """Classes, properties, datatypes and the vocabulary's own terms: owlrl's closure of an ABox
+    also says things about them (a datatype's disjointness once a literal uses it), which are
+    not facts about individuals."""
+    import rdflib
+
+    vocab = (str(rdflib.RDF), str(rdflib.RDFS), str(rdflib.OWL), str(rdflib.XSD))
+    meta = {rdflib.OWL.Class, rdflib.RDFS.Class, rdflib.RDFS.Datatype, rdflib.OWL.Restriction, rdflib.RDF.Property,
+            rdflib.OWL.ObjectProperty, rdflib.OWL.DatatypeProperty, rdflib.OWL.AnnotationProperty, rdflib.OWL.Ontology}
+    terms = {s for s, _p, o in graph.triples((None, rdflib.RDF.type, None)) if o in meta}
+    return terms | {s for s in graph.subjects() if isinstance(s, rdflib.URIRef) and str(s).startswith(vocab)}
+
+
+def _rows(store: Backend, tb: TBox, individuals: dict[str, list[Triple]], found: reasoner.Entailment,
+          warnings: list[str]) -> list[Row]:
+    """The entailments as INFERRED rows: new ones only, literal subjects dropped (a literal's
+    sameAs is kept while chaining, not stored), one value per single-valued property."""
+    warnings.extend(e.message for e in found.errors)
     stored: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
-    for g, s, p, o in store.rows_for_subjects(list(owner)):
-        if g in (G.ONTOLOGY, G.CLOSURE):
+    for g, s, p, o in store.rows_for_subjects(list(individuals)):
+        if g in ONTOLOGY_GRAPHS:
             stored[s].append((g, p, o))
     existing = {(s, p, o) for s, rows in stored.items() for _g, p, o in rows}
-    inferred = {tr: src for tr, src in entailment.triples.items() if tr not in existing}
+    inferred = {tr: src for tr, src in found.triples.items() if tr not in existing and not t.is_literal(tr[0])}
     by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)
     for s, p, o in inferred:
         by_subject[s].append((p, o))
     rows = []
     closed: dict[frozenset[str], set[str]] = {}  # the reasoner left out implied types: resolution reads them all
-    for x, triples in plan.items():
+    for x, triples in individuals.items():
         rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings, closed))
     # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
-    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in plan)
-    return _most_specific_types(tb, plan, stored, owner, rows)
+    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in individuals)
+    owner = {s: t.local_name(x) for x, triples in individuals.items() for s, _p, _o in triples}
+    return _most_specific_types(tb, individuals, stored, owner, rows)
 
 
 def _most_specific_types(tb: TBox, plan: dict[str, list[Triple]], stored: dict[str, list[tuple[int, str, str]]],
@@ -194,9 +267,15 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
             entailed[p].add(o)
     winners, conflicts = resolve(tb, types, own, entailed)
     warnings.extend(f"{src}: {c}" for c in conflicts)
+    # A dropped value leaves with its copies on the property's super-properties (ex:weight
+    # above pmk:mass): readers see one value wherever they look.
+    dropped = {(q, v) for p, values in entailed.items() for v in values if v != winners.get(p) and v not in own.get(p, ())
+               for q in tb.superprops.get(p, ())}
+    kept = {(q, v) for p, v in winners.items() for q in tb.superprops.get(p, ())} | \
+        {(q, v) for p, values in own.items() for v in values for q in tb.superprops.get(p, ())}
     rows = []
     for p, o in mine:
-        if p not in tb.single_set:
+        if p not in tb.single_set and ((p, o) not in dropped or (p, o) in kept):
             rows.append((int(G.INFERRED), x, p, o, inferred[(x, p, o)]))
     # The mass in the object's current state: a filled object carries its content too; a
     # mass the scene gives is the total and wins.

@@ -34,6 +34,22 @@ CHAIN = f"<{_O}propertyChainAxiom>"
 HAS_KEY = f"<{_O}hasKey>"
 MAX_CARD = f"<{_O}maxCardinality>"
 MAX_QCARD = f"<{_O}maxQualifiedCardinality>"
+ON_CLASS = f"<{_O}onClass>"
+ON_DATARANGE = f"<{_O}onDataRange>"
+SAME_AS = f"<{_O}sameAs>"
+DIFFERENT = f"<{_O}differentFrom>"
+MEMBERS = f"<{_O}members>"
+DISTINCT_MEMBERS = f"<{_O}distinctMembers>"
+PROP_DISJOINT = f"<{_O}propertyDisjointWith>"
+SOURCE_IND = f"<{_O}sourceIndividual>"
+ASSERTION_PROP = f"<{_O}assertionProperty>"
+TARGET_IND = f"<{_O}targetIndividual>"
+TARGET_VALUE = f"<{_O}targetValue>"
+ALL_DISJOINT_CLASSES = f"<{_O}AllDisjointClasses>"
+ALL_DISJOINT_PROPS = f"<{_O}AllDisjointProperties>"
+ALL_DIFFERENT = f"<{_O}AllDifferent>"
+IRREFLEXIVE = f"<{_O}IrreflexiveProperty>"
+ASYMMETRIC = f"<{_O}AsymmetricProperty>"
 FIRST = f"<{t.RDF}first>"
 REST = f"<{t.RDF}rest>"
 NIL = f"<{t.RDF}nil>"
@@ -58,10 +74,25 @@ class TBox:
     transitive: list[str] = field(default_factory=list)
     domain: dict[str, list[str]] = field(default_factory=dict)
     range: dict[str, list[str]] = field(default_factory=dict)
-    disjoint: dict[str, list[str]] = field(default_factory=dict)
-    # properties whose use fires a rule the incremental engine leaves to owlrl (equality,
-    # property chains, keys, max cardinality)
+    disjoint: dict[str, list[str]] = field(default_factory=dict)       # cax-dw, cax-adc
+    complement: dict[str, list[str]] = field(default_factory=dict)     # cls-com, both ways
+    # properties whose triples of two different individuals can meet in a rule at a shared node
+    # (functional, inverse-functional, key, chain and max-cardinality properties)
     equality: list[str] = field(default_factory=list)
+    functional: list[str] = field(default_factory=list)                # prp-fp
+    inv_functional: list[str] = field(default_factory=list)            # prp-ifp
+    keys: dict[str, list[list[str]]] = field(default_factory=dict)     # C -> its keys (prp-key)
+    chains: list[list[object]] = field(default_factory=list)           # [q, [p1..pn]] (prp-spo2)
+    max_card: dict[str, list[object]] = field(default_factory=dict)    # R -> [p, 0|1, class or ""] (cls-maxc, cls-maxqc)
+    irreflexive: list[str] = field(default_factory=list)               # prp-irp
+    asymmetric: list[str] = field(default_factory=list)                # prp-asyp
+    prop_disjoint: dict[str, list[str]] = field(default_factory=dict)  # prp-pdw, prp-adp
+    negative: list[list[str]] = field(default_factory=list)            # [x, p, y] (prp-npa1/2)
+    different: dict[str, list[str]] = field(default_factory=dict)      # eq-diff2/3 (owl:AllDifferent)
+    same_nodes: list[str] = field(default_factory=list)                # nodes the ontology states owl:sameAs of
+    literal_types: dict[str, list[str]] = field(default_factory=dict)  # datatype -> the datatypes its literals have
+    datatype_disjoint: list[list[str]] = field(default_factory=list)   # pairs of disjoint datatypes
+    kb_mentioned: list[str] = field(default_factory=list)              # scene-namespace nodes the ontology names
     single_valued: list[str] = field(default_factory=list)
     declared_by: dict[str, list[str]] = field(default_factory=dict)    # hasValue R -> classes with C subClassOf R stated
     classes: list[str] = field(default_factory=list)
@@ -93,6 +124,36 @@ class TBox:
         self.transitive_set = set(self.transitive)
         self.single_set = set(self.single_valued)
         self.equality_set = set(self.equality)
+        self.functional_set = set(self.functional)
+        self.inv_functional_set = set(self.inv_functional)
+        self.irreflexive_set = set(self.irreflexive)
+        self.asymmetric_set = set(self.asymmetric)
+        self.same_set = set(self.same_nodes)
+        self.kb_mentioned_set = set(self.kb_mentioned)
+        self.datatype_disjoint_set = {frozenset(pair) for pair in self.datatype_disjoint}
+        self.negative_set = {tuple(x) for x in self.negative}
+        self.negative_props = {p for _x, p, _y in self.negative}
+        self.keys_by_p: dict[str, list[tuple[str, list[str]]]] = defaultdict(list)
+        for c, keys in self.keys.items():
+            for key in keys:
+                for p in set(key):
+                    self.keys_by_p[p].append((c, key))
+        self.chain_links: dict[str, list[tuple[str, list[str], int]]] = defaultdict(list)
+        for q, links in self.chains:  # type: ignore[misc]
+            for i, p in enumerate(links):  # type: ignore[arg-type]
+                self.chain_links[p].append((q, links, i))  # type: ignore[arg-type]
+        self.max_by_p: dict[str, list[str]] = defaultdict(list)
+        self.max_by_class: dict[str, list[str]] = defaultdict(list)  # qualifying class -> restrictions
+        for r, (p, _n, c) in self.max_card.items():
+            self.max_by_p[p].append(r)  # type: ignore[index]
+            if c:
+                self.max_by_class[c].append(r)  # type: ignore[index]
+        # properties some rule reads beyond copying a triple to a super-property or inverse
+        self.read_props = (set(self.domain) | set(self.range) | self.transitive_set | self.equality_set
+                           | self.hv_props | set(self.some_by_p) | set(self.every_by_p) | self.irreflexive_set
+                           | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props)
+        # the datatypes a someValuesFrom filler can be (cls-svf1 on literals)
+        self.datatypes = set(self.literal_types) | {d for ds in self.literal_types.values() for d in ds}
         self.super_sets = {c: set(s) for c, s in self.supers.items()}
 
     def to_json(self) -> dict[str, object]:
@@ -144,6 +205,10 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     rng: dict[str, set[str]] = defaultdict(set)
     disjoint: dict[str, set[str]] = defaultdict(set)
     equality: set[str] = set()
+    complement: dict[str, set[str]] = defaultdict(set)
+    pdw: dict[str, set[str]] = defaultdict(set)
+    different: dict[str, set[str]] = defaultdict(set)
+    same_nodes: set[str] = set()
     for s, p, o in triples:
         if p == SUBCLASS:
             supers[s].add(o)
@@ -160,14 +225,36 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
         elif p == DISJOINT:
             disjoint[s].add(o)
             disjoint[o].add(s)
+        elif p == COMPLEMENT:
+            complement[s].add(o)
+            complement[o].add(s)
+        elif p == PROP_DISJOINT:
+            pdw[s].add(o)
+            pdw[o].add(s)
         elif p == INTERSECTION:
             tb.intersections[s] = rdf_list(o)
-        elif p in (CHAIN, HAS_KEY):
-            # prp-spo2 and prp-key fire on the use of the listed properties
-            equality.update(rdf_list(o))
+        elif p == CHAIN:
+            links = rdf_list(o)
+            tb.chains.append([s, links])
+            equality.update(links)
+        elif p == HAS_KEY:
+            key = rdf_list(o)
+            tb.keys.setdefault(s, []).append(key)
+            equality.update(key)
+        elif p == SAME_AS and s != o and not t.is_literal(s):
+            same_nodes.update((s, o))
         elif p == SINGLE_VALUED and t.value(o) is True:
             tb.single_valued.append(s)
     for r, props in by_sp.items():
+        kinds = types.get(r, set())
+        members = rdf_list(props[MEMBERS][0]) if MEMBERS in props else rdf_list(props[DISTINCT_MEMBERS][0]) if DISTINCT_MEMBERS in props else []
+        for a in members:  # cax-adc, prp-adp, eq-diff2/3: every pair of the list
+            for b in members:
+                if a != b:
+                    (disjoint if ALL_DISJOINT_CLASSES in kinds else pdw if ALL_DISJOINT_PROPS in kinds else different)[a].add(b)
+        if SOURCE_IND in props and ASSERTION_PROP in props and (TARGET_IND in props or TARGET_VALUE in props):
+            target = (props.get(TARGET_IND) or props[TARGET_VALUE])[0]
+            tb.negative.append([props[SOURCE_IND][0], props[ASSERTION_PROP][0], target])
         prop = props.get(ON_PROPERTY, [None])[0]
         if prop is None:
             continue
@@ -177,17 +264,32 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             tb.some[r] = [prop, props[SOME][0]]
         if ALL in props:
             tb.every[r] = [prop, props[ALL][0]]
-        if MAX_CARD in props or MAX_QCARD in props:
-            equality.add(prop)
+        for card in (MAX_CARD, MAX_QCARD):
+            n = t.value(props[card][0]) if card in props else None
+            if n in (0, 1):  # OWL 2 RL has rules for these two only
+                filler = (props.get(ON_CLASS) or props.get(ON_DATARANGE) or [""])[0] if card == MAX_QCARD else ""
+                tb.max_card[r] = [prop, n, "" if filler == t.THING else filler]
+                equality.add(prop)
     for s, kinds in types.items():
         if SYMMETRIC in kinds:
             tb.symmetric.append(s)
         if TRANSITIVE in kinds:
             tb.transitive.append(s)
-        if FUNCTIONAL in kinds or INV_FUNCTIONAL in kinds:
+        if IRREFLEXIVE in kinds:
+            tb.irreflexive.append(s)
+        if ASYMMETRIC in kinds:
+            tb.asymmetric.append(s)
+        if FUNCTIONAL in kinds:
+            tb.functional.append(s)
+            equality.add(s)
+        if INV_FUNCTIONAL in kinds:
+            tb.inv_functional.append(s)
             equality.add(s)
         if OWL_CLASS in kinds and t.is_iri(s):
             tb.classes.append(s)
+    tb.literal_types, tb.datatype_disjoint = _literal_types()
+    scene = f"<{t.KB}"
+    tb.kb_mentioned = sorted({n for tr in triples for n in (tr[0], tr[2]) if n.startswith(scene)})
     for s, p, o in source:
         if p == SUBCLASS and o in tb.has_value and t.is_iri(s):
             tb.declared_by.setdefault(o, []).append(s)
@@ -200,6 +302,14 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     tb.domain = {p: sorted(v) for p, v in domain.items()}
     tb.range = {p: sorted(v) for p, v in rng.items()}
     tb.disjoint = {c: sorted(v) for c, v in disjoint.items()}
+    tb.complement = {c: sorted(v) for c, v in complement.items()}
+    tb.prop_disjoint = {p: sorted(v) for p, v in pdw.items()}
+    tb.different = {x: sorted(v) for x, v in different.items()}
+    tb.same_nodes = sorted(same_nodes)
+    tb.negative.sort()
+    tb.chains.sort()
+    for name in ("functional", "inv_functional", "irreflexive", "asymmetric"):
+        getattr(tb, name).sort()
     tb.equality = sorted(equality)
     tb.single_valued.sort()
     tb.symmetric.sort()
@@ -207,6 +317,19 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     tb.classes.sort()
     tb.index()
     return tb
+
+
+def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
+    """The datatypes a literal of each datatype belongs to (rules dt-type2 and owlrl's datatype
+    subsumptions: an xsd:int is also an xsd:long, xsd:integer, xsd:decimal), and the disjoint
+    datatypes (two literals entailed the same across them are an inconsistency), read from
+    owlrl so that pmk gives its answers. Plain literals have no datatype, as in owlrl, and
+    nothing is an rdfs:Literal."""
+    from owlrl.AxiomaticTriples import OWLRL_Datatypes_Disjointness
+    from owlrl.XsdDatatypes import OWL_Datatype_Subsumptions, OWL_RL_Datatypes
+
+    types = {f"<{dt}>": sorted({f"<{dt}>"} | {f"<{d}>" for d in OWL_Datatype_Subsumptions.get(dt, ())}) for dt in OWL_RL_Datatypes}
+    return types, sorted([f"<{a}>", f"<{b}>"] for a, _p, b in OWLRL_Datatypes_Disjointness)
 
 
 def load_tbox(store: Backend) -> TBox:

@@ -11,26 +11,34 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from pmk_cli.reasoning.individuals import KBContext
 from pmk_cli.situation.layout import boxes, rects
 from pmk_cli.situation.relations import (
     DEFAULT_EPS,
+    RELATIONS,
     aabbs,
     occupancy,
     pairs_against,
     pairs_of,
 )
 from pmk_cli.storage import terms as t
-from pmk_cli.storage.protocol import SITUATION_SRC, Backend, G
+from pmk_cli.storage.protocol import Backend, G
 
 if TYPE_CHECKING:  # the reasoner is the write path's: not imported by a read
-    from pmk_cli.reasoning.engine import Context
     from pmk_cli.reasoning.tbox import TBox
 
 INCREMENTAL_SHARE = 0.25  # recompute only the changed boxes when they are at most this share of all
 
 
-def store_situation(store: Backend, tb: TBox, context: Context, eps: float = DEFAULT_EPS,
+def read_by_rules(tb: TBox) -> bool:
+    """Whether a rule beyond sub-property, inverse and symmetry reads a spatial property (a
+    chain over pmk:on, OnBox = on some Box, a functional pmk:on...): then the situation's facts
+    join the individuals' closure (the complete path), not only their packed expansion."""
+    from pmk_cli.reasoning.engine import property_expansion
+
+    return any(property_expansion(tb, t.pmk(name)) is None for name in (*RELATIONS, "occupies"))
+
+
+def store_situation(store: Backend, tb: TBox, eps: float = DEFAULT_EPS,
                     changed: set[str] | None = None, max_distance: float | None = None) -> int:
     """Compute the situation from every box and region, with its entailments, and store both
     packed (see :mod:`pmk_cli.storage.packed`). With ``changed`` (the IRIs just asserted or retracted), and the
@@ -55,16 +63,15 @@ def store_situation(store: Backend, tb: TBox, context: Context, eps: float = DEF
         box_terms = [iris[b.id] for b in objs]
         lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
         pairs = pairs_of(lo, hi, eps, max_distance)
-    return _store_whole(store, tb, context, box_terms, lo, hi, pairs, eps, iris, max_distance)
+    return _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
 
 
-def _store_whole(store: Backend, tb: TBox, context: Context, box_terms: list[str], lo, hi, pairs, eps: float,
+def _store_whole(store: Backend, tb: TBox, box_terms: list[str], lo, hi, pairs, eps: float,
                  iris: dict[str, str], max_distance: float | None) -> int:
     """Write both parts whole (no delta): the relation ``pairs`` of the boxes, their occupancy
-    and the entailments."""
+    and their entailments by property expansion (none when rules read the spatial properties:
+    the write path's complete closure then has them, see :func:`read_by_rules`)."""
     import numpy as np
-
-    from pmk_cli.reasoning.engine import entail
 
     store.set_boxes(box_terms, np.concatenate([lo, hi], axis=1).astype("<f8").tobytes())
     ids = [t.local_name(x) for x in box_terms]
@@ -73,13 +80,7 @@ def _store_whole(store: Backend, tb: TBox, context: Context, box_terms: list[str
     terms = _Terms(box_terms)  # a box's term id is its index
     blocks = {terms.id(t.pmk(name)): (i, j) for name, (i, j) in pairs.items()}
     _add_occupancy(blocks, terms, occupied, ids, np.arange(len(box_terms)), iris)
-    derived = _expanded(tb, terms, blocks)
-    if derived is None:  # an ontology with rules on the spatial properties beyond sub-property and inverse
-        delta = [(terms[s], terms[p], terms[o], SITUATION_SRC)
-                 for p, (i, j) in blocks.items() for s, o in zip(i.tolist(), j.tolist())]
-        found = np.array([(terms.id(s), terms.id(p), terms.id(o)) for s, p, o in entail(tb, delta, context).triples],
-                         dtype=np.int64).reshape(-1, 3)
-        derived = [(found[:, 0], found[:, 1], found[:, 2])]
+    derived = _expanded(tb, terms, blocks) or []
     computed, entailed = _computed_and_entailed(terms, blocks, derived)
     store.set_situation(G.SITUATION, terms, _pack(terms, computed))
     store.set_situation(G.INFERRED, terms, _pack(terms, entailed))
@@ -307,5 +308,4 @@ def update_situation(store: Backend, tb: TBox, changed: set[str] | None = None, 
         settings["max_distance"] = max_distance
         store.set_meta("settings", settings)
         changed = None  # every pair may be in or out now
-    return store_situation(store, tb, KBContext(store, {SITUATION_SRC}, tb), changed=changed,
-                           max_distance=settings.get("max_distance"))
+    return store_situation(store, tb, changed=changed, max_distance=settings.get("max_distance"))

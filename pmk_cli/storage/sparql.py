@@ -23,21 +23,31 @@ def _nquads(store: Backend, named: bool = True) -> str:
     """The KB as N-Quads: the union graph (one value per single-valued property) and, when
     ``named``, every named graph too. The union is loaded as the default graph, not computed
     by the engine, because it must hide the class defaults an instance's own value replaced."""
-    single = set(store.meta("single_valued", []))
+    rows = _with_implied_types(list(store.all_rows()))
+    union = f"<{UNION}> ."
+    lines = [f"{s} {p} {o} {union}" for s, p, o in _union(store, rows)]
+    if named:
+        iris = {int(g): f"<{GRAPH_IRI[g]}> ." for g in G}
+        lines.extend(f"{s} {p} {o} {iris[g]}" for g, s, p, o in rows)
+    return "\n".join(lines)
+
+
+def union_triples(store: Backend) -> set[tuple[str, str, str]]:
+    """What the knowledge base says, as SPARQL's default graph has it: every graph, the
+    implied types, one value per single-valued property (the value every command shows)."""
+    return set(_union(store, _with_implied_types(list(store.all_rows()))))
+
+
+def _union(store: Backend, rows: list[tuple[int, str, str, str]]) -> list[tuple[str, str, str]]:
+    single = set(store.meta("single_valued", []))  # type: ignore[arg-type]
     rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
     best: dict[tuple[str, str], int] = {}
-    rows = _with_implied_types(list(store.all_rows()))
     for g, s, p, o in rows:
         if p in single:
             key, r = (s, p), rank[g]
             if r < best.get(key, 99):
                 best[key] = r
-    union = f"<{UNION}> ."
-    lines = [f"{s} {p} {o} {union}" for g, s, p, o in rows if p not in single or rank[g] == best[(s, p)]]
-    if named:
-        iris = {int(g): f"<{GRAPH_IRI[g]}> ." for g in G}
-        lines.extend(f"{s} {p} {o} {iris[g]}" for g, s, p, o in rows)
-    return "\n".join(lines)
+    return [(s, p, o) for g, s, p, o in rows if p not in single or rank[g] == best[(s, p)]]
 
 
 def _with_implied_types(rows: list[tuple[int, str, str, str]]) -> list[tuple[int, str, str, str]]:

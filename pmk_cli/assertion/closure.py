@@ -1,0 +1,50 @@
+"""The write path's reasoning step, the same for `pmk assert`, `pmk retract` and `pmk kb
+import`: the individuals' entailments (fast path, or the complete closure when the knowledge
+base needs it), their rows written, the situation recomputed, and, when rules read the spatial
+properties, the situation closed in with the individuals. Inside the caller's transaction."""
+
+from __future__ import annotations
+
+from pmk_cli.errors import InconsistentError
+from pmk_cli.reasoning.individuals import ABOX_SRC, asserted_individuals, reason
+from pmk_cli.reasoning.tbox import TBox
+from pmk_cli.situation.stored import KEEP, read_by_rules, update_situation
+from pmk_cli.storage.protocol import SITUATION_SRC, Backend, G
+
+Triple = tuple[str, str, str]
+
+
+def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str],
+          changed: set[str] | None, max_distance: object = KEEP, refuse_inconsistent: bool = False) -> int:
+    """Reason over ``plan`` (IRI -> asserted triples; their old INFERRED rows are gone and
+    their ASSERTED rows written) and write the INFERRED rows, then the situation. ``changed``: the IRIs whose boxes may differ (None: all). Returns the number of
+    spatial facts."""
+    state = dict(store.meta("reasoning", {}) or {})  # type: ignore[call-overload]
+    spatial = read_by_rules(tb)
+    # a KB whose last closure was complete redoes every individual: they may interact
+    others = asserted_individuals(store, set(plan)) if state.get("complete") or spatial or engine == "owlrl" else None
+    reasoned = reason(store, tb, plan, engine, warnings, others=others, fast=not spatial)
+    errors = list(reasoned.errors)
+    if reasoned.complete or others is not None:
+        _clear_inferred(store)
+    store.insert(reasoned.rows)
+    facts = update_situation(store, tb, changed, max_distance)
+    if reasoned.complete and spatial:  # the situation joins the closure
+        everything = asserted_individuals(store)
+        situation = store.situation_triples(G.SITUATION)
+        again = reason(store, tb, {}, engine, [], others=everything, situation=situation, fast=False)
+        _clear_inferred(store)
+        store.insert(again.rows)
+        warnings.extend(e.message for e in again.errors if e not in errors)
+        errors = list(dict.fromkeys([*errors, *again.errors]))
+    store.set_meta("reasoning", {"complete": reasoned.complete, "engine": engine, "inconsistencies": [e.message for e in errors]})
+    if errors and refuse_inconsistent:
+        raise InconsistentError(f"refused: the knowledge base would be inconsistent ({len(errors)} rule violation"
+                                f"{'s' if len(errors) != 1 else ''}), nothing was changed:\n" + "\n".join(f"  - {e.message}" for e in errors),
+                                hint="fix the scene or the ontology, or assert without --refuse-inconsistent to keep the facts and see the warnings")
+    return facts
+
+
+def _clear_inferred(store: Backend) -> None:
+    """Every individual's INFERRED rows, and a complete closure's (the situation's packed part stays)."""
+    store.delete_src(G.INFERRED, [src for src in store.sources(G.INFERRED) if src != SITUATION_SRC] + [ABOX_SRC])

@@ -1,0 +1,164 @@
+"""Differential tests: pmk's OWL 2 RL engine against rdflib + owlrl on the same input.
+
+- The engine alone: random small ontologies from every rule family (tests/owl_families.py),
+  random ABoxes; pmk's closure (the ontology's owlrl closure as context, the ABox entailed by
+  pmk's rules, and the fast path when it answers) equals owlrl's closure of ontology + ABox.
+- The knowledge base: random scenes and sequences of assert / move / re-class / retract through
+  the real write path, compared after every step (tests/owl_reference.py).
+
+Every disagreement these ever found is pinned below as a named test.
+"""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import HealthCheck, given, settings
+from owl_families import EX, HEAD, aboxes, ontologies
+from owl_reference import owlrl_closure, project
+
+from pmk_cli.reasoning import ontology as onto
+from pmk_cli.reasoning.engine import MemoryContext, entail
+from pmk_cli.reasoning.shapes import entail_individuals
+from pmk_cli.storage import terms as t
+
+EXAMPLES = int(os.environ.get("PMK_DIFF_EXAMPLES", "60"))
+INDIVIDUALS = {f"<{EX}i{k}>" for k in range(3)}
+
+
+def _triples(turtle: str) -> list[tuple[str, str, str]]:
+    import rdflib
+
+    graph = rdflib.Graph()
+    graph.parse(data=turtle, format="turtle")
+    return [(onto.to_nt(s), onto.to_nt(p), onto.to_nt(o)) for s, p, o in graph]
+
+
+def _abox_turtle(facts) -> str:
+    return HEAD + "\n".join(f"{s} {p} {o} ." for s, p, o in facts) + "\n"
+
+
+def engine_differences(ontology: str, facts) -> dict[str, object]:
+    """What pmk's engine and owlrl disagree on for this ontology and ABox (empty: nothing)."""
+    source = _triples(ontology)
+    abox = _triples(_abox_turtle(facts)) if facts else []
+    closure = onto.materialise({"user": source})
+    tb = closure.tbox
+    base = set(source) | set(closure.inferred)
+    ctx = MemoryContext(base, tb)
+    found = entail(tb, [(s, p, o, "x") for s, p, o in abox], ctx)
+    ours = base | set(abox) | set(found.triples)
+    theirs, their_errors = owlrl_closure(source + abox)
+    subjects = INDIVIDUALS
+    out: dict[str, object] = {}
+    mine, reference = project(ours, subjects), project(theirs, subjects)
+    if mine != reference:
+        out["pmk only"] = sorted(mine - reference)
+        out["owlrl only"] = sorted(reference - mine)
+    if bool(found.errors or closure.errors) != bool(their_errors):
+        out["inconsistent"] = {"pmk": [e.message for e in found.errors] + closure.errors, "owlrl": their_errors}
+    by_src: dict[str, list] = {}
+    for s, p, o in abox:
+        by_src.setdefault(t.local_name(s), []).append((s, p, o))
+    fast = entail_individuals(tb, by_src, ctx)
+    if fast is not None and project(base | set(abox) | set(fast.triples), subjects) != reference:
+        out["fast path"] = sorted(project(base | set(abox) | set(fast.triples), subjects) ^ reference)
+    return out
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(ontologies(), aboxes())
+def test_the_engine_gives_owlrl_closure(ontology, facts):
+    assert engine_differences(ontology, facts) == {}
+
+
+EQUALITY = ("characteristic", "key", "max", "chain", "same-different", "has-value", "inverse", "sub-property",
+            "some", "domain-range", "ontology-abox")
+
+
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(ontologies(EQUALITY, min_size=3, max_size=8), aboxes(min_size=5, max_size=14))
+def test_the_engine_gives_owlrl_closure_with_equality(ontology, facts):
+    """The equality families need denser ABoxes to fire: two values of one functional
+    property, two members of a keyed class with alike values."""
+    assert engine_differences(ontology, facts) == {}
+
+
+# ---- pinned: what the differential test found, and issue 14's reproductions ----------------
+
+def _same(ontology: str, facts) -> None:
+    assert engine_differences(HEAD + ontology, facts) == {}
+
+
+def test_functional_property_filled_by_two_class_defaults():
+    """Issue 14, 1: two hasValue defaults of a functional property make their values the same."""
+    _same("ex:p0 a owl:FunctionalProperty . ex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:hasValue ex:i0 ] .\n"
+          "ex:C1 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:hasValue ex:i1 ] .\n", [("kb:a0", "a", "ex:C0"), ("kb:a0", "a", "ex:C1")])
+
+
+def test_a_chain_over_a_defaulted_property_and_an_ontology_fact():
+    _same("ex:p2 owl:propertyChainAxiom ( ex:p0 ex:p1 ) . ex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:hasValue ex:i0 ] .\n"
+          "ex:i0 ex:p1 ex:i1 .\n", [("kb:a0", "a", "ex:C0")])
+
+
+def test_same_as_stated_in_the_ontology_about_a_scene_individual():
+    """Issue 14, 2."""
+    _same("kb:a0 owl:sameAs ex:i0 . ex:i0 a ex:C0 . ex:i0 ex:p0 ex:i1 .\n", [("kb:a0", "a", "ex:C1"), ("kb:a1", "ex:p1", "kb:a0")])
+
+
+def test_keys_merge_two_scene_individuals():
+    _same("ex:C0 owl:hasKey ( ex:d0 ex:kd ) . ex:C0 rdfs:subClassOf [ owl:onProperty ex:kd ; owl:hasValue ex:kv ] .\n",
+          [("kb:a0", "a", "ex:C0"), ("kb:a1", "a", "ex:C0"), ("kb:a0", "ex:d0", '"1"^^xsd:integer'),
+           ("kb:a1", "ex:d0", '"1"^^xsd:integer'), ("kb:a1", "ex:p0", "ex:i0")])
+
+
+def test_max_qualified_cardinality_one():
+    _same('ex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:maxQualifiedCardinality "1"^^xsd:nonNegativeInteger ; owl:onClass ex:C1 ] .\n',
+          [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:p0", "kb:a1"), ("kb:a0", "ex:p0", "kb:a2"), ("kb:a1", "a", "ex:C1"),
+           ("kb:a2", "a", "ex:C1"), ("kb:a2", "ex:p1", "ex:i0")])
+
+
+def test_some_values_from_a_datatype():
+    """Issue 14, 7: an xsd:int is an xsd:integer and an xsd:decimal; a plain string is none."""
+    _same("ex:C0 owl:equivalentClass [ owl:onProperty ex:d0 ; owl:someValuesFrom xsd:integer ] .\n"
+          "ex:C1 owl:equivalentClass [ owl:onProperty ex:d0 ; owl:someValuesFrom xsd:decimal ] .\n",
+          [("kb:a0", "ex:d0", '"7"^^xsd:int'), ("kb:a1", "ex:d0", '"2.5"^^xsd:double'), ("kb:a2", "ex:d0", '"x"')])
+
+
+INCONSISTENT = {
+    "all-disjoint": ("[] a owl:AllDisjointClasses ; owl:members ( ex:C0 ex:C1 ex:C2 ) .", [("kb:a0", "a", "ex:C0"), ("kb:a0", "a", "ex:C2")]),
+    "complement": ("ex:C0 owl:complementOf ex:C1 .", [("kb:a0", "a", "ex:C0"), ("kb:a0", "a", "ex:C1")]),
+    "irreflexive": ("ex:p0 a owl:IrreflexiveProperty .", [("kb:a0", "ex:p0", "kb:a0")]),
+    "asymmetric": ("ex:p0 a owl:AsymmetricProperty .", [("kb:a0", "ex:p0", "kb:a1"), ("kb:a1", "ex:p0", "kb:a0")]),
+    "property-disjoint": ("ex:p0 owl:propertyDisjointWith ex:p1 .", [("kb:a0", "ex:p0", "kb:a1"), ("kb:a0", "ex:p1", "kb:a1")]),
+    "negative": ("[] a owl:NegativePropertyAssertion ; owl:sourceIndividual kb:a0 ; owl:assertionProperty ex:p0 ; owl:targetIndividual ex:i0 .",
+                 [("kb:a0", "ex:p0", "ex:i0")]),
+    "max-zero": ('ex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:maxCardinality "0"^^xsd:nonNegativeInteger ] .',
+                 [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:p0", "ex:i0")]),
+    "same-and-different": ("ex:p0 a owl:FunctionalProperty . kb:a1 owl:differentFrom kb:a2 .",
+                           [("kb:a0", "ex:p0", "kb:a1"), ("kb:a0", "ex:p0", "kb:a2")]),
+}
+
+
+def test_all_different_is_checked_for_every_pair():
+    """owlrl's eq-diff2 skips the list's last member (so a two-member AllDifferent is never
+    checked): pmk checks every pair, as the W3C rule says."""
+    source = _triples(HEAD + "ex:p0 a owl:FunctionalProperty . [] a owl:AllDifferent ; owl:members ( kb:a1 kb:a2 ) .\n")
+    closure = onto.materialise({"user": source})
+    abox = _triples(_abox_turtle([("kb:a0", "ex:p0", "kb:a1"), ("kb:a0", "ex:p0", "kb:a2")]))
+    found = entail(closure.tbox, [(s, p, o, "x") for s, p, o in abox], MemoryContext(set(source) | set(closure.inferred), closure.tbox))
+    assert [e.rule for e in found.errors] == ["eq-diff2"]
+    assert owlrl_closure(source + abox)[1] == []  # owlrl's miss
+
+
+def test_inconsistencies_are_found_as_owlrl_finds_them():
+    """Issue 14, 8: each is reported by pmk's engine, with its rule, and by owlrl."""
+    for name, (axioms, facts) in INCONSISTENT.items():
+        source = _triples(HEAD + axioms + "\n")
+        closure = onto.materialise({"user": source})
+        found = entail(closure.tbox, [(s, p, o, "x") for s, p, o in _triples(_abox_turtle(facts))],
+                       MemoryContext(set(source) | set(closure.inferred), closure.tbox))
+        _theirs, their_errors = owlrl_closure(source + _triples(_abox_turtle(facts)))
+        assert found.errors and their_errors, name
+        assert all(e.message.split(":")[0] in {"cax-dw", "cls-com", "prp-irp", "prp-asyp", "prp-pdw", "prp-npa",
+                                               "cls-maxc1", "eq-diff1"} for e in found.errors), name
