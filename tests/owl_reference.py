@@ -87,10 +87,13 @@ def differences(kb, subjects: set[str] | None = None) -> dict[str, object]:
     class (documented); any of owlrl's values passes, and none may be missing or extra."""
     ours, single, our_errors = kb_view(kb)
     theirs, their_errors = owlrl_closure(kb_input(kb))
+    # a value dropped for a single-valued property is dropped from its super-properties too
+    supers = {o for s, p, o in ours if p == f"<{t.RDFS}subPropertyOf>" and s in single and o not in single}
     subjects = (subjects or set()) | scene_subjects(kb)
     ours, theirs = project(ours, subjects), project(theirs, subjects)
-    plain_ours = {tr for tr in ours if tr[1] not in single}
-    plain_theirs = {tr for tr in theirs if tr[1] not in single}
+    resolved = single | supers
+    plain_ours = {tr for tr in ours if tr[1] not in resolved}
+    plain_theirs = {tr for tr in theirs if tr[1] not in resolved}
     values_ours, values_theirs = defaultdict(set), defaultdict(set)
     for s, p, o in ours - plain_ours:
         values_ours[(s, p)].add(o)
@@ -101,10 +104,22 @@ def differences(kb, subjects: set[str] | None = None) -> dict[str, object]:
         out["pmk only"] = sorted(plain_ours - plain_theirs)
     if plain_theirs - plain_ours:
         out["owlrl only"] = sorted(plain_theirs - plain_ours)
+    filled = {s for s, p, o in ours if p == t.pmk("filled") and t.value(o) is True}
     bad = sorted(k for k in set(values_ours) | set(values_theirs)
-                 if len(values_ours.get(k, ())) != 1 or not values_ours[k] <= values_theirs.get(k, set()))
+                 if not values_ours.get(k) or (k[1] in single and len(values_ours[k]) != 1)
+                 or not (values_ours[k] <= values_theirs.get(k, set()) or _filled_mass(k, filled, values_ours, values_theirs)))
     if bad:
         out["single-valued"] = [(k, sorted(values_ours.get(k, ())), sorted(values_theirs.get(k, ()))) for k in bad]
     if bool(our_errors) != bool(their_errors):
         out["inconsistent"] = {"pmk": our_errors, "owlrl": their_errors}
     return out
+
+
+def _filled_mass(key, filled: set[str], ours, theirs) -> bool:
+    """pmk's mass of a filled object is its class's mass plus its content's (documented): a
+    sum of owlrl's values, not one of them."""
+    s, p = key
+    if p != t.pmk("mass") or s not in filled or len(ours[key]) != 1:
+        return False
+    total = t.number(next(iter(ours[key])))
+    return any(abs(t.number(m) + t.number(c) - total) < 1e-9 for m in theirs.get(key, ()) for c in theirs.get((s, t.pmk("contentMass")), ()))

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pmk_cli.errors import InconsistentError
 from pmk_cli.reasoning.individuals import ABOX_SRC, asserted_individuals, reason
+from pmk_cli.reasoning.rules import SAME
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.situation.stored import KEEP, read_by_rules, update_situation
 from pmk_cli.storage.protocol import SITUATION_SRC, Backend, G
@@ -20,7 +21,9 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     their ASSERTED rows written) and write the INFERRED rows, then the situation. ``changed``: the IRIs whose boxes may differ (None: all). Returns the number of
     spatial facts."""
     state = dict(store.meta("reasoning", {}) or {})  # type: ignore[call-overload]
-    spatial = read_by_rules(tb)
+    # the situation joins the closure when rules read the spatial properties, or when a
+    # sameAs may copy a box's facts to its equals
+    spatial = read_by_rules(tb) or bool(tb.same_nodes)
     # a KB whose last closure was complete redoes every individual: they may interact
     others = asserted_individuals(store, set(plan)) if state.get("complete") or spatial or engine == "owlrl" else None
     reasoned = reason(store, tb, plan, engine, warnings, others=others, fast=not spatial)
@@ -29,7 +32,7 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
         _clear_inferred(store)
     store.insert(reasoned.rows)
     facts = update_situation(store, tb, changed, max_distance)
-    if reasoned.complete and spatial:  # the situation joins the closure
+    if reasoned.complete and (spatial or any(row[2] == SAME for row in reasoned.rows)):  # the situation joins the closure
         everything = asserted_individuals(store)
         situation = store.situation_triples(G.SITUATION)
         again = reason(store, tb, {}, engine, [], others=everything, situation=situation, fast=False)

@@ -39,7 +39,7 @@ def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Cont
     the delta triple it was derived from (first come); and the inconsistencies found."""
     ctx = context or Context()
     result = Entailment()
-    f = Facts(ctx)
+    f = Facts(ctx, tbox)
     given: set[Triple] = set()
     queue: list[tuple[Triple, str]] = []
     src = ""

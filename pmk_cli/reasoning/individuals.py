@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.reasoning import engine as reasoner
 from pmk_cli.reasoning import ontology as onto
-from pmk_cli.reasoning.rules import Inconsistency
+from pmk_cli.reasoning.rules import SAME, Inconsistency
 from pmk_cli.reasoning.shapes import entail_individuals
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.reasoning.values import resolve
@@ -198,12 +198,14 @@ def _rows(store: Backend, tb: TBox, individuals: dict[str, list[Triple]], found:
     by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)
     for s, p, o in inferred:
         by_subject[s].append((p, o))
-    rows = []
+    rows: list[Row] = []
     closed: dict[frozenset[str], set[str]] = {}  # the reasoner left out implied types: resolution reads them all
+    chosen: dict[str, dict[str, str]] = {}
     for x, triples in individuals.items():
-        rows.extend(_resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings, closed))
+        chosen[x] = _resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings, closed, rows)
     # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
-    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in inferred.items() if s not in individuals)
+    rest = {tr: src for tr, src in inferred.items() if tr[0] not in individuals}
+    rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in _resolve_rest(store, tb, rest, chosen).items())
     owner = {s: t.local_name(x) for x, triples in individuals.items() for s, _p, _o in triples}
     return _most_specific_types(tb, individuals, stored, owner, rows)
 
@@ -242,10 +244,47 @@ def implier(tb: TBox):
     return implied
 
 
+def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str], chosen: dict[str, dict[str, str]]) -> dict[Triple, str]:
+    """One value per single-valued property of the other subjects that got values (an ontology
+    individual the same as a scene one, a default reached through a shared node): an equal of
+    an asserted individual shows that individual's values; any other keeps its ontology value,
+    else the most specific class's default."""
+    values: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
+    for s, p, o in rest:
+        if p in tb.single_set:
+            values[s][p].add(o)
+    if not values:
+        return rest
+    same: dict[str, list[str]] = defaultdict(list)
+    for s, p, o in rest:
+        if p == SAME and o in chosen:
+            same[s].append(o)
+    drop: set[Triple] = set()
+    for s, props in values.items():
+        if same.get(s):
+            winners = chosen[sorted(same[s])[0]]
+        else:
+            own: dict[str, set[str]] = defaultdict(set)
+            entailed: dict[str, set[str]] = defaultdict(set)
+            types = {o for (x, p, o) in rest if x == s and p == t.TYPE}
+            for g, _s, p, o in store.rows_for_subjects([s]):
+                if p in props:
+                    (own if g == G.ONTOLOGY else entailed)[p].add(o)
+                elif p == t.TYPE:
+                    types.add(o)
+            for p, found in props.items():
+                entailed[p] |= found
+            types |= {d for c in list(types) for d in tb.super_sets.get(c, ())}
+            winners, _conflicts = resolve(tb, types, own, entailed)
+        drop.update((s, p, o) for p, found in props.items() for o in found if o != winners.get(p))
+    return {tr: src for tr, src in rest.items() if tr not in drop}
+
+
 def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
                         mine: list[tuple[str, str]], inferred: dict[Triple, str],
-                        warnings: list[str], closed: dict[frozenset[str], set[str]]) -> list[tuple[int, str, str, str, str]]:
-    """``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it;
+                        warnings: list[str], closed: dict[frozenset[str], set[str]], rows: list[Row]) -> dict[str, str]:
+    """Append x's INFERRED rows to ``rows``; return its single-valued properties' values.
+    ``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it;
     ``closed``: a memo of type sets with their superclasses."""
     src = t.local_name(x)
     own: dict[str, set[str]] = defaultdict(set)
@@ -273,7 +312,6 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
                for q in tb.superprops.get(p, ())}
     kept = {(q, v) for p, v in winners.items() for q in tb.superprops.get(p, ())} | \
         {(q, v) for p, values in own.items() for v in values for q in tb.superprops.get(p, ())}
-    rows = []
     for p, o in mine:
         if p not in tb.single_set and ((p, o) not in dropped or (p, o) in kept):
             rows.append((int(G.INFERRED), x, p, o, inferred[(x, p, o)]))
@@ -285,9 +323,10 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
         content = winners.get(CONTENT_MASS)
         if not content:
             warnings.append(f"{src}: filled, but its class gives no content mass; mass unchanged")
-        winners[MASS] = t.double(t.number(winners[MASS]) + (t.number(content) if content else 0.0))
-        own.pop(MASS, None)
+        else:
+            winners[MASS] = t.double(t.number(winners[MASS]) + t.number(content))
+            own.pop(MASS, None)
     for p, o in winners.items():
         if not own.get(p):
             rows.append((int(G.INFERRED), x, p, o, src))
-    return rows
+    return {**{p: sorted(v)[0] for p, v in own.items() if v}, **{p: o for p, o in winners.items()}}

@@ -21,7 +21,7 @@ Triple = tuple[str, str, str]
 Progress = Callable[[str], None]
 BUNDLED = ("pmk.ttl", "ioc-lab.ttl")
 # Bumped whenever materialisation or compilation changes, so cached closures are redone.
-ENGINE_VERSION = "1"
+ENGINE_VERSION = "2"  # 2: the complete OWL 2 RL tables (equality, keys, chains, checks)
 
 _FORMATS = {".ttl": "turtle", ".turtle": "turtle", ".n3": "n3", ".nt": "nt", ".owl": "xml",
             ".rdf": "xml", ".xml": "xml", ".nq": "nquads", ".trig": "trig"}

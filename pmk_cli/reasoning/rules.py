@@ -66,8 +66,12 @@ class Inconsistency:
 class Facts:
     """What the fixpoint knows: the new facts, indexed three ways, over the context's."""
 
-    def __init__(self, ctx: Context) -> None:
+    def __init__(self, ctx: Context, tb: TBox) -> None:
         self.ctx = ctx
+        # Facts over an anonymous inverse ([ owl:inverseOf holds ]) are generalised RDF: owlrl
+        # drops them from the closure it returns, so the context lacks them. They are read
+        # here from the named property's facts instead.
+        self.anonymous = {q: ps for q, ps in tb.inverses.items() if t.is_bnode(q)}
         self.spo: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
         self.pos: dict[str, dict[str, set[str]]] = defaultdict(lambda: defaultdict(set))
         self.ops: dict[str, set[tuple[str, str]]] = defaultdict(set)
@@ -85,18 +89,30 @@ class Facts:
         return self.spo[x][TYPE] | self.ctx.types(x)
 
     def objects(self, s: str, p: str) -> set[str]:
-        return self.spo[s][p] | self.ctx.objects(s, p)
+        found = self.spo[s][p] | self.ctx.objects(s, p)
+        for q in self.anonymous.get(p, ()):
+            found |= self.ctx.subjects(q, s)
+        return found
 
     def subjects(self, p: str, o: str) -> set[str]:
-        return self.pos[p][o] | self.ctx.subjects(p, o)
+        found = self.pos[p][o] | self.ctx.subjects(p, o)
+        for q in self.anonymous.get(p, ()):
+            found |= self.ctx.objects(o, q)
+        return found
 
     def about(self, x: str) -> set[tuple[str, str]]:
         """(p, o) of every fact with subject x."""
-        return {(p, o) for p, objs in self.spo[x].items() for o in objs} | self.ctx.about(x)
+        found = {(p, o) for p, objs in self.spo[x].items() for o in objs} | self.ctx.about(x)
+        for p, qs in self.anonymous.items():
+            found |= {(p, y) for q in qs for y in self.ctx.subjects(q, x)}
+        return found
 
     def pointing(self, x: str) -> set[tuple[str, str]]:
         """(s, p) of every fact with object x."""
-        return self.ops[x] | self.ctx.pointing(x)
+        found = self.ops[x] | self.ctx.pointing(x)
+        for p, qs in self.anonymous.items():
+            found |= {(y, p) for q in qs for y in self.ctx.objects(x, q)}
+        return found
 
 
 Add = Callable[[Triple], None]

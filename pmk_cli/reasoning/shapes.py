@@ -18,6 +18,7 @@ from collections import defaultdict
 from collections.abc import Callable
 
 from pmk_cli.reasoning.engine import Context, Entailment, Triple, entail
+from pmk_cli.reasoning.rules import SAME
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.storage import terms as t
 
@@ -53,8 +54,9 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
     for members in shapes.values():
         rep, rep_roles = members[0]
         found = entail(tbox, [(s, p, o, rep) for s, p, o in individuals[rep]], ctx)
-        if not all(_local(tbox, tr, rep_roles, owned) for tr in [*individuals[rep], *found.triples]):
-            return None
+        if not all(_local(tbox, tr, rep_roles, owned) for tr in [*individuals[rep], *found.triples]) \
+                or any(p == SAME for _s, p, _o in found.triples):
+            return None  # (an equality: the situation's facts about its nodes hold of their equals)
         if implied is not None:
             found.triples = _prune_types(found.triples, individuals[rep], rep_roles, ctx, implied)
         for src, roles in members:
