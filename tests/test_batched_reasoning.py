@@ -8,8 +8,9 @@
 import json
 import random
 
-from conftest import Run
 from owl_reference import differences, kb_view
+
+from conftest import Run
 from pmk_cli.assertion import scenes as kbmod
 from pmk_cli.perception import scene as scenes
 from pmk_cli.reasoning import engine as reasoner

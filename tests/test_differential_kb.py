@@ -11,14 +11,14 @@ import os
 import shutil
 
 import pytest
-from conftest import PREFIXES, Run
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from owl_reference import differences, kb_view
 
+from conftest import PREFIXES, Run
 from pmk_cli.storage import terms as t
 
-EXAMPLES = int(os.environ.get("PMK_DIFF_KB_EXAMPLES", "2"))
+EXAMPLES = int(os.environ.get("PMK_DIFF_KB_EXAMPLES", "1"))  # bench/differential.py runs more
 EX = "https://example.org/kb#"
 HEAD = PREFIXES + f"@prefix ex: <{EX}> . @prefix kb: <{t.KB}> . @prefix xsd: <http://www.w3.org/2001/XMLSchema#> .\n"
 ONTOLOGIES = {
@@ -120,11 +120,13 @@ def test_every_step_equals_owlrl(name, ontology_kbs, tmp_path_factory):
 # ---- pinned: issue 14's reproductions, step by step ------------------------------------------
 
 def _sequence(name, ontology_kbs, tmp_path, sequence) -> object:
+    """The steps, then the KB compared with owlrl (each a second: the random test above
+    compares after every step)."""
     kb = tmp_path / "pmk.kb"
     shutil.copy(ontology_kbs[name], kb)
     for k, step in enumerate(sequence):
-        _do(kb, tmp_path, step, k)
-        assert differences(kb, SUBJECTS) == {}, (name, k, step)
+        _do(kb, tmp_path, step, k, mugs=name == "equality")
+    assert differences(kb, SUBJECTS) == {}, (name, sequence)
     return kb
 
 
@@ -146,7 +148,7 @@ def test_two_defaults_of_a_functional_property_and_a_chain(ontology_kbs, tmp_pat
 def _sequence_more(kb, tmp_path, sequence) -> None:
     for k, step in enumerate(sequence, start=100):
         _do(kb, tmp_path, step, k)
-        assert differences(kb, SUBJECTS) == {}, (k, step)
+    assert differences(kb, SUBJECTS) == {}, sequence
 
 
 def test_same_as_from_the_ontology_and_an_inverse_functional_tag(ontology_kbs, tmp_path):
@@ -189,3 +191,19 @@ def test_an_ontology_individual_pointing_into_the_scene(ontology_kbs, tmp_path):
     assert _has(kb, *holder) and not _has(kb, t.kb("u1"), t.TYPE, f"<{EX}HeldCup>")
     _sequence_more(kb, tmp_path, [("retract", "u2")])
     assert not _has(kb, *holder)
+
+
+def test_the_owlrl_reasoner_closes_the_whole_kb(ontology_kbs, tmp_path):
+    """Issue 14, 9: `--reasoner owlrl` is the real full closure (not only the facts touching the
+    new individuals): shelf1, an ontology individual, is a CupHolder by it too, and the two
+    reasoners' knowledge bases read the same."""
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"pmk": 1, "objects": [_object("u1", "Cup", 0, 0), _object("u0", "Box", 1, 0)]}))
+    views = {}
+    for engine in ("incremental", "owlrl"):
+        kb = tmp_path / f"{engine}.kb"
+        shutil.copy(ontology_kbs["pointing"], kb)
+        assert Run(kb)("assert", str(scene), "--reasoner", engine).exit_code == 0
+        views[engine] = {tr for tr in kb_view(kb)[0] if not any(map(t.is_bnode, tr))}
+    assert (f"<{EX}shelf1>", t.TYPE, f"<{EX}CupHolder>") in views["owlrl"]
+    assert views["incremental"] == views["owlrl"]

@@ -18,12 +18,12 @@ Triple = tuple[str, str, str]
 def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str],
           changed: set[str] | None, max_distance: object = KEEP, refuse_inconsistent: bool = False) -> int:
     """Reason over ``plan`` (IRI -> asserted triples; their old INFERRED rows are gone and
-    their ASSERTED rows written) and write the INFERRED rows, then the situation. ``changed``: the IRIs whose boxes may differ (None: all). Returns the number of
-    spatial facts."""
+    their ASSERTED rows written) and write the INFERRED rows, then the situation; when rules
+    read the spatial properties, or a box is the same as another node, close the situation in
+    with the individuals. ``changed``: the IRIs whose boxes may differ (None: all). Returns
+    the number of spatial facts."""
     state = dict(store.meta("reasoning", {}) or {})  # type: ignore[call-overload]
-    # the situation joins the closure when rules read the spatial properties, or when a
-    # sameAs may copy a box's facts to its equals
-    spatial = read_by_rules(tb) or bool(tb.same_nodes)
+    spatial = read_by_rules(tb)
     # a KB whose last closure was complete redoes every individual: they may interact
     others = asserted_individuals(store, set(plan)) if state.get("complete") or spatial or engine == "owlrl" else None
     reasoned = reason(store, tb, plan, engine, warnings, others=others, fast=not spatial)
@@ -32,20 +32,29 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
         _clear_inferred(store)
     store.insert(reasoned.rows)
     facts = update_situation(store, tb, changed, max_distance)
-    if reasoned.complete and (spatial or any(row[2] == SAME for row in reasoned.rows)):  # the situation joins the closure
+    if spatial or _equal_boxes(store, tb, reasoned.rows):  # the situation joins the closure
         everything = asserted_individuals(store)
         situation = store.situation_triples(G.SITUATION)
-        again = reason(store, tb, {}, engine, [], others=everything, situation=situation, fast=False)
+        reasoned = reason(store, tb, {}, engine, [], others=everything, situation=situation, fast=False)
         _clear_inferred(store)
-        store.insert(again.rows)
-        warnings.extend(e.message for e in again.errors if e not in errors)
-        errors = list(dict.fromkeys([*errors, *again.errors]))
+        store.insert(reasoned.rows)
+        warnings.extend(e.message for e in reasoned.errors if e not in errors)
+        errors = list(dict.fromkeys([*errors, *reasoned.errors]))
     store.set_meta("reasoning", {"complete": reasoned.complete, "engine": engine, "inconsistencies": [e.message for e in errors]})
     if errors and refuse_inconsistent:
+        listing = "\n".join(f"  - {e.message}" for e in errors)
         raise InconsistentError(f"refused: the knowledge base would be inconsistent ({len(errors)} rule violation"
-                                f"{'s' if len(errors) != 1 else ''}), nothing was changed:\n" + "\n".join(f"  - {e.message}" for e in errors),
-                                hint="fix the scene or the ontology, or assert without --refuse-inconsistent to keep the facts and see the warnings")
+                                f"{'s' if len(errors) != 1 else ''}), nothing was changed:\n{listing}",
+                                hint="fix the scene or the ontology, or assert without --refuse-inconsistent "
+                                     "to keep the facts and see the warnings")
     return facts
+
+
+def _equal_boxes(store: Backend, tb: TBox, rows: list) -> bool:
+    """Whether a box or region of the situation is the same as another node (stated in the
+    ontology, or entailed): its spatial facts then hold of its equals too."""
+    terms = set(store.situation_terms(G.SITUATION) or ())
+    return bool(terms & tb.same_set) or any(row[2] == SAME and (row[1] in terms or row[3] in terms) for row in rows)
 
 
 def _clear_inferred(store: Backend) -> None:

@@ -37,6 +37,9 @@ def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[ont
     # The bundled files too: a newer pmk with a changed ontology re-closes it on the next write.
     incoming = onto.bundled_sources() + [onto.read_source(f) for f in files]
     changed = [s for s in incoming if not any(k["name"] == s.name and k["sha256"] == s.sha256 for k in known)]
+    if store and store.meta("engine_version") != onto.ENGINE_VERSION:
+        # compiled by another pmk: the bundled files are re-read, so everything is re-closed
+        changed += [s for s in incoming if s.bundled and s not in changed]
     if not changed:
         return [], known
     names = {s.name for s in changed}
@@ -66,6 +69,7 @@ def write_ontology(store: Backend, closure: onto.Closure, listing: list[dict[str
     store.insert((int(G.CLOSURE), s, p, o, "") for s, p, o in _resolve_closure(tb, source, closure.inferred))
     store.set_meta("ontologies", listing)
     store.set_meta("tbox", tb.to_json())
+    store.set_meta("engine_version", onto.ENGINE_VERSION)
     store.set_meta("single_valued", tb.single_valued)
     store.set_meta("ontology_errors", closure.errors)
     store.set_meta("ontology_seconds", round(closure.seconds, 3))

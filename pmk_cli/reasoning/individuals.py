@@ -163,7 +163,8 @@ def _owlrl_entail(store: Backend, delta: list[tuple[str, str, str, str]]) -> rea
                 result.errors.append(Inconsistency("owlrl", (), str(m).replace("{", "{{").replace("}", "}}")))
     schema = _schema_terms(graph)
     for s, p, o in graph:
-        if isinstance(s, (rdflib.Literal, rdflib.BNode)) or isinstance(p, rdflib.BNode) or (p == rdflib.OWL.sameAs and s == o) or s in schema:
+        if isinstance(s, (rdflib.Literal, rdflib.BNode)) or isinstance(p, rdflib.BNode) or s in schema \
+                or (p == rdflib.OWL.sameAs and s == o):
             continue
         triple = (onto.to_nt(s), onto.to_nt(p), onto.to_nt(o))
         if triple not in known:
@@ -206,7 +207,7 @@ def _rows(store: Backend, tb: TBox, individuals: dict[str, list[Triple]], found:
     # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
     rest = {tr: src for tr, src in inferred.items() if tr[0] not in individuals}
     rows.extend((int(G.INFERRED), s, p, o, src) for (s, p, o), src in _resolve_rest(store, tb, rest, chosen).items())
-    owner = {s: t.local_name(x) for x, triples in individuals.items() for s, _p, _o in triples}
+    owner = {s: src for x, triples in individuals.items() for src in (t.local_name(x),) for s, _p, _o in triples}
     return _most_specific_types(tb, individuals, stored, owner, rows)
 
 
@@ -310,8 +311,8 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
     # above pmk:mass): readers see one value wherever they look.
     dropped = {(q, v) for p, values in entailed.items() for v in values if v != winners.get(p) and v not in own.get(p, ())
                for q in tb.superprops.get(p, ())}
-    kept = {(q, v) for p, v in winners.items() for q in tb.superprops.get(p, ())} | \
-        {(q, v) for p, values in own.items() for v in values for q in tb.superprops.get(p, ())}
+    kept = ({(q, v) for p, v in winners.items() for q in tb.superprops.get(p, ())}
+            | {(q, v) for p, values in own.items() for v in values for q in tb.superprops.get(p, ())}) if dropped else set()
     for p, o in mine:
         if p not in tb.single_set and ((p, o) not in dropped or (p, o) in kept):
             rows.append((int(G.INFERRED), x, p, o, inferred[(x, p, o)]))

@@ -248,7 +248,8 @@ def equality_rules(tb: TBox, f: Facts, x: str, y: str, add: Add, flag: Flag) -> 
             for second in have[i + 1:]:
                 if frozenset((first, second)) in tb.datatype_disjoint_set:
                     a, b = sorted((x, y))
-                    flag(Inconsistency("cax-dw", (a, b, first, second), "the values {0} and {1} are entailed the same, of the disjoint datatypes {2} and {3}"))
+                    flag(Inconsistency("cax-dw", (a, b, first, second),
+                                       "the values {0} and {1} are entailed the same, of the disjoint datatypes {2} and {3}"))
 
 
 def replace_equals(f: Facts, s: str, p: str, o: str, add: Add, flag: Flag) -> None:

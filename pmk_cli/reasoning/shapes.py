@@ -18,7 +18,6 @@ from collections import defaultdict
 from collections.abc import Callable
 
 from pmk_cli.reasoning.engine import Context, Entailment, Triple, entail
-from pmk_cli.reasoning.rules import SAME
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.storage import terms as t
 
@@ -54,9 +53,8 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
     for members in shapes.values():
         rep, rep_roles = members[0]
         found = entail(tbox, [(s, p, o, rep) for s, p, o in individuals[rep]], ctx)
-        if not all(_local(tbox, tr, rep_roles, owned) for tr in [*individuals[rep], *found.triples]) \
-                or any(p == SAME for _s, p, _o in found.triples):
-            return None  # (an equality: the situation's facts about its nodes hold of their equals)
+        if not all(_local(tbox, tr, rep_roles, owned) for tr in [*individuals[rep], *found.triples]):
+            return None
         if implied is not None:
             found.triples = _prune_types(found.triples, individuals[rep], rep_roles, ctx, implied)
         for src, roles in members:
@@ -116,8 +114,7 @@ def _shape(tb: TBox, triples: list[Triple], owned: dict[str, str], inert: dict[s
             if p not in inert:
                 inert[p] = _inert(tb, p)
             if inert[p]:
-                _lexical, datatype, lang = t.literal_parts(o)
-                o = f"?^^{datatype}@{lang}"  # no rule reads this value, only its datatype (cls-svf1)
+                o = "?" + o[o.rfind('"'):]  # no rule reads this value, only its datatype (cls-svf1): '?"^^<dt>'
         canon.append(("@" + roles[s], p, o))
     return tuple(sorted(canon)), roles
 

@@ -247,7 +247,8 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             tb.single_valued.append(s)
     for r, props in by_sp.items():
         kinds = types.get(r, set())
-        members = rdf_list(props[MEMBERS][0]) if MEMBERS in props else rdf_list(props[DISTINCT_MEMBERS][0]) if DISTINCT_MEMBERS in props else []
+        listed = props.get(MEMBERS) or props.get(DISTINCT_MEMBERS)
+        members = rdf_list(listed[0]) if listed else []
         for a in members:  # cax-adc, prp-adp, eq-diff2/3: every pair of the list
             for b in members:
                 if a != b:

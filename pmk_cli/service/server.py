@@ -51,10 +51,12 @@ def _assert(kb: Any, a: Args) -> Result:
 
     if ("scene" in a) == ("files" in a):
         raise UsageError("assert takes either 'scene' (a scene document) or 'files' (paths)")
+    refuse = bool(a.get("refuse_inconsistent", False))
     if "files" in a:
-        done = assert_files(kb, _strings(a["files"], "files"), _strings(a.get("ontology", []), "ontology"))
+        done = assert_files(kb, _strings(a["files"], "files"), _strings(a.get("ontology", []), "ontology"), refuse_inconsistent=refuse)
     else:
-        done = assert_data(kb, [("<request>", json.dumps(a["scene"]).encode())], _strings(a.get("ontology", []), "ontology"))
+        done = assert_data(kb, [("<request>", json.dumps(a["scene"]).encode())], _strings(a.get("ontology", []), "ontology"),
+                           refuse_inconsistent=refuse)
     return Result({"asserted": done.asserted, "kb": done.kb, "facts": done.facts}, warnings=done.warnings)
 
 
@@ -96,7 +98,7 @@ QUERIES: dict[str, Query] = {
                           ("task", "object", "to"), ("robot",)),
     "temporal": Query(lambda kb, a: _q("situation.temporal", "query_temporal")(kb, a.get("at"), tuple(_strings(a["allen"], "allen")) if "allen" in a else None),
                       optional=("at", "allen")),
-    "assert": Query(_assert, optional=("scene", "files", "ontology"), writes=True),
+    "assert": Query(_assert, optional=("scene", "files", "ontology", "refuse_inconsistent"), writes=True),
     "retract": Query(_retract, ("ids",), writes=True),
 }
 
