@@ -207,3 +207,14 @@ def test_the_owlrl_reasoner_closes_the_whole_kb(ontology_kbs, tmp_path):
         views[engine] = {tr for tr in kb_view(kb)[0] if not any(map(t.is_bnode, tr))}
     assert (f"<{EX}shelf1>", t.TYPE, f"<{EX}CupHolder>") in views["owlrl"]
     assert views["incremental"] == views["owlrl"]
+
+
+def test_a_restored_complete_kb_stays_exact(ontology_kbs, tmp_path):
+    """A KB on the complete path, exported and imported, knows it is: a retract afterwards
+    still leaves the closure of what remains."""
+    kb = _sequence("pointing", ontology_kbs, tmp_path, [("assert", [_object("u1", "Cup", 0, 0), _object("u2", "Cup", 1, 0)])])
+    backup, restored = tmp_path / "backup.nq", tmp_path / "restored.kb"
+    assert Run(kb)("kb", "export", "--out", str(backup)).exit_code == 0
+    assert Run(restored)("kb", "import", str(backup)).exit_code == 0
+    _sequence_more(restored, tmp_path, [("retract", "u1"), ("retract", "u2")])
+    assert not _has(restored, f"<{EX}shelf1>", t.TYPE, f"<{EX}CupHolder>")

@@ -53,8 +53,11 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
 def _equal_boxes(store: Backend, tb: TBox, rows: list) -> bool:
     """Whether a box or region of the situation is the same as another node (stated in the
     ontology, or entailed): its spatial facts then hold of its equals too."""
+    same = [row for row in rows if row[2] == SAME]
+    if not same and not tb.same_set:
+        return False
     terms = set(store.situation_terms(G.SITUATION) or ())
-    return bool(terms & tb.same_set) or any(row[2] == SAME and (row[1] in terms or row[3] in terms) for row in rows)
+    return bool(terms & tb.same_set) or any(row[1] in terms or row[3] in terms for row in same)
 
 
 def _clear_inferred(store: Backend) -> None:

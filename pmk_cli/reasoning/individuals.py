@@ -201,7 +201,7 @@ def _rows(store: Backend, tb: TBox, individuals: dict[str, list[Triple]], found:
         by_subject[s].append((p, o))
     rows: list[Row] = []
     closed: dict[frozenset[str], set[str]] = {}  # the reasoner left out implied types: resolution reads them all
-    chosen: dict[str, dict[str, str]] = {}
+    chosen: dict[str, tuple[dict[str, set[str]], dict[str, str]]] = {}
     for x, triples in individuals.items():
         chosen[x] = _resolve_individual(tb, x, triples, stored.get(x, []), by_subject.get(x, []), inferred, warnings, closed, rows)
     # the rest: about the individuals' other nodes (pose, size) and shared nodes (CanBody componentOf can01)
@@ -245,7 +245,8 @@ def implier(tb: TBox):
     return implied
 
 
-def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str], chosen: dict[str, dict[str, str]]) -> dict[Triple, str]:
+def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str],
+                  chosen: dict[str, tuple[dict[str, set[str]], dict[str, str]]]) -> dict[Triple, str]:
     """One value per single-valued property of the other subjects that got values (an ontology
     individual the same as a scene one, a default reached through a shared node): an equal of
     an asserted individual shows that individual's values; any other keeps its ontology value,
@@ -263,7 +264,8 @@ def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str], chosen: dic
     drop: set[Triple] = set()
     for s, props in values.items():
         if same.get(s):
-            winners = chosen[sorted(same[s])[0]]
+            mine, winners = chosen[sorted(same[s])[0]]
+            winners = {**{p: sorted(v)[0] for p, v in mine.items() if v}, **winners}
         else:
             own: dict[str, set[str]] = defaultdict(set)
             entailed: dict[str, set[str]] = defaultdict(set)
@@ -283,8 +285,9 @@ def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str], chosen: dic
 
 def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[tuple[int, str, str]],
                         mine: list[tuple[str, str]], inferred: dict[Triple, str],
-                        warnings: list[str], closed: dict[frozenset[str], set[str]], rows: list[Row]) -> dict[str, str]:
-    """Append x's INFERRED rows to ``rows``; return its single-valued properties' values.
+                        warnings: list[str], closed: dict[frozenset[str], set[str]], rows: list[Row]
+                        ) -> tuple[dict[str, set[str]], dict[str, str]]:
+    """Append x's INFERRED rows to ``rows``; return its own and chosen single values.
     ``stored``: the ontology's (g, p, o) rows about x; ``mine``: what reasoning gave it;
     ``closed``: a memo of type sets with their superclasses."""
     src = t.local_name(x)
@@ -309,8 +312,8 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
     warnings.extend(f"{src}: {c}" for c in conflicts)
     # A dropped value leaves with its copies on the property's super-properties (ex:weight
     # above pmk:mass): readers see one value wherever they look.
-    dropped = {(q, v) for p, values in entailed.items() for v in values if v != winners.get(p) and v not in own.get(p, ())
-               for q in tb.superprops.get(p, ())}
+    dropped = {(q, v) for p, values in entailed.items() if len(values) > 1 or p in own
+               for v in values if v != winners.get(p) and v not in own.get(p, ()) for q in tb.superprops.get(p, ())}
     kept = ({(q, v) for p, v in winners.items() for q in tb.superprops.get(p, ())}
             | {(q, v) for p, values in own.items() for v in values for q in tb.superprops.get(p, ())}) if dropped else set()
     for p, o in mine:
@@ -330,4 +333,4 @@ def _resolve_individual(tb: TBox, x: str, asserted: list[Triple], stored: list[t
     for p, o in winners.items():
         if not own.get(p):
             rows.append((int(G.INFERRED), x, p, o, src))
-    return {**{p: sorted(v)[0] for p, v in own.items() if v}, **{p: o for p, o in winners.items()}}
+    return own, winners

@@ -24,7 +24,7 @@ from pmk_cli.storage.protocol import GRAPH_IRI, SITUATION_SRC, Backend, G, Row
 BASE = "https://w3id.org/pmk/graph/"
 META_GRAPH, META_NODE = f"<{BASE}meta>", "<urn:pmk:meta>"
 EXPORTED = (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)  # SITUATION is recomputed; TEMPORAL below
-META_KEYS = ("ontologies", "tbox", "single_valued", "ontology_errors", "ontology_seconds")
+META_KEYS = ("ontologies", "tbox", "single_valued", "ontology_errors", "ontology_seconds", "engine_version", "reasoning")
 
 
 def _graph_iri(g: int, src: str) -> str:
