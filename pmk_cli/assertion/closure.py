@@ -26,7 +26,8 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     spatial = read_by_rules(tb)
     # a KB whose last closure was complete redoes every individual: they may interact
     others = asserted_individuals(store, set(plan)) if state.get("complete") or spatial or engine == "owlrl" else None
-    reasoned = reason(store, tb, plan, engine, warnings, others=others, fast=not spatial)
+    # (under rules on the spatial properties this pass only gives the boxes' sizes: its warnings are the next one's)
+    reasoned = reason(store, tb, plan, engine, [] if spatial else warnings, others=others, fast=not spatial)
     errors = list(reasoned.errors)
     if reasoned.complete or others is not None:
         _clear_inferred(store)
@@ -35,10 +36,11 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     if spatial or _equal_boxes(store, tb, reasoned.rows):  # the situation joins the closure
         everything = asserted_individuals(store)
         situation = store.situation_triples(G.SITUATION)
-        reasoned = reason(store, tb, {}, engine, [], others=everything, situation=situation, fast=False)
+        more: list[str] = []
+        reasoned = reason(store, tb, {}, engine, more, others=everything, situation=situation, fast=False)
         _clear_inferred(store)
         store.insert(reasoned.rows)
-        warnings.extend(e.message for e in reasoned.errors if e not in errors)
+        warnings.extend(w for w in dict.fromkeys(more) if w not in warnings)
         errors = list(dict.fromkeys([*errors, *reasoned.errors]))
     store.set_meta("reasoning", {"complete": reasoned.complete, "engine": engine, "inconsistencies": [e.message for e in errors]})
     if errors and refuse_inconsistent:

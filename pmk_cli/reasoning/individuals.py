@@ -14,7 +14,7 @@ Two ways to the same closure (README, "What is entailed"):
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Collection, Iterable
 from dataclasses import dataclass, field
 
 from pmk_cli.reasoning import engine as reasoner
@@ -127,7 +127,7 @@ def reason(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str,
     return Reasoned(_rows(store, tb, everything, found, warnings), complete=True, errors=found.errors)
 
 
-def asserted_individuals(store: Backend, skip: set[str] = frozenset()) -> dict[str, list[Triple]]:  # type: ignore[assignment]
+def asserted_individuals(store: Backend, skip: Collection[str] = ()) -> dict[str, list[Triple]]:
     """Every asserted individual (IRI -> its asserted triples) but those in ``skip``."""
     by_src: dict[str, list[Triple]] = defaultdict(list)
     for _g, s, p, o, src in store.quads((G.ASSERTED,)):
