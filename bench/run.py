@@ -138,6 +138,8 @@ def main():
         if IEEE.is_dir():
             ieee = [a for f in sorted(IEEE.glob("*.owl")) for a in ("--ontology", str(f))]
             rows += assert_row(tmp, "+ IEEE 1872 union", ieee, quick)
+        for name in ("chain", "spatial-rules"):  # user ontologies on the complete path (docs/reasoning.md)
+            rows += assert_row(tmp, f"complete path, {name}.ttl", ["--ontology", str(ROOT / "bench" / "ontologies" / f"{name}.ttl")], quick)
     print(f"{'measure':44} {'pmk':>9} {'baseline':>9} {'ratio':>7}  goal     baseline")
     rows = [(n, a, base, b, goal.replace(">= 50x", ">= 50x (issue 2), >= 100x (issue 6)")) for n, a, base, b, goal in rows]
     for name, a, base, b, goal in rows:
