@@ -21,8 +21,19 @@ PREFIXES = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.
 """
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _closure_cache(tmp_path_factory):
+    """A fresh closure cache per test session: one left by an earlier run (or another engine
+    version under development) must not answer for this one. The shipped closure of the
+    bundled ontology is still used; tests/test_speed.py checks it against owlrl."""
+    import os
+
+    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache"))
+    yield
+
+
 @pytest.fixture(scope="session")
-def template_kb(tmp_path_factory) -> Path:
+def template_kb(tmp_path_factory, _closure_cache) -> Path:
     path = tmp_path_factory.mktemp("template") / "pmk.kb"
     init_kb(str(path))
     return path

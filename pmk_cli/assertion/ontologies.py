@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from pmk_cli.errors import UsageError
+from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.reasoning.values import resolve
@@ -48,7 +49,17 @@ def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[ont
     return changed, listing
 
 
-def closure_of(store: Backend | None, changed: list[onto.Source], progress: Progress | None) -> onto.Closure:
+def closure_of(store: Backend | None, changed: list[onto.Source], progress: Progress | None,
+               listing: list[dict[str, object]]) -> onto.Closure:
+    """The OWL 2 RL closure of every source in ``listing``: kept from an earlier knowledge base
+    with the same files (:mod:`pmk_cli.reasoning.cache`), else owlrl's, then kept."""
+    shas = {str(k["name"]): str(k["sha256"]) for k in listing}
+    key = cache.key_of(list(shas.values()), onto.ENGINE_VERSION)
+    kept = cache.load(key)
+    if kept is not None and all(sha in kept["source"] for sha in shas.values()):
+        source = {name: [tuple(tr) for tr in kept["source"][sha]] for name, sha in shas.items()}
+        return onto.Closure(source, [tuple(tr) for tr in kept["inferred"]], TBox.from_json(kept["tbox"]),  # type: ignore[misc]
+                            list(kept["errors"]), float(kept["seconds"]), cached=True)
     triples: dict[str, list[Triple]] = defaultdict(list)
     if store:
         for s, p, o, src in store.graph_rows(G.ONTOLOGY):
@@ -56,7 +67,10 @@ def closure_of(store: Backend | None, changed: list[onto.Source], progress: Prog
     for name in [s.name for s in changed]:
         triples.pop(name, None)
     triples.update(onto.parse_all(changed))
-    return onto.materialise(dict(triples), progress)
+    closure = onto.materialise(dict(triples), progress)
+    cache.save(key, cache.pack({shas[name]: got for name, got in closure.source.items() if name in shas},
+                               closure.inferred, closure.tbox, closure.errors, closure.seconds))
+    return closure
 
 
 def write_ontology(store: Backend, closure: onto.Closure, listing: list[dict[str, object]]) -> None:
@@ -108,7 +122,7 @@ def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Prog
         raise UsageError(f"{target} already exists", hint="add ontologies with `pmk assert --ontology FILE`, or choose another --kb")
     start = time.perf_counter()
     changed, listing = plan_ontology(None, ontology_files)
-    closure = closure_of(None, changed, progress)
+    closure = closure_of(None, changed, progress, listing)
     with backends.create(target) as store:
         with store.transaction():
             write_ontology(store, closure, listing)

@@ -253,7 +253,7 @@ def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnin
 
 def _assert_into(store: Backend, job: _Job, creating: bool, target: Path | None = None) -> AssertResult:
     changed, listing = plan_ontology(None if creating else store, job.ontology_files)
-    closure = closure_of(None if creating else store, changed, job.progress) if changed else None
+    closure = closure_of(None if creating else store, changed, job.progress, listing) if changed else None
     warnings: list[str] = []
     perception = None
     with store.transaction():

@@ -48,6 +48,7 @@ class Closure:
     tbox: TBox
     errors: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    cached: bool = False  # kept from an earlier knowledge base, not recomputed
 
 
 def bundled_sources(names: Iterable[str] = BUNDLED) -> list[Source]:

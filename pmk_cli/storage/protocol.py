@@ -70,6 +70,9 @@ class Backend(Protocol):
     def transaction(self) -> AbstractContextManager[None]: ...
     def version(self) -> object:
         """A token that changes whenever anyone (this process or another) commits a write."""
+    def generation(self) -> str | None:
+        """A token of the last committed write, persistent (unlike :meth:`version`): derived
+        stores (the SPARQL index) compare it to know whether they are current."""
     def integrity(self) -> str:
         """'ok', or what the backend's own check found damaged."""
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+import uuid
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -135,6 +136,11 @@ class SQLiteStore(PackedParts):
     def close(self) -> None:
         self.conn.close()
 
+    def generation(self) -> str | None:
+        """The last commit's token (None before the first)."""
+        value = self.meta("generation")
+        return None if value is None else str(value)
+
     def version(self) -> object:
         """SQLite's data_version: it changes when another connection commits."""
         return self.conn.execute("PRAGMA data_version").fetchone()[0]
@@ -173,6 +179,9 @@ class SQLiteStore(PackedParts):
                 self.conn.execute("ROLLBACK")
                 raise
             else:
+                # a token no other commit has: what was built from this state (the SPARQL
+                # index) knows whether it is still current, in any process, after any restart
+                self.set_meta("generation", uuid.uuid4().hex)
                 self.conn.execute("COMMIT")
 
     # ---- meta -------------------------------------------------------------------------

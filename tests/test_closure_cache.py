@@ -1,0 +1,64 @@
+"""Kept ontology closures: the one shipped for the bundled ontology is what owlrl computes
+today, a user ontology's closure is kept for the next knowledge base, and a damaged or
+unwritable cache only costs a recomputation."""
+
+import json
+import os
+
+from conftest import PREFIXES, Run
+
+from pmk_cli.assertion.ontologies import closure_of, plan_ontology
+from pmk_cli.reasoning import cache
+from pmk_cli.reasoning import ontology as onto
+from pmk_cli.reasoning.tbox import TBox
+from pmk_cli.storage import terms as t
+
+
+def _blank_free(triples):
+    return {tr for tr in map(tuple, triples) if not any(map(t.is_bnode, tr))}
+
+
+def test_the_shipped_closure_is_owlrls_of_the_bundled_ontology_today():
+    """Fails when ontology/*.ttl or the compiler changed and the file was not regenerated:
+    run `python -m pmk_cli.reasoning.cache`."""
+    sources = onto.bundled_sources()
+    key = cache.key_of([s.sha256 for s in sources], onto.ENGINE_VERSION)
+    shipped = cache.load(key)
+    assert shipped is not None, "ontology/bundled-closure.json is stale: run `python -m pmk_cli.reasoning.cache`"
+    source = {s.name: [tuple(tr) for tr in shipped["source"][s.sha256]] for s in sources}
+    fresh = onto.parse_all(sources)
+    for s in sources:  # the same triples as a fresh parse, up to blank-node labels
+        assert len(set(source[s.name])) == len(set(fresh[s.name]))
+        assert _blank_free(source[s.name]) == _blank_free(fresh[s.name])
+    recomputed = onto.materialise(source)  # owlrl, over the shipped parse (same labels)
+    assert set(recomputed.inferred) == {tuple(tr) for tr in shipped["inferred"]}
+    assert recomputed.tbox.to_json() == TBox.from_json(shipped["tbox"]).to_json()
+
+
+def test_a_user_ontology_closure_is_kept_for_the_next_kb(tmp_path):
+    user = tmp_path / "user.ttl"
+    user.write_text(PREFIXES + "@prefix ex: <https://example.org/kept#> .\nex:Mug rdfs:subClassOf ioc:Cup .\n")
+    changed, listing = plan_ontology(None, [str(user)])
+    first = closure_of(None, changed, None, listing)
+    second = closure_of(None, changed, None, listing)
+    assert not first.cached and second.cached
+    assert set(first.inferred) == set(second.inferred) and first.tbox.to_json() == second.tbox.to_json()
+    assert Run(tmp_path / "a.kb")("kb", "init", "--ontology", str(user)).exit_code == 0
+
+
+def test_a_damaged_or_unwritable_cache_costs_only_a_recomputation(tmp_path, monkeypatch):
+    user = tmp_path / "user.ttl"
+    user.write_text(PREFIXES + "@prefix ex: <https://example.org/damaged#> .\nex:Jar rdfs:subClassOf ioc:Cup .\n")
+    changed, listing = plan_ontology(None, [str(user)])
+    closure_of(None, changed, None, listing)
+    key = cache.key_of([str(k["sha256"]) for k in listing], onto.ENGINE_VERSION)
+    entry = cache.cache_dir() / f"{key}.json"
+    entry.write_text(json.dumps({"key": key, "source": "damaged"})[:20])
+    assert not closure_of(None, changed, None, listing).cached
+    locked = tmp_path / "ro"
+    locked.mkdir()
+    os.chmod(locked, 0o500)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(locked / "sub"))
+    if os.access(locked, os.W_OK):  # root writes anywhere: nothing to check
+        return
+    assert Run(tmp_path / "b.kb")("kb", "init", "--ontology", str(user)).exit_code == 0
