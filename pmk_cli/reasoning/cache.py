@@ -74,7 +74,7 @@ def main() -> int:
     from pmk_cli.reasoning import ontology as onto
 
     sources = onto.bundled_sources()
-    closure = onto.materialise(onto.parse_all(sources))
+    closure = onto.materialise(onto.parse_all(sources), engine="owlrl")  # the reference
     key = key_of([s.sha256 for s in sources], onto.ENGINE_VERSION)
     data = pack({s.sha256: closure.source[s.name] for s in sources}, closure.inferred, closure.tbox, closure.errors, closure.seconds)
     target = Path(__file__).resolve().parents[2] / "ontology" / SHIPPED

@@ -170,12 +170,22 @@ def parse_all(sources: list[Source]) -> dict[str, list[Triple]]:
     return out
 
 
-def materialise(source_triples: dict[str, list[Triple]], progress: Progress | None = None) -> Closure:
-    """Run owlrl's OWL 2 RL closure over the union of the ontology files (the reference
-    semantics) and compile it. Generalised triples (a literal as subject) and the reflexive
-    ``x owl:sameAs x`` of rule eq-ref are dropped: the first cannot be stored, the second
-    holds of every term and says nothing."""
+def materialise(source_triples: dict[str, list[Triple]], progress: Progress | None = None, engine: str = "pmk") -> Closure:
+    """The OWL 2 RL closure of the union of the ontology files, compiled. ``engine``: "pmk"
+    (:mod:`schema`: the schema rules and pmk's instance rules, a hundred times faster, equal
+    to owlrl's on the bundled ontology, the IEEE 1872 union and random ontologies: the tests
+    compare them) or "owlrl" (the reference). Generalised triples (a literal as subject) and
+    the reflexive ``x owl:sameAs x`` of rule eq-ref are dropped: the first cannot be stored,
+    the second holds of every term and says nothing."""
     import time
+
+    if engine == "pmk":
+        from pmk_cli.reasoning.schema import fast_closure
+
+        start = time.perf_counter()
+        source = [tr for triples in source_triples.values() for tr in triples]
+        inferred, tbox, errors = fast_closure(source)
+        return Closure(source_triples, inferred, tbox, sorted(errors), time.perf_counter() - start)
 
     import owlrl
     import rdflib

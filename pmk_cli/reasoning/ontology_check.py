@@ -42,7 +42,7 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
             source = onto.parse_all(onto.bundled_sources())
         extra = [onto.read_source(f) for f in ontology_files]
         source.update(onto.parse_all(extra))
-        closure = onto.materialise(source, progress)
+        closure = onto.materialise(source, progress, engine="owlrl")  # the check is owlrl's
         closure_count, errors, classes = len(closure.inferred), closure.errors, len(closure.tbox.classes)
     triples = [tr for trs in source.values() for tr in trs]
     declared = {s for s, p, o in triples if p == t.TYPE and o == f"<{t.OWL}Class>"}

@@ -211,6 +211,8 @@ def property_rules(tb: TBox, f: Facts, s: str, p: str, o: str, add: Add, flag: F
 
 
 def _property_checks(tb: TBox, f: Facts, s: str, p: str, o: str, flag: Flag) -> None:
+    if p == DIFFERENT and s == o:  # eq-diff1 with eq-ref: everything is the same as itself
+        flag(Inconsistency("eq-diff1", (s, s), "{0} and {1} are stated different and entailed the same"))
     if p in tb.irreflexive_set and s == o:
         flag(Inconsistency("prp-irp", (s, p), "{0} is related to itself by the irreflexive property {1}"))
     if p in tb.asymmetric_set and s in f.objects(o, p):
