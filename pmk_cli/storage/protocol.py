@@ -68,6 +68,8 @@ class Backend(Protocol):
     # ---- life ----------------------------------------------------------------------------
     def close(self) -> None: ...
     def transaction(self) -> AbstractContextManager[None]: ...
+    def snapshot(self) -> AbstractContextManager[None]:
+        """Reads inside see one committed state (a long read, such as the SPARQL index's dump)."""
     def version(self) -> object:
         """A token that changes whenever anyone (this process or another) commits a write."""
     def generation(self) -> str | None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 
 from pmk_cli.errors import UsageError
@@ -91,9 +92,12 @@ def _index(store: Backend):
     if not current.is_dir():
         try:
             root.mkdir(exist_ok=True)
-            building = Path(tempfile.mkdtemp(prefix=f"{token}.", suffix=".building", dir=root))
             with tempfile.TemporaryFile("w+b", dir=root) as dump:
-                _dump(store, dump)
+                with store.snapshot():  # one state, read at once: a writer waits only for the dump
+                    token = store.generation() or token  # a write may have landed since: name what is dumped
+                    _dump(store, dump)
+                current = root / token
+                building = Path(tempfile.mkdtemp(prefix=f"{token}.", suffix=".building", dir=root))
                 index = ox.Store(str(building))
                 index.bulk_load(dump, format=ox.RdfFormat.N_QUADS)
                 index.flush()
@@ -104,13 +108,22 @@ def _index(store: Backend):
                 shutil.rmtree(building, ignore_errors=True)
         except OSError:
             return None
-        for old in root.iterdir():  # the indexes of earlier states (best effort)
-            if old.name != token and not old.name.endswith(".building"):
-                shutil.rmtree(old, ignore_errors=True)
+        _sweep(root, token)
     try:
         return ox.Store.read_only(str(current))
     except OSError:
         return None
+
+
+def _sweep(root: Path, token: str) -> None:
+    """Remove the indexes of earlier states, and builds a crash left an hour ago (best effort:
+    another process may be sweeping too)."""
+    try:
+        for old in root.iterdir():
+            if old.name != token and (not old.name.endswith(".building") or time.time() - old.stat().st_mtime > 3600):
+                shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        pass
 
 
 # The default graph a query sees is the union of these graphs: the rows, resolved to one value

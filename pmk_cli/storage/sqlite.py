@@ -184,6 +184,19 @@ class SQLiteStore(PackedParts):
                 self.set_meta("generation", uuid.uuid4().hex)
                 self.conn.execute("COMMIT")
 
+    @contextmanager
+    def snapshot(self) -> Iterator[None]:
+        """Reads that see one committed state: a deferred transaction, ended without writing.
+        Inside a write transaction it is that transaction."""
+        if self.conn.in_transaction:
+            yield
+            return
+        self.conn.execute("BEGIN DEFERRED")
+        try:
+            yield
+        finally:
+            self.conn.execute("ROLLBACK")
+
     # ---- meta -------------------------------------------------------------------------
     def meta(self, key: str, default: object = None) -> object:
         row = self.conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
