@@ -52,7 +52,7 @@ def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[ont
 def closure_of(store: Backend | None, changed: list[onto.Source], progress: Progress | None,
                listing: list[dict[str, object]]) -> onto.Closure:
     """The OWL 2 RL closure of every source in ``listing``: kept from an earlier knowledge base
-    with the same files (:mod:`pmk_cli.reasoning.cache`), else owlrl's, then kept."""
+    with the same files (:mod:`pmk_cli.reasoning.cache`), else computed, then kept."""
     shas = {str(k["name"]): str(k["sha256"]) for k in listing}
     key = cache.key_of(list(shas.values()), onto.ENGINE_VERSION)
     kept = cache.load(key)

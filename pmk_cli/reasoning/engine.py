@@ -28,10 +28,6 @@ class Entailment:
     triples: dict[Triple, str] = field(default_factory=dict)  # inferred triple -> src
     errors: list[Inconsistency] = field(default_factory=list)
 
-    @property
-    def messages(self) -> list[str]:
-        return [e.message for e in self.errors]
-
 
 def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Context | None = None) -> Entailment:
     """Forward-chain the OWL RL instance rules from ``delta`` (s, p, o, src) to a fixpoint.

@@ -23,7 +23,7 @@ DOMAIN, RANGE = f"<{_R}domain>", f"<{_R}range>"
 ON, HV, SVF, AVF = f"<{_O}onProperty>", f"<{_O}hasValue>", f"<{_O}someValuesFrom>", f"<{_O}allValuesFrom>"
 INTER, UNION = f"<{_O}intersectionOf>", f"<{_O}unionOf>"
 FIRST, REST, NIL = f"<{t.RDF}first>", f"<{t.RDF}rest>", f"<{t.RDF}nil>"
-CLASS, RDFS_CLASS, RESTRICTION = f"<{_O}Class>", f"<{_R}Class>", f"<{_O}Restriction>"
+CLASS, RDFS_CLASS = f"<{_O}Class>", f"<{_R}Class>"
 PROPERTY_KINDS = {f"<{_O}ObjectProperty>", f"<{_O}DatatypeProperty>", f"<{t.RDF}Property>"}
 
 

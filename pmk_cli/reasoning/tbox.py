@@ -152,8 +152,6 @@ class TBox:
         self.read_props = (set(self.domain) | set(self.range) | self.transitive_set | self.equality_set
                            | self.hv_props | set(self.some_by_p) | set(self.every_by_p) | self.irreflexive_set
                            | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props)
-        # the datatypes a someValuesFrom filler can be (cls-svf1 on literals)
-        self.datatypes = set(self.literal_types) | {d for ds in self.literal_types.values() for d in ds}
         self.super_sets = {c: set(s) for c, s in self.supers.items()}
 
     def to_json(self) -> dict[str, object]:
@@ -209,28 +207,20 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     pdw: dict[str, set[str]] = defaultdict(set)
     different: dict[str, set[str]] = defaultdict(set)
     same_nodes: set[str] = set()
+    symmetric = {INVERSE: inverses, DISJOINT: disjoint, COMPLEMENT: complement, PROP_DISJOINT: pdw}  # both ways
     for s, p, o in triples:
-        if p == SUBCLASS:
+        if p in symmetric:
+            symmetric[p][s].add(o)
+            symmetric[p][o].add(s)
+        elif p == SUBCLASS:
             supers[s].add(o)
             supers[s].add(s)
         elif p == SUBPROP and s != o:
             superprops[s].add(o)
-        elif p == INVERSE:
-            inverses[s].add(o)
-            inverses[o].add(s)
         elif p == DOMAIN:
             domain[s].add(o)
         elif p == RANGE and not o.startswith(f"<{t.XSD}") and o != f"<{_R}Literal>":
             rng[s].add(o)
-        elif p == DISJOINT:
-            disjoint[s].add(o)
-            disjoint[o].add(s)
-        elif p == COMPLEMENT:
-            complement[s].add(o)
-            complement[o].add(s)
-        elif p == PROP_DISJOINT:
-            pdw[s].add(o)
-            pdw[o].add(s)
         elif p == INTERSECTION:
             tb.intersections[s] = rdf_list(o)
         elif p == CHAIN:
