@@ -16,8 +16,8 @@ from collections.abc import Iterable
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
+from pmk_cli.storage.dataset import _union, _with_implied_types
 from pmk_cli.storage.protocol import G
-from pmk_cli.storage.sparql import _union, _with_implied_types
 
 Triple = tuple[str, str, str]
 SAME = f"<{t.OWL}sameAs>"

@@ -6,7 +6,6 @@ import json
 import os
 
 from conftest import PREFIXES, Run
-
 from pmk_cli.assertion.ontologies import closure_of, plan_ontology
 from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto

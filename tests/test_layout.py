@@ -95,7 +95,8 @@ def test_cli_libraries_only_under_the_cli():
 
 
 def test_sql_only_in_the_sqlite_backend():
-    allowed = {"pmk_cli.storage.sqlite", "pmk_cli.storage.packed"}
+    # remote: a server KB is the SQLite backend on an in-memory copy of the server's private graph
+    allowed = {"pmk_cli.storage.sqlite", "pmk_cli.storage.packed", "pmk_cli.storage.remote.store"}
     wrong = []
     for name, path in MODULES.items():
         tree = ast.parse(path.read_text())

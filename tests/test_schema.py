@@ -5,11 +5,11 @@ compiled TBox, for the bundled ontology, the IEEE 1872 union and random ontologi
 import os
 
 import pytest
-from conftest import IEEE
 from hypothesis import HealthCheck, given, settings
 from owl_families import ontologies
 from test_differential import _triples
 
+from conftest import IEEE
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.schema import fast_closure
 

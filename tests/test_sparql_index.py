@@ -4,7 +4,7 @@ folder cannot be written."""
 
 import os
 
-from pmk_cli.storage import sparql
+from pmk_cli.storage import dataset, sparql
 
 QUERIES = [
     "SELECT ?s ?o WHERE { ?s <https://w3id.org/pmk#on> ?o } ORDER BY ?s ?o",
@@ -57,7 +57,7 @@ def test_the_default_graph_is_the_union_view_once(run, kb, scene_file):
 
     assert run("assert", scene_file("serve-wineglass")).exit_code == 0
     store = backends.open_read(kb)
-    expected = len(sparql.union_triples(store))
+    expected = len(dataset.union_triples(store))
     store.close()
     got = run.json("query", "sparql", "SELECT (COUNT(*) AS ?n) WHERE { ?s ?p ?o }")
     assert int(got[0]["n"]) == expected

@@ -21,20 +21,24 @@ class RetractResult:
 
 def retract(path: str | None, ids: Sequence[str]) -> RetractResult:
     target = backends.kb_path(path)
-    store = backends.open_write(path)
-    try:
-        asserted = set(store.sources(G.ASSERTED))
-        missing = [i for i in ids if i not in asserted]
-        if missing:
-            raise NotFoundError(f"not asserted: {', '.join(missing)}",
-                                hint="only individuals asserted by a scene can be retracted; ontology knowledge stays")
-        with store.transaction():
-            gone = {iri for i in ids for iri in store.lookup(i)}
-            store.delete_src(G.ASSERTED, list(ids))
-            store.delete_src(G.INFERRED, list(ids))
-            store.delete_names(list(ids))
-            engine = str((store.meta("reasoning", {}) or {}).get("engine", "incremental"))  # type: ignore[union-attr]
-            close(store, load_tbox(store), {}, engine, [], gone)
-    finally:
-        store.close()
+
+    def attempt() -> None:
+        store = backends.open_write(path)
+        try:
+            asserted = set(store.sources(G.ASSERTED))
+            missing = [i for i in ids if i not in asserted]
+            if missing:
+                raise NotFoundError(f"not asserted: {', '.join(missing)}",
+                                    hint="only individuals asserted by a scene can be retracted; ontology knowledge stays")
+            with store.transaction():
+                gone = {iri for i in ids for iri in store.lookup(i)}
+                store.delete_src(G.ASSERTED, list(ids))
+                store.delete_src(G.INFERRED, list(ids))
+                store.delete_names(list(ids))
+                engine = str((store.meta("reasoning", {}) or {}).get("engine", "incremental"))  # type: ignore[union-attr]
+                close(store, load_tbox(store), {}, engine, [], gone)
+        finally:
+            store.close()
+
+    backends.retrying(attempt)
     return RetractResult(sorted(set(ids)), str(target))

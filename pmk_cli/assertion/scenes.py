@@ -13,7 +13,6 @@ import gc
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from pmk_cli.assertion.closure import close
 from pmk_cli.assertion.ontologies import closure_of, plan_ontology, write_ontology
@@ -204,17 +203,21 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
     job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance, refuse_inconsistent)
     target = kb_path(path)
-    if not target.exists():
+
+    def attempt() -> AssertResult:
+        if not backends.exists(target):
+            try:
+                with backends.create(target) as store:
+                    return _assert_into(store, job, creating=True, target=target)
+            except KBAppeared:  # two first asserts at once: this one goes into what the other made
+                pass
+        store = backends.open_write(target)
         try:
-            with backends.create(target) as store:
-                return _assert_into(store, job, creating=True, target=target)
-        except KBAppeared:  # two first asserts at once: this one goes into what the other made
-            pass
-    store = backends.open_write(target)
-    try:
-        return _assert_into(store, job, creating=False)
-    finally:
-        store.close()
+            return _assert_into(store, job, creating=False)
+        finally:
+            store.close()
+
+    return backends.retrying(attempt)
 
 
 @dataclass
@@ -251,7 +254,7 @@ def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnin
     return timeline, merged, perceived
 
 
-def _assert_into(store: Backend, job: _Job, creating: bool, target: Path | None = None) -> AssertResult:
+def _assert_into(store: Backend, job: _Job, creating: bool, target: object = None) -> AssertResult:
     changed, listing = plan_ontology(None if creating else store, job.ontology_files)
     closure = closure_of(None if creating else store, changed, job.progress, listing) if changed else None
     warnings: list[str] = []

@@ -15,7 +15,7 @@ app = typer.Typer(help="pmk: perception and manipulation knowledge for robot man
                   no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
 query_app = typer.Typer(help="Ask the knowledge base: spatial facts, features, placement, constraints, perception, tasks, SPARQL.", no_args_is_help=True)
 ontology_app = typer.Typer(help="Inspect the loaded ontologies.", no_args_is_help=True)
-kb_app = typer.Typer(help="Manage the knowledge base file.", no_args_is_help=True)
+kb_app = typer.Typer(help="Manage the knowledge base: create, check, export, import.", no_args_is_help=True)
 app.add_typer(query_app, name="query")
 app.add_typer(ontology_app, name="ontology")
 app.add_typer(kb_app, name="kb")

@@ -10,8 +10,9 @@ import typer
 
 from pmk_cli.cli.render import Format, render
 
-KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH",
-                                              help="Knowledge base file [default: ./pmk.kb].")]
+KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH|URL",
+                                              help="Knowledge base: a file [default: ./pmk.kb], or a SPARQL 1.1 server's query "
+                                                   "endpoint (http://host:7878/query), shared by every robot that points at it.")]
 IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
 OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
                         help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]

@@ -107,7 +107,7 @@ class Server:
     """The knowledge base held open between requests; :meth:`handle` answers one line."""
 
     def __init__(self, path: str | None) -> None:
-        self.path = str(kb_path(path))
+        self.path = kb_path(path)  # a ServerURL keeps its credentials; str() of it does not
         self.reader: Reader | None = None
         self.version: object = None
 

@@ -1,47 +1,91 @@
 """Which backend a knowledge-base location means, and opening it: the one place that knows.
 
-A location is what ``--kb`` / ``PMK_KB`` say, else ``./pmk.kb``. Today every location is an
-SQLite file (:mod:`sqlite`); a server backend adds its scheme here and nowhere else.
+A location is what ``--kb`` / ``PMK_KB`` say, else ``./pmk.kb``: a path is the embedded SQLite
+file (:mod:`sqlite`, the default); an ``http://`` or ``https://`` URL is a SPARQL 1.1 server's
+query endpoint (:mod:`remote`), shared by every robot that points at it.
 """
 
 from __future__ import annotations
 
 import os
+import random
+import time
+from collections.abc import Callable
 from contextlib import AbstractContextManager
 from pathlib import Path
+from typing import TypeVar, Union
 
-from pmk_cli.storage.protocol import Backend
+from pmk_cli.errors import KBError
+from pmk_cli.storage.remote.http import ServerURL, is_server
+from pmk_cli.storage.protocol import Backend, WriteConflict
 
 DEFAULT_KB = "pmk.kb"
+CONFLICT_ATTEMPTS = 20
+Location = Union[Path, ServerURL]
+T = TypeVar("T")
 
 
-def kb_path(path: str | os.PathLike[str] | None) -> Path:
-    """--kb, else $PMK_KB, else ./pmk.kb."""
+def kb_path(path: str | os.PathLike[str] | None) -> Location:
+    """--kb, else $PMK_KB, else ./pmk.kb: a Path, or a ServerURL (which prints without credentials)."""
     chosen = path if path not in (None, "") else os.environ.get("PMK_KB") or DEFAULT_KB
+    if isinstance(chosen, ServerURL):
+        return chosen
+    if is_server(chosen):
+        return ServerURL(str(chosen))
     return Path(chosen)
 
 
+def is_remote(location: str | os.PathLike[str] | None) -> bool:
+    return isinstance(kb_path(location), ServerURL)
+
+
+def _backend(location: Location):
+    if isinstance(location, ServerURL):
+        from pmk_cli.storage.remote.store import RemoteStore
+
+        return RemoteStore
+    from pmk_cli.storage.sqlite import SQLiteStore
+
+    return SQLiteStore
+
+
 def exists(location: str | os.PathLike[str] | None) -> bool:
-    return kb_path(location).exists()
+    target = kb_path(location)
+    if isinstance(target, ServerURL):
+        from pmk_cli.storage.remote.http import Endpoint
+        from pmk_cli.storage.remote.store import RemoteStore
+
+        return RemoteStore(Endpoint.at(target), writable=False).exists()
+    return target.exists()
 
 
 def open_read(location: str | os.PathLike[str] | None, any_schema: bool = False) -> Backend:
     """Open for reading; ``any_schema`` (export) accepts knowledge bases of older pmk versions."""
-    from pmk_cli.storage.sqlite import SQLiteStore
-
-    return SQLiteStore.open_read(kb_path(location), any_schema)
+    target = kb_path(location)
+    return _backend(target).open_read(target, any_schema)
 
 
 def open_write(location: str | os.PathLike[str] | None) -> Backend:
     """Open an existing knowledge base for writing."""
-    from pmk_cli.storage.sqlite import SQLiteStore
-
-    return SQLiteStore.open_write(kb_path(location))
+    target = kb_path(location)
+    return _backend(target).open_write(target)
 
 
 def create(location: str | os.PathLike[str] | None) -> AbstractContextManager[Backend]:
     """A new knowledge base, in place only when the block succeeds (nothing is left behind by
     a failed first write); raises KBAppeared when another process created it meanwhile."""
-    from pmk_cli.storage.sqlite import SQLiteStore
+    target = kb_path(location)
+    return _backend(target).create(target)
 
-    return SQLiteStore.create(kb_path(location))
+
+def retrying(write: Callable[[], T]) -> T:
+    """Run ``write`` (which opens the KB, reads and writes it) again while another writer
+    committed first (a server KB's optimistic concurrency: storage.remote.WriteConflict), with
+    a random back-off; a file KB never conflicts (its writers wait for the lock)."""
+    for attempt in range(CONFLICT_ATTEMPTS):
+        try:
+            return write()
+        except WriteConflict:
+            time.sleep(random.uniform(0, 0.05 * (attempt + 1)))
+    raise KBError(f"gave up after {CONFLICT_ATTEMPTS} conflicts with other writers",
+                  hint="other processes write to this knowledge base continuously; try again")

@@ -58,6 +58,10 @@ class KBAppeared(KBError):
     """Another process created the knowledge base first: retry on the existing one."""
 
 
+class WriteConflict(KBError):
+    """Another writer committed (to a server KB) after this one read it: re-read, then redo."""
+
+
 class Backend(Protocol):
     """An open knowledge base. Reads never see half a write; writes happen inside
     :meth:`transaction`, all or nothing."""

@@ -17,44 +17,9 @@ from pathlib import Path
 
 from pmk_cli.errors import UsageError
 from pmk_cli.results import Result, Table
-from pmk_cli.storage.protocol import GRAPH_IRI, PRECEDENCE, SITUATION_PARTS, Backend, G
-from pmk_cli.storage.reader import KB, opened
-from pmk_cli.storage.terms import SUBCLASS, TYPE
-
-UNION = "https://w3id.org/pmk/graph/union"
-
-
-def union_triples(store: Backend) -> set[tuple[str, str, str]]:
-    """What the knowledge base says, as SPARQL's default graph has it: every graph, the
-    implied types, one value per single-valued property (the value every command shows)."""
-    return set(_union(store, _with_implied_types(list(store.all_rows()))))
-
-
-def _union(store: Backend, rows: list[tuple[int, str, str, str]]) -> list[tuple[str, str, str]]:
-    single = set(store.meta("single_valued", []))  # type: ignore[arg-type]
-    rank = {int(g): i for i, g in enumerate(PRECEDENCE)}
-    best: dict[tuple[str, str], int] = {}
-    for g, s, p, o in rows:
-        if p in single:
-            key, r = (s, p), rank[g]
-            if r < best.get(key, 99):
-                best[key] = r
-    return [(s, p, o) for g, s, p, o in rows if p not in single or rank[g] == best[(s, p)]]
-
-
-def _with_implied_types(rows: list[tuple[int, str, str, str]]) -> list[tuple[int, str, str, str]]:
-    """The rows plus the superclass memberships that are implied and not stored (a scene
-    individual keeps only its most specific types), in the inferred graph, as owlrl gives them."""
-    supers: dict[str, set[str]] = {}
-    types: dict[str, set[str]] = {}
-    for _g, s, p, o in rows:
-        if p == SUBCLASS:
-            supers.setdefault(s, set()).add(o)
-        elif p == TYPE:
-            types.setdefault(s, set()).add(o)
-    extra = [(int(G.INFERRED), s, TYPE, d) for s, have in types.items()
-             for d in sorted({d for c in have for d in supers.get(c, ())} - have)]
-    return rows + extra
+from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads, union_triples  # noqa: F401 (union_triples: callers of sparql)
+from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
+from pmk_cli.storage.reader import KB, Reader, opened
 
 
 def _graph(store: Backend):
@@ -126,41 +91,22 @@ def _sweep(root: Path, token: str) -> None:
         pass
 
 
-# The default graph a query sees is the union of these graphs: the rows, resolved to one value
-# per single-valued property, and the packed situation (spatial facts are never single-valued,
-# so they need no resolution and are written once, not twice).
-SPATIAL_EXTRA = "https://w3id.org/pmk/graph/union-situation"
-DEFAULT = (UNION, GRAPH_IRI[G.SITUATION], SPATIAL_EXTRA)
-
-
 def _dump(store: Backend, out) -> None:
-    """Every quad the index holds, as N-Quads, into the binary file ``out`` (rewound): the
-    resolved rows in the union graph, every named graph, the packed situation streamed a
-    chunk of terms at a time (a 10,000-object KB holds over two million spatial facts)."""
-    rows = [(g, s, p, o) for g, s, p, o, _src in store.quads(tuple(G))]
-    rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples()]
-    rows = _with_implied_types(rows)
+    """Every quad the index holds, as N-Quads, into the binary file ``out`` (rewound)."""
     write = out.write
-    union = f"<{UNION}> .\n"
-    for s, p, o in _union(store, rows):
-        write(f"{s} {p} {o} {union}".encode())
-    iris = {int(g): f"<{GRAPH_IRI[g]}> .\n" for g in G}
-    for g, s, p, o in rows:
-        write(f"{s} {p} {o} {iris[g]}".encode())
-    for g in SITUATION_PARTS:
-        terms, flat = store.situation_ids(g)
-        tails = [iris[int(g)]] if g == G.SITUATION else [iris[int(g)], f"<{SPATIAL_EXTRA}> .\n"]
-        for tail in tails:
-            step = 3 * 65536
-            for at in range(0, len(flat), step):
-                part = flat[at:at + step]
-                write("".join(f"{terms[a]} {terms[b]} {terms[c]} {tail}" for a, b, c in zip(part[0::3], part[1::3], part[2::3])).encode())
+    for lines in (row_quads(store), situation_quads(store)):
+        for batch in lines:
+            write("".join(f"{s} {p} {o} <{g}> .\n" for g, s, p, o in batch).encode())
     out.seek(0)
 
 
 def query_sparql(path: KB, query: str) -> Result:
     import pyoxigraph as ox
 
+    from pmk_cli.storage import backends
+
+    if not isinstance(path, Reader) and backends.is_remote(path):
+        return _on_server(path, query)
     with opened(path) as reader:
         graph = reader.memo("oxigraph", lambda: _graph(reader.store))  # opened once per open KB
     try:
@@ -184,5 +130,28 @@ def query_sparql(path: KB, query: str) -> Result:
             if term is not None:
                 row[name] = term.value
         out.append(row)
+    table = Table(names, [[r.get(n, "") for n in names] for r in out])
+    return Result(out, [table])
+
+
+def _on_server(path: KB, query: str) -> Result:
+    """The query answered by the server the knowledge base lives on, over the same dataset as
+    the embedded index: the union graphs as the default graph, the named graphs by IRI."""
+    from pmk_cli.storage.backends import kb_path
+    from pmk_cli.storage.remote.http import Endpoint, ServerError
+
+    endpoint = Endpoint.at(kb_path(path))  # type: ignore[arg-type]
+    try:
+        answer = endpoint.select(query, DEFAULT, tuple(GRAPH_IRI[g] for g in G))
+    except ServerError as exc:
+        if exc.status != 400:
+            raise
+        raise UsageError(f"SPARQL query refused by {endpoint.url}: {exc.detail}", hint="check the query; prefixes must be declared") from None
+    names = answer.get("head", {}).get("vars", [])
+    bindings = answer.get("results", {}).get("bindings", [])
+    if "boolean" in answer or names == ["__ASK_RETVAL"]:  # Virtuoso answers ASK as a one-row SELECT
+        value = bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1"
+        return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
+    out = [{k: v["value"] for k, v in b.items() if k in names} for b in bindings]
     table = Table(names, [[r.get(n, "") for n in names] for r in out])
     return Result(out, [table])

@@ -1,0 +1,121 @@
+"""Real SPARQL 1.1 servers for the tests, each started on a free loopback port and stopped
+after: Oxigraph server (PyPI `oxigraph`, in the test extra) and Virtuoso open source (Debian
+`virtuoso-opensource`, which .ci/run installs; its tests skip where it is missing)."""
+
+from __future__ import annotations
+
+import shutil
+import socket
+import subprocess
+import time
+import urllib.parse
+import urllib.request
+from pathlib import Path
+
+from pmk_cli.storage.dataset import DEFAULT
+from pmk_cli.storage.protocol import GRAPH_IRI
+from pmk_cli.storage.remote.store import PRIVATE, STAGING
+
+VIRTUOSO_INI = """[Database]
+DatabaseFile = {d}/db.db
+ErrorLogFile = {d}/db.log
+LockFile = {d}/db.lck
+TransactionFile = {d}/db.trx
+xa_persistent_file = {d}/db.pxa
+Striping = 0
+TempStorage = TempDatabase
+[TempDatabase]
+DatabaseFile = {d}/temp.db
+TransactionFile = {d}/temp.trx
+[Parameters]
+ServerPort = 127.0.0.1:{isql}
+DisableUnixSocket = 1
+DirsAllowed = .
+VADInstallDir =
+NumberOfBuffers = 20000
+MaxDirtyBuffers = 12000
+[HTTPServer]
+ServerPort = 127.0.0.1:{http}
+ServerThreads = 8
+[SPARQL]
+ResultSetMaxRows = 1000000
+MaxQueryExecutionTime = 120
+"""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait(url: str, proc: subprocess.Popen, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"the server exited with {proc.returncode}")
+        try:
+            query = urllib.parse.urlencode({"query": "ASK {}"})
+            with urllib.request.urlopen(f"{url}?{query}", timeout=2):
+                return
+        except OSError:
+            time.sleep(0.05)
+    raise RuntimeError(f"{url} did not answer in {seconds} s")
+
+
+class Server:
+    def __init__(self, name: str, url: str, proc: subprocess.Popen) -> None:
+        self.name, self.url, self.proc = name, url, proc
+
+    def update(self, text: str) -> None:
+        from pmk_cli.storage.remote.http import Endpoint
+
+        Endpoint.at(self.url).update(text)
+
+    def clear(self) -> None:
+        """Drop pmk's graphs (not DROP ALL: Virtuoso keeps its own system graphs)."""
+        from pmk_cli.storage.remote.http import Endpoint
+
+        endpoint = Endpoint.at(self.url)
+        staging = [r["g"] for r in endpoint.rows(
+            f'SELECT DISTINCT ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} FILTER(STRSTARTS(STR(?g), "{STAGING}")) }}')]
+        graphs = [PRIVATE, *DEFAULT, *GRAPH_IRI.values(), *staging]
+        endpoint.update(" ;\n".join(f"DROP SILENT GRAPH <{g}>" for g in graphs))
+
+    def stop(self) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+
+
+def oxigraph(root: Path) -> Server:
+    exe = shutil.which("oxigraph")
+    if exe is None:
+        raise FileNotFoundError("oxigraph (pip install oxigraph)")
+    port = free_port()
+    proc = subprocess.Popen([exe, "serve", "--location", str(root / "oxigraph"), "--bind", f"127.0.0.1:{port}"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}/query"
+    _wait(url, proc, 20)
+    return Server("oxigraph", url, proc)
+
+
+def virtuoso(root: Path) -> Server:
+    exe = shutil.which("virtuoso-t")
+    isql_exe = shutil.which("isql-vt") or shutil.which("isql")
+    if exe is None or isql_exe is None:
+        raise FileNotFoundError("virtuoso-t (apt-get install virtuoso-opensource)")
+    home = root / "virtuoso"
+    home.mkdir()
+    isql, http = free_port(), free_port()
+    (home / "virtuoso.ini").write_text(VIRTUOSO_INI.format(d=home, isql=isql, http=http))
+    proc = subprocess.Popen([exe, "+foreground", "+configfile", str(home / "virtuoso.ini")], cwd=home,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{http}/sparql"
+    _wait(url, proc, 60)
+    # anonymous SPARQL may update (a test server on loopback; see the README for /sparql-auth)
+    subprocess.run([isql_exe, str(isql), "dba", "dba", 'exec=GRANT SPARQL_UPDATE TO "SPARQL";'],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
+    return Server("virtuoso", url, proc)

@@ -1,0 +1,185 @@
+"""The knowledge base on a real SPARQL 1.1 server (Oxigraph server; Virtuoso where installed):
+every command answers as the embedded file does, writes lose nothing under concurrency, and a
+failed write leaves the server's KB as it was."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from servers import oxigraph, virtuoso
+from typer.testing import CliRunner
+
+from conftest import Run
+from pmk_cli.cli import app
+from pmk_cli.errors import KBError
+from pmk_cli.storage.remote import http
+from pmk_cli.storage.remote.http import Endpoint
+
+STARTERS = {"oxigraph": oxigraph, "virtuoso": virtuoso}
+
+
+@pytest.fixture(scope="module", params=sorted(STARTERS))
+def server(request, tmp_path_factory):
+    try:
+        srv = STARTERS[request.param](tmp_path_factory.mktemp(request.param))
+    except FileNotFoundError as exc:
+        if os.environ.get("PMK_REQUIRE_SERVERS"):  # CI installs both: a missing one is a failure there
+            raise
+        pytest.skip(f"{request.param} is not installed: {exc}")
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture
+def url(server) -> str:
+    server.clear()
+    return server.url
+
+
+# The answer checks: every read family, in JSON, on the case study's scene.
+READS = [
+    ["query", "spatial"], ["query", "spatial", "--subject", "wineglass01"],
+    ["query", "features", "wineglass01"], ["query", "features", "can01"],
+    ["query", "placement", "wineglass01"], ["query", "constraints", "can01"],
+    ["query", "perception", "--object", "wineglass01"], ["query", "task", "serveWine"],
+    ["query", "temporal"], ["feasible", "can01"], ["feasible", "wineglass01"],
+    ["reach", "wineglass01"], ["reach", "--arm", "yumi_left_arm", "--placement"],
+    ["plan", "serve", "wineglass01", "--to", "PR5"],
+    ["query", "sparql", "SELECT ?a ?b WHERE { ?a <https://w3id.org/pmk#on> ?b } ORDER BY ?a ?b"],
+    ["query", "sparql", "SELECT ?x WHERE { ?x a <https://w3id.org/pmk#WSubject> } ORDER BY ?x"],
+    ["query", "sparql", "ASK { GRAPH <https://w3id.org/pmk/graph/asserted> { ?s ?p ?o } }"],
+]
+
+
+def answers(kb: str) -> dict[str, object]:
+    runner, out = CliRunner(), {}
+    for args in READS:
+        result = runner.invoke(app, [*args, "--json", "--kb", kb], catch_exceptions=False)
+        assert result.exit_code in (0, 1), (args, result.output)
+        out[" ".join(args)] = (result.exit_code, _without_kb(json.loads(result.stdout)))
+    for kind in (["pddl", "domain"], ["pddl", "problem", "--task", "serve", "--object", "wineglass01", "--to", "PR5"]):
+        result = runner.invoke(app, [*kind, "--kb", kb], catch_exceptions=False)
+        out[" ".join(kind)] = (result.exit_code, result.stdout)
+    return out
+
+
+def _without_kb(data):
+    if isinstance(data, dict):
+        return {k: _without_kb(v) for k, v in data.items() if k not in ("kb", "seconds")}
+    if isinstance(data, list):
+        return [_without_kb(v) for v in data]
+    return data
+
+
+def _steps(tmp_path: Path, scene_file) -> list[list[str]]:
+    moved = tmp_path / "moved.yaml"
+    text = Path(scene_file("serve-wineglass")).read_text()
+    moved.write_text(text)
+    return [["assert", scene_file("serve-wineglass")], ["assert", scene_file("serve-coffee")], ["retract", "cup01"]]
+
+
+def test_every_command_answers_as_the_embedded_kb(url, kb, scene_file, tmp_path):
+    runner = CliRunner()
+    for step in _steps(tmp_path, scene_file):
+        for where in (str(kb), url):
+            result = runner.invoke(app, [*step, "--kb", where], catch_exceptions=False)
+            assert result.exit_code == 0, (where, result.output)
+        assert answers(url) == answers(str(kb)), step
+
+
+def test_a_plain_sparql_client_sees_the_knowledge(url, scene_file):
+    assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
+    rows = Endpoint.at(url).rows("SELECT ?a WHERE { GRAPH ?g { ?a <https://w3id.org/pmk#inside> ?b } }")
+    assert any(r["a"].endswith("#wineglass01") for r in rows)
+
+
+def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_file, tmp_path):
+    run = Run(kb)
+    assert run("assert", scene_file("serve-wineglass")).exit_code == 0
+    dump = tmp_path / "kb.nq"
+    assert run("kb", "export", "--out", str(dump)).exit_code == 0
+    assert Run(url)("kb", "import", str(dump)).exit_code == 0
+    assert answers(url) == answers(str(kb))
+    back = tmp_path / "back.nq"
+    assert Run(url)("kb", "export", "--out", str(back)).exit_code == 0
+    again = tmp_path / "again.kb"
+    assert CliRunner().invoke(app, ["kb", "import", str(back), "--kb", str(again)]).exit_code == 0
+    assert answers(str(again)) == answers(str(kb))
+    assert Run(url)("kb", "check").exit_code == 0
+
+
+WRITER = """
+import json, sys
+from pmk_cli.assertion.scenes import assert_data
+url, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+for i in range(n):
+    scene = {"pmk": 1, "objects": [{"id": f"{who}{i}", "class": "Cup",
+             "pose": {"position": [0.3 + 0.05 * i, -0.3 if who == "a" else 0.3, 0.04]}}]}
+    assert_data(url, [(f"{who}{i}.json", json.dumps(scene).encode())])
+"""
+
+
+def test_two_writers_lose_nothing(url, kb, scene_file):
+    assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    writers = [subprocess.Popen([sys.executable, "-c", WRITER, url, who, "6"], env=env) for who in "ab"]
+    assert [w.wait(120) for w in writers] == [0, 0]
+    rows = Run(url).json("query", "sparql", "SELECT ?x WHERE { GRAPH <https://w3id.org/pmk/graph/asserted> "
+                         "{ ?x a ?c } } ORDER BY ?x")
+    names = {r["x"].rsplit("#", 1)[1] for r in rows}
+    assert {f"{w}{i}" for w in "ab" for i in range(6)} <= names
+    # the situation equals a sequential computation of the same writes
+    assert Run(kb)("assert", scene_file("serve-wineglass")).exit_code == 0
+    for who in "ab":
+        subprocess.run([sys.executable, "-c", WRITER, str(kb), who, "6"], env=env, check=True)
+    assert answers(url) == answers(str(kb))
+
+
+def test_a_failed_write_leaves_the_server_as_it_was(url, scene_file, monkeypatch):
+    run = Run(url)
+    assert run("assert", scene_file("serve-wineglass")).exit_code == 0
+    before = answers(url)
+    sent = Endpoint.update
+
+    def failing(self, text):  # the server goes away when the write's commit is sent
+        if "DELETE {" in text and "generation" in text and "INSERT {" in text:
+            raise KBError(f"cannot reach the SPARQL server at {self.url}: connection refused")
+        return sent(self, text)
+
+    monkeypatch.setattr(Endpoint, "update", failing)
+    result = run("assert", scene_file("serve-coffee"))
+    assert result.exit_code == 2 and "cannot reach" in result.output
+    monkeypatch.setattr(Endpoint, "update", sent)
+    assert answers(url) == before
+
+
+def test_an_unreachable_server_is_exit_2_without_credentials(tmp_path, monkeypatch):
+    monkeypatch.setattr(http, "TIMEOUT_S", 2)
+    from servers import free_port
+
+    where = f"http://robot:s3cret@127.0.0.1:{free_port()}/query"
+    result = CliRunner().invoke(app, ["query", "spatial", "--kb", where])
+    assert result.exit_code == 2
+    assert "cannot reach the SPARQL server at http://127.0.0.1:" in result.output
+    assert "s3cret" not in result.output and "robot:" not in result.output
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_server_error_names_the_status(url):
+    result = CliRunner().invoke(app, ["query", "spatial", "--kb", url.replace("/query", "/nothing").replace("/sparql", "/nothing")])
+    assert result.exit_code == 2
+    assert "HTTP 404" in result.output or "no pmk knowledge base" in result.output
+
+
+def test_no_local_file_is_created(url, scene_file, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
+    assert Run(url)("query", "sparql", "SELECT * WHERE { ?s ?p ?o } LIMIT 1").exit_code == 0
+    assert list(tmp_path.iterdir()) == []
+    assert shutil.which("pmk") or True
