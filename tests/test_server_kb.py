@@ -112,6 +112,9 @@ def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_
     assert CliRunner().invoke(app, ["kb", "import", str(back), "--kb", str(again)]).exit_code == 0
     assert answers(str(again)) == answers(str(kb))
     assert Run(url)("kb", "check").exit_code == 0
+    assert Run(url)("ontology", "check").exit_code == 0
+    served = CliRunner().invoke(app, ["serve", "--kb", url], input='{"id": 1, "query": "reach", "args": {"object": "wineglass01"}}\n')
+    assert json.loads(served.stdout)["result"]["arms"] == ["yumi_right_arm"]
 
 
 WRITER = """
@@ -183,3 +186,27 @@ def test_no_local_file_is_created(url, scene_file, tmp_path, monkeypatch):
     assert Run(url)("query", "sparql", "SELECT * WHERE { ?s ?p ?o } LIMIT 1").exit_code == 0
     assert list(tmp_path.iterdir()) == []
     assert shutil.which("pmk") or True
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_the_papers_two_robots_share_one_kb(url, scene_file, tmp_path):
+    """YuMi prepares the table, TIAGo (known only from examples/tiago.ttl) serves: two
+    processes, one KB on the server, no file shared."""
+    def pmk(robot: str, *args: str) -> subprocess.CompletedProcess:
+        env = {**os.environ, "PMK_KB": url, "PYTHONPATH": os.pathsep.join(sys.path)}
+        return subprocess.run([sys.executable, "-m", "pmk_cli", *args], capture_output=True, text=True, cwd=tmp_path / robot, env=env)
+
+    for robot in ("yumi", "tiago"):
+        (tmp_path / robot).mkdir()
+    assert pmk("yumi", "assert", scene_file("serve-wineglass"), "--ontology", str(EXAMPLES / "tiago.ttl")).returncode == 0
+    setup = json.loads(pmk("yumi", "plan", "serve", "wineglass01", "--to", "PR5", "--robot", "yumi", "--json").stdout)["plan"]
+    assert setup[-1]["action"] == "place" and setup[-1]["to"] == "PR5"
+    assert pmk("yumi", "assert", str(EXAMPLES / "wineglass-on-pr5.yaml")).returncode == 0  # the set-up, executed
+    served = pmk("tiago", "plan", "serve", "wineglass01", "--to", "PR6", "--robot", "tiago", "--json")
+    assert served.returncode == 0, served.stderr
+    steps = json.loads(served.stdout)["plan"]
+    assert [(s["action"], s["arm"], s["from"], s["to"]) for s in steps] == [
+        ("pick", "tiago_arm", "PR5", None), ("place", "tiago_arm", "PR5", "PR6")]
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["tiago", "yumi"]  # no file written

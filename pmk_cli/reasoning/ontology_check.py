@@ -18,7 +18,8 @@ STANDARD_CONCEPT = t.pmk("standardConcept")
 
 def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progress=None) -> Result:
     target = kb_path(path)
-    if target.exists() and not ontology_files:
+    there = backends.exists(target)
+    if there and not ontology_files:
         store = backends.open_read(target)
         try:
             source: dict[str, list[tuple[str, str, str]]] = {}
@@ -31,7 +32,7 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
             store.close()
     else:
         source = {}
-        if target.exists():
+        if there:
             store = backends.open_read(target)
             try:
                 for s, p, o, src in store.graph_rows(G.ONTOLOGY):
