@@ -2,7 +2,9 @@
 :class:`protocol.Backend`, opened by location in :mod:`backends`.
 
 Modules: :mod:`protocol` (the graphs, precedence of values, the Backend operations),
-:mod:`backends` (location -> backend), :mod:`sqlite` (the embedded file, the default) with
+:mod:`backends` (location -> backend: a path, or a SPARQL server's URL), :mod:`remote` (a KB on a
+SPARQL 1.1 server, docs/shared-kb.md), :mod:`dataset` (the quads every SPARQL view holds),
+:mod:`sqlite` (the embedded file, the default) with
 :mod:`packed` (the situation's packed parts) and :mod:`lock`, :mod:`terms` (N-Triples terms),
 :mod:`reader` (one value per single-valued property, types, names, poses; :func:`reader.opened`),
 :mod:`sparql` (SELECT/ASK over the union graph), :mod:`backup` (export, backup files) and
@@ -25,6 +27,6 @@ The Backend's operations, in groups (each documented in :mod:`protocol`):
   ``situation_delta``, ``situation_ids``, ``subject_ids``, ``situation_triples``,
   ``whole_chunks``, ``part_count``, ``set_boxes``, ``boxes``.
 
-Imports: only :mod:`pmk_cli.errors` and :mod:`pmk_cli.results`; no SQL outside :mod:`sqlite`
-and :mod:`packed`.
+Imports: only :mod:`pmk_cli.errors` and :mod:`pmk_cli.results`; no SQL outside :mod:`sqlite`,
+:mod:`packed` and the in-memory copy of :mod:`remote.store`; HTTP only in :mod:`remote.http`.
 """

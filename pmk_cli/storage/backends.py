@@ -16,11 +16,12 @@ from pathlib import Path
 from typing import TypeVar, Union
 
 from pmk_cli.errors import KBError
-from pmk_cli.storage.remote.http import ServerURL, is_server
 from pmk_cli.storage.protocol import Backend, WriteConflict
+from pmk_cli.storage.remote.http import ServerURL, is_server
 
 DEFAULT_KB = "pmk.kb"
 CONFLICT_ATTEMPTS = 20
+conflicts = 0  # writes redone in this process because another writer committed first (bench/server_kb.py)
 Location = Union[Path, ServerURL]
 T = TypeVar("T")
 
@@ -82,10 +83,12 @@ def retrying(write: Callable[[], T]) -> T:
     """Run ``write`` (which opens the KB, reads and writes it) again while another writer
     committed first (a server KB's optimistic concurrency: storage.remote.WriteConflict), with
     a random back-off; a file KB never conflicts (its writers wait for the lock)."""
+    global conflicts
     for attempt in range(CONFLICT_ATTEMPTS):
         try:
             return write()
         except WriteConflict:
+            conflicts += 1
             time.sleep(random.uniform(0, 0.05 * (attempt + 1)))
     raise KBError(f"gave up after {CONFLICT_ATTEMPTS} conflicts with other writers",
                   hint="other processes write to this knowledge base continuously; try again")

@@ -82,17 +82,19 @@ class Endpoint:
         return [{k: v["value"] for k, v in b.items()} for b in answer.get("results", {}).get("bindings", [])]
 
     def update(self, text: str) -> None:
-        self._post(self.update_url, [("update", text)], "*/*")
+        # the update as the request's body (SPARQL Protocol 2.2.2): URL-encoding a staging
+        # batch of megabytes costs more than the server takes to apply it
+        self._post(self.update_url, text.encode(), "*/*", "application/sparql-update")
 
     # ---- transport ---------------------------------------------------------------------
-    def _post(self, target: str, form: list[tuple[str, str]], accept: str) -> bytes:
+    def _post(self, target: str, form: list[tuple[str, str]] | bytes, accept: str,
+              content_type: str = "application/x-www-form-urlencoded") -> bytes:
         import socket
         import urllib.error
         import urllib.request
 
-        data = urllib.parse.urlencode(form).encode()
-        request = urllib.request.Request(target, data=data, headers={
-            "Accept": accept, "Content-Type": "application/x-www-form-urlencoded"})
+        data = form if isinstance(form, bytes) else urllib.parse.urlencode(form).encode()
+        request = urllib.request.Request(target, data=data, headers={"Accept": accept, "Content-Type": content_type})
         shown = ServerURL(target)
         try:
             with self._opener(target).open(request, timeout=TIMEOUT_S) as answer:

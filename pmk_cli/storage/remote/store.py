@@ -39,9 +39,9 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 
 from pmk_cli.errors import KBError
-from pmk_cli.storage.remote.http import Endpoint
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S
 from pmk_cli.storage.protocol import KBAppeared, WriteConflict
+from pmk_cli.storage.remote.http import Endpoint
 from pmk_cli.storage.sqlite import _DDL, SQLiteStore
 
 STORE = "https://w3id.org/pmk/store#"
