@@ -90,7 +90,7 @@ def main() -> None:
                 srv.clear()
                 subprocess.run(PMK + ["assert", SCENE, "--kb", srv.url], check=True, stdout=subprocess.DEVNULL, env=ENV)
                 start = time.perf_counter()
-                procs = [subprocess.Popen([sys.executable, "-c", WRITER, srv.url, who, "20"], stdout=subprocess.PIPE, text=True, env=ENV)
+                procs = [subprocess.Popen([sys.executable, "-c", WRITER, srv.url, who, "20"], stdout=subprocess.PIPE, text=True, env=ENV, cwd=tmp)
                          for who in "ab"]
                 conflicts = sum(int(p.communicate()[0].split()[-1]) for p in procs)
                 took = time.perf_counter() - start

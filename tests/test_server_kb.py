@@ -128,10 +128,10 @@ for i in range(n):
 """
 
 
-def test_two_writers_lose_nothing(url, kb, scene_file):
+def test_two_writers_lose_nothing(url, kb, scene_file, tmp_path):
     assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    writers = [subprocess.Popen([sys.executable, "-c", WRITER, url, who, "6"], env=env) for who in "ab"]
+    env = dict(os.environ)  # the installed pmk (not the source tree: its ontology is mapped at install)
+    writers = [subprocess.Popen([sys.executable, "-c", WRITER, url, who, "6"], env=env, cwd=tmp_path) for who in "ab"]
     assert [w.wait(120) for w in writers] == [0, 0]
     rows = Run(url).json("query", "sparql", "SELECT ?x WHERE { GRAPH <https://w3id.org/pmk/graph/asserted> "
                          "{ ?x a ?c } } ORDER BY ?x")
@@ -140,7 +140,7 @@ def test_two_writers_lose_nothing(url, kb, scene_file):
     # the situation equals a sequential computation of the same writes
     assert Run(kb)("assert", scene_file("serve-wineglass")).exit_code == 0
     for who in "ab":
-        subprocess.run([sys.executable, "-c", WRITER, str(kb), who, "6"], env=env, check=True)
+        subprocess.run([sys.executable, "-c", WRITER, str(kb), who, "6"], env=env, check=True, cwd=tmp_path)
     assert answers(url) == answers(str(kb))
 
 
@@ -195,7 +195,7 @@ def test_the_papers_two_robots_share_one_kb(url, scene_file, tmp_path):
     """YuMi prepares the table, TIAGo (known only from examples/tiago.ttl) serves: two
     processes, one KB on the server, no file shared."""
     def pmk(robot: str, *args: str) -> subprocess.CompletedProcess:
-        env = {**os.environ, "PMK_KB": url, "PYTHONPATH": os.pathsep.join(sys.path)}
+        env = {**os.environ, "PMK_KB": url}
         return subprocess.run([sys.executable, "-m", "pmk_cli", *args], capture_output=True, text=True, cwd=tmp_path / robot, env=env)
 
     for robot in ("yumi", "tiago"):
