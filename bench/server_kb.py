@@ -20,23 +20,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 sys.path.insert(0, str(ROOT / "bench"))
 from run import scene  # noqa: E402
-from servers import oxigraph, virtuoso  # noqa: E402
+from servers import WRITER, oxigraph, virtuoso  # noqa: E402
 
 PMK = [sys.executable, "-m", "pmk_cli"]
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 SCENE = str(ROOT / "scenes" / "serve-wineglass.yaml")
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?a <https://w3id.org/pmk#on> ?b }"
-WRITER = """
-import json, sys
-from pmk_cli.assertion.scenes import assert_data
-from pmk_cli.storage import backends
-url, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
-for i in range(n):
-    scene = {"pmk": 1, "objects": [{"id": f"{who}{i}", "class": "Cup",
-             "pose": {"position": [0.2 + 0.025 * i, -0.3 if who == "a" else 0.3, 0.04]}}]}
-    assert_data(url, [(f"{who}{i}.json", json.dumps(scene).encode())])
-print(backends.conflicts)
-"""
 
 
 def timed(args, n=1):

@@ -43,6 +43,21 @@ MaxQueryExecutionTime = 120
 """
 
 
+# One writer process: `python -c WRITER KB NAME N` asserts N cups, one per write, each its own
+# id, and prints how many of its writes were redone after a conflict.
+WRITER = """
+import json, sys
+from pmk_cli.assertion.scenes import assert_data
+from pmk_cli.storage import backends
+url, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
+for i in range(n):
+    scene = {"pmk": 1, "objects": [{"id": f"{who}{i}", "class": "Cup",
+             "pose": {"position": [0.2 + 0.025 * i, -0.3 if who == "a" else 0.3, 0.04]}}]}
+    assert_data(url, [(f"{who}{i}.json", json.dumps(scene).encode())])
+print(backends.conflicts)
+"""
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from servers import oxigraph, virtuoso
+from servers import WRITER, oxigraph, virtuoso
 from typer.testing import CliRunner
 
 from conftest import Run
@@ -117,15 +117,6 @@ def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_
     assert json.loads(served.stdout)["result"]["arms"] == ["yumi_right_arm"]
 
 
-WRITER = """
-import json, sys
-from pmk_cli.assertion.scenes import assert_data
-url, who, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
-for i in range(n):
-    scene = {"pmk": 1, "objects": [{"id": f"{who}{i}", "class": "Cup",
-             "pose": {"position": [0.3 + 0.05 * i, -0.3 if who == "a" else 0.3, 0.04]}}]}
-    assert_data(url, [(f"{who}{i}.json", json.dumps(scene).encode())])
-"""
 
 
 def test_two_writers_lose_nothing(url, kb, scene_file, tmp_path):
