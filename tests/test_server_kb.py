@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -77,16 +76,13 @@ def _without_kb(data):
     return data
 
 
-def _steps(tmp_path: Path, scene_file) -> list[list[str]]:
-    moved = tmp_path / "moved.yaml"
-    text = Path(scene_file("serve-wineglass")).read_text()
-    moved.write_text(text)
+def _steps(scene_file) -> list[list[str]]:
     return [["assert", scene_file("serve-wineglass")], ["assert", scene_file("serve-coffee")], ["retract", "cup01"]]
 
 
-def test_every_command_answers_as_the_embedded_kb(url, kb, scene_file, tmp_path):
+def test_every_command_answers_as_the_embedded_kb(url, kb, scene_file):
     runner = CliRunner()
-    for step in _steps(tmp_path, scene_file):
+    for step in _steps(scene_file):
         for where in (str(kb), url):
             result = runner.invoke(app, [*step, "--kb", where], catch_exceptions=False)
             assert result.exit_code == 0, (where, result.output)
@@ -176,7 +172,6 @@ def test_no_local_file_is_created(url, scene_file, tmp_path, monkeypatch):
     assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
     assert Run(url)("query", "sparql", "SELECT * WHERE { ?s ?p ?o } LIMIT 1").exit_code == 0
     assert list(tmp_path.iterdir()) == []
-    assert shutil.which("pmk") or True
 
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

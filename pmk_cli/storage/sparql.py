@@ -17,7 +17,7 @@ from pathlib import Path
 
 from pmk_cli.errors import UsageError
 from pmk_cli.results import Result, Table
-from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads, union_triples  # noqa: F401 (union_triples: callers of sparql)
+from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads
 from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
 from pmk_cli.storage.reader import KB, Reader, opened
 
@@ -117,8 +117,7 @@ def query_sparql(path: KB, query: str) -> Result:
     except (OSError, ValueError) as exc:
         raise UsageError(f"SPARQL query failed: {exc}") from None
     if isinstance(answer, ox.QueryBoolean):
-        value = bool(answer)
-        return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
+        return _asked(bool(answer))
     if not isinstance(answer, ox.QuerySolutions):
         raise UsageError("only SELECT and ASK queries are answered", hint="for CONSTRUCT, use `pmk kb export` and a SPARQL tool")
     names = [v.value for v in answer.variables]
@@ -130,8 +129,17 @@ def query_sparql(path: KB, query: str) -> Result:
             if term is not None:
                 row[name] = term.value
         out.append(row)
-    table = Table(names, [[r.get(n, "") for n in names] for r in out])
-    return Result(out, [table])
+    return _selected(names, out)
+
+
+def _asked(value: bool) -> Result:
+    """An ASK's answer (exit 1 when false), from the embedded index or a server."""
+    return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
+
+
+def _selected(names: list[str], rows: list[dict[str, str]]) -> Result:
+    """A SELECT's solutions, each variable bound to its value, as every backend shows them."""
+    return Result(rows, [Table(names, [[r.get(n, "") for n in names] for r in rows])])
 
 
 def _on_server(path: KB, query: str) -> Result:
@@ -150,8 +158,5 @@ def _on_server(path: KB, query: str) -> Result:
     names = answer.get("head", {}).get("vars", [])
     bindings = answer.get("results", {}).get("bindings", [])
     if "boolean" in answer or names == ["__ASK_RETVAL"]:  # Virtuoso answers ASK as a one-row SELECT
-        value = bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1"
-        return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
-    out = [{k: v["value"] for k, v in b.items() if k in names} for b in bindings]
-    table = Table(names, [[r.get(n, "") for n in names] for r in out])
-    return Result(out, [table])
+        return _asked(bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1")
+    return _selected(names, [{k: v["value"] for k, v in b.items() if k in names} for b in bindings])

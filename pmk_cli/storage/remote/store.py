@@ -63,7 +63,6 @@ _TABLES = {
     "situation": ("SELECT g, chunk, first, terms, triples FROM situation", lambda r: f"{r[0]}.{r[1]}"),
     "episodes": ('SELECT id, s, p, o, start, "end" FROM episodes', lambda r: str(r[0] // 1024)),
 }
-_INSERT = {"quads": 5, "names": 3, "meta": 2, "situation": 5, "episodes": 6}
 
 
 class RemoteStore(SQLiteStore):
@@ -138,7 +137,7 @@ class RemoteStore(SQLiteStore):
                 table = key.split("/", 1)[0]
                 rows_of = _decode(data)
                 if rows_of:
-                    marks = ",".join("?" * _INSERT[table])
+                    marks = ",".join("?" * len(rows_of[0]))
                     self.conn.executemany(f"INSERT INTO {table} VALUES ({marks})", rows_of)
             if self.generation() == generation:
                 self.read_generation = generation
