@@ -6,6 +6,7 @@ read never pays for the write path's imports).
 """
 
 import os
+import re
 import sys
 
 # pmk's numpy work is element-wise; OpenBLAS's worker threads only cost their start-up (70 ms
@@ -16,14 +17,33 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from pmk_cli.cli import commands, planning  # noqa: E402,F401 - planning registers its commands
 
 app = commands.app
+_MARKUP = re.compile(r"(\\*)(\[[a-zA-Z#/@][^[]*?\])")  # what rich would read as a style tag
+
+
+def _escape_help(cmd) -> None:
+    """Help is drawn by rich, which reads "[default: ./pmk.kb]" or 'pip install "pmk[fd]"' as
+    style tags and drops them: escape every help text once, here, so authors write plain text."""
+    for attr in ("help", "epilog", "short_help"):
+        text = getattr(cmd, attr, None)
+        if text:
+            setattr(cmd, attr, _MARKUP.sub(lambda m: m.group(1) * 2 + "\\" + m.group(2), text))
+    for param in getattr(cmd, "params", ()):
+        if getattr(param, "help", None):
+            param.help = _MARKUP.sub(lambda m: m.group(1) * 2 + "\\" + m.group(2), param.help)
+    for sub in getattr(cmd, "commands", {}).values():
+        _escape_help(sub)
 
 
 def main() -> None:
     """Run one command and leave without the interpreter's teardown: every command has closed
     its knowledge base and files by the time it returns, and unloading numpy, sqlite3 and the
     rest cost 40 ms of a 450 ms assert here (median of 10, `os._exit` against a normal exit)."""
+    import typer.main
+
+    cli = typer.main.get_command(app)
+    _escape_help(cli)
     try:
-        app(prog_name="pmk")
+        cli.main(prog_name="pmk")
         code: object = 0
     except SystemExit as exc:
         code = exc.code

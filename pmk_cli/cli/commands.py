@@ -7,12 +7,36 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, command
+from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, command, names
 from pmk_cli.cli.render import progress
 
-app = typer.Typer(help="pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
-                  "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`.",
-                  no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
+HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
+        "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`. "
+        "Names (objects, regions, arms...) are listed by `pmk list`; docs/ in the repository explains the formats.")
+EPILOG = ("Exit codes: 0 success; 1 a yes/no answer that is no (infeasible --action, ASK false, no plan, an inconsistent "
+          "ontology, a damaged KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
+          "130 interrupted.\n\n"
+          "Environment: PMK_KB (the knowledge base, as --kb), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
+          "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE (a server KB: docs/shared-kb.md), "
+          "XDG_CACHE_HOME (the closure cache's parent), NO_COLOR.")
+SETTINGS = {"help_option_names": ["-h", "--help"]}
+app = typer.Typer(help=HELP, epilog=EPILOG, no_args_is_help=True, pretty_exceptions_enable=False, context_settings=SETTINGS)
+
+
+def _version(value: bool) -> None:
+    if value:
+        import pmk_cli
+
+        typer.echo(f"pmk {pmk_cli.__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_version, is_eager=True,
+                                                help="Print pmk's version and exit.")] = False) -> None:
+    pass
+
+
 query_app = typer.Typer(help="Ask the knowledge base: spatial facts, features, placement, constraints, perception, tasks, SPARQL.", no_args_is_help=True)
 ontology_app = typer.Typer(help="Inspect the loaded ontologies.", no_args_is_help=True)
 kb_app = typer.Typer(help="Manage the knowledge base: create, check, export, import.", no_args_is_help=True)
@@ -134,6 +158,30 @@ def retract(
     return Result({"retracted": done.retracted}, [Table(["retracted"], [[i] for i in done.retracted])])
 
 
+class Kind(str, Enum):
+    objects = "objects"
+    regions = "regions"
+    arms = "arms"
+    robots = "robots"
+    sensors = "sensors"
+    tasks = "tasks"
+
+
+@app.command("list")
+@command
+def list_(kind: Annotated[Kind, typer.Argument(help="What to list.")], kb: KbOpt = None):
+    """The names the knowledge base knows, of one kind, with what each is.
+
+    Every OBJ, REGION, --arm, --robot, --without and TASK argument takes one of these names
+    (in any letter case).
+
+    Example: pmk list regions; pmk list objects --json
+    """
+    from pmk_cli.world.catalog import list_kind
+
+    return list_kind(kb, kind.value)
+
+
 @query_app.command("spatial")
 @command
 def query_spatial(
@@ -159,7 +207,7 @@ def query_spatial(
 @query_app.command("features")
 @command
 def query_features(
-    obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. wineglass01.")],
+    obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. wineglass01.", autocompletion=names("object"))],
     iri: IriOpt = False,
     kb: KbOpt = None,
 ):

@@ -10,6 +10,24 @@ import typer
 
 from pmk_cli.cli.render import Format, render
 
+
+def names(kind: str):
+    """Shell completion of an argument from the knowledge base's names of one kind (`pmk list`).
+    Completion must never print: a missing or damaged KB completes nothing."""
+
+    def complete(ctx: typer.Context, incomplete: str) -> list[str]:
+        try:
+            from pmk_cli.storage.reader import opened
+
+            with opened(ctx.params.get("kb")) as reader:
+                found = reader.names(kind)
+        except Exception:  # noqa: BLE001 - see the docstring
+            return []
+        return [n for n in found if n.lower().startswith(incomplete.lower())]
+
+    return complete
+
+
 KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH|URL",
                                               help="Knowledge base: a file [default: ./pmk.kb], or a SPARQL 1.1 server's query "
                                                    "endpoint (http://host:7878/query), shared by every robot that points at it.")]
@@ -22,19 +40,27 @@ _OUTPUT = [
                       annotation=Annotated[bool, typer.Option("--json", help="One JSON document on stdout.")]),
     inspect.Parameter("ndjson", inspect.Parameter.KEYWORD_ONLY, default=False,
                       annotation=Annotated[bool, typer.Option("--ndjson", help="One JSON object per line.")]),
+    inspect.Parameter("csv_", inspect.Parameter.KEYWORD_ONLY, default=False,
+                      annotation=Annotated[bool, typer.Option("--csv", help="The table as CSV: a header row, then one row per table row.")]),
+    inspect.Parameter("tsv", inspect.Parameter.KEYWORD_ONLY, default=False,
+                      annotation=Annotated[bool, typer.Option("--tsv", help="The table as tab-separated values.")]),
 ]
 
 
 def command(func):
-    """Wrap a command that returns a core Result: add --json/--ndjson, render the result,
+    """Wrap a command that returns a core Result: add --json/--ndjson/--csv/--tsv, render the result,
     exit 1 for a "no", and turn every pmk error into its message and exit code."""
     signature = inspect.signature(func)
 
     @functools.wraps(func)
-    def wrapper(*args, json_: bool = False, ndjson: bool = False, **kwargs):
+    def wrapper(*args, json_: bool = False, ndjson: bool = False, csv_: bool = False, tsv: bool = False, **kwargs):
         from pmk_cli.errors import PmkError
 
-        fmt = Format.json if json_ else Format.ndjson if ndjson else Format.table
+        chosen = [f for f, on in ((Format.json, json_), (Format.ndjson, ndjson), (Format.csv, csv_), (Format.tsv, tsv)) if on]
+        if len(chosen) > 1:
+            sys.stderr.write(f"pmk: error: choose one output format, not {' and '.join('--' + f.value for f in chosen)}\n")
+            raise typer.Exit(2)
+        fmt = chosen[0] if chosen else Format.table
         try:
             result = func(*args, **kwargs)
         except PmkError as exc:

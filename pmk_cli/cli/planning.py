@@ -8,10 +8,10 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.commands import app, query_app
-from pmk_cli.cli.options import KbOpt, command
+from pmk_cli.cli.options import KbOpt, command, names
 
-RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].")]
-ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. can01.")]
+RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].", autocompletion=names("robot"))]
+ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. can01.", autocompletion=names("object"))]
 
 
 class Action(str, Enum):
@@ -26,7 +26,7 @@ def feasible(
     obj: ObjArg,
     action: Annotated[Optional[Action], typer.Option(help="Ask about one action: exit 1 when it is infeasible.")] = None,
     robot: RobotOpt = None,
-    arm: Annotated[Optional[str], typer.Option(help="Only this arm.")] = None,
+    arm: Annotated[Optional[str], typer.Option(help="Only this arm.", autocompletion=names("arm"))] = None,
     kb: KbOpt = None,
 ):
     """Which actions (pick, push, place) the robot can do on an object, and why not.
@@ -43,8 +43,8 @@ def feasible(
 @app.command()
 @command
 def reach(
-    obj: Annotated[Optional[str], typer.Argument(metavar="[OBJ]", help="Object id: which arms reach it.")] = None,
-    arm: Annotated[Optional[str], typer.Option(help="With --placement: the arm whose placement regions to list.")] = None,
+    obj: Annotated[Optional[str], typer.Argument(metavar="[OBJ]", help="Object id: which arms reach it.", autocompletion=names("object"))] = None,
+    arm: Annotated[Optional[str], typer.Option(help="With --placement: the arm whose placement regions to list.", autocompletion=names("arm"))] = None,
     placement: Annotated[bool, typer.Option("--placement", help="List the placement regions --arm reaches.")] = False,
     robot: Annotated[Optional[str], typer.Option("--robot", help="Only this robot's arms [default: every robot].")] = None,
     kb: KbOpt = None,
@@ -98,7 +98,7 @@ def query_constraints(obj: ObjArg, kb: KbOpt = None):
 def query_perception(
     robot: RobotOpt = None,
     obj: Annotated[Optional[str], typer.Option("--object", help="Only the sensors that can observe this object.")] = None,
-    without: Annotated[Optional[list[str]], typer.Option("--without", metavar="SENSOR", help="Leave this sensor out (it failed). Repeatable.")] = None,
+    without: Annotated[Optional[list[str]], typer.Option("--without", metavar="SENSOR", help="Leave this sensor out (it failed). Repeatable.", autocompletion=names("sensor"))] = None,
     kb: KbOpt = None,
 ):
     """The sensors the robot has or can use: algorithm, feature of interest, observed properties, range, region.
@@ -113,7 +113,7 @@ def query_perception(
 @query_app.command("task")
 @command
 def query_task(
-    task: Annotated[str, typer.Argument(metavar="TASK", help="Task id, e.g. serveWine.")],
+    task: Annotated[str, typer.Argument(metavar="TASK", help="Task id, e.g. serveWine.", autocompletion=names("task"))],
     kb: KbOpt = None,
 ):
     """A task's sub-tasks in order, with their atomic functions, preconditions and effects.
@@ -133,9 +133,9 @@ class Planner(str, Enum):
 @app.command()
 @command
 def plan(
-    task: Annotated[str, typer.Argument(metavar="TASK", help="The task: serveWine, serveCan, or their class, serve.")],
+    task: Annotated[str, typer.Argument(metavar="TASK", help="The task: serveWine, serveCan, or their class, serve.", autocompletion=names("task"))],
     obj: ObjArg,
-    to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.")],
+    to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))],
     robot: RobotOpt = None,
     planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk[fd]\").")] = Planner.pyperplan,
     kb: KbOpt = None,
@@ -172,7 +172,7 @@ def pddl_domain(kb: KbOpt = None):
 def pddl_problem(
     task: Annotated[str, typer.Option("--task", help="The task: serve, serveWine, serveCan.")],
     obj: Annotated[str, typer.Option("--object", metavar="OBJ", help="The object to move.")],
-    to: Annotated[str, typer.Option("--to", metavar="REGION", help="Where it must end.")],
+    to: Annotated[str, typer.Option("--to", metavar="REGION", help="Where it must end.", autocompletion=names("region"))],
     robot: RobotOpt = None,
     kb: KbOpt = None,
 ):

@@ -16,6 +16,8 @@ class Format(str, Enum):
     table = "table"
     json = "json"
     ndjson = "ndjson"
+    csv = "csv"
+    tsv = "tsv"
 
 
 def warn(message: str) -> None:
@@ -40,6 +42,8 @@ def render(result: Result, fmt: Format) -> None:
             sys.stdout.write("".join(json.dumps(i, ensure_ascii=False, separators=(",", ":")) + "\n" for i in items))
         elif result.text is not None:
             sys.stdout.write(result.text)
+        elif fmt in (Format.csv, Format.tsv):
+            sys.stdout.write(_delimited(result.tables, "," if fmt is Format.csv else "\t"))
         elif sys.stdout.isatty():
             _rich(result.tables)
         else:
@@ -57,6 +61,22 @@ def _text(value: object) -> str:
     if isinstance(value, float):
         return f"{value:g}"
     return str(value)
+
+
+def _delimited(tables: list[Table], sep: str) -> str:
+    """RFC 4180 CSV (or TSV) of each table; several tables (a feasibility report's) are
+    separated by an empty line, each with its own header."""
+    import csv
+    import io
+
+    out = io.StringIO()
+    for i, table in enumerate(tables):
+        if i:
+            out.write("\n")
+        writer = csv.writer(out, delimiter=sep, lineterminator="\n")
+        writer.writerow(table.columns)
+        writer.writerows([_text(v) for v in row] for row in table.rows)
+    return out.getvalue()
 
 
 def _plain(tables: list[Table]) -> str:

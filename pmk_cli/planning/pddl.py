@@ -21,7 +21,7 @@ from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, point
 from pmk_cli.results import Result
 from pmk_cli.situation.query import stored_facts
 from pmk_cli.storage import terms as t
-from pmk_cli.storage.reader import KB, opened
+from pmk_cli.storage.reader import KB, close_names, opened
 from pmk_cli.world.model import Robot, World
 from pmk_cli.world.objects import occupants, target
 
@@ -145,9 +145,12 @@ def task_term(world: World, task: str) -> str:
     for term in tasks + classes:
         if wanted in (t.local_name(term).lower(), world.view.label(term).lower(), t.lexical(term).lower()):
             return term
+    names = [t.local_name(x) for x in tasks + classes]
+    close = close_names(task, names)
     raise NotFoundError(f"unknown task '{task}'",
-                        hint=f"tasks: {', '.join(t.local_name(x) for x in tasks) or 'none'}, or their class: "
-                             f"{', '.join(t.local_name(c) for c in classes) or 'none'}")
+                        hint=(f"did you mean {' or '.join(close)}? " if close else "") +
+                             f"tasks: {', '.join(t.local_name(x) for x in tasks) or 'none'}, or their class: "
+                             f"{', '.join(t.local_name(c) for c in classes) or 'none'} (`pmk list tasks`)")
 
 
 def _standing(world: World, term: str, occupied_by: dict[str, list[str]]) -> tuple[str, str] | None:

@@ -23,6 +23,9 @@ HAS_SIZE = t.pmk("hasSize")
 POSE_KEYS = ("x", "y", "z", "qx", "qy", "qz", "qw")
 SIZE_KEYS = ("dx", "dy", "dz")
 WSUBJECT = t.pmk("WSubject")
+# What each kind of name an argument takes is: its class, and how `pmk list` names the kind.
+KINDS = {"object": (WSUBJECT, "objects"), "region": (t.pmk("PlacementRegion"), "regions"), "arm": (t.pmk("Arm"), "arms"),
+         "robot": (t.pmk("Robot"), "robots"), "sensor": (t.pmk("Sensor"), "sensors"), "task": (t.pmk("Task"), "tasks")}
 
 
 T = TypeVar("T")
@@ -65,22 +68,38 @@ class Reader:
 
     # ---- names ------------------------------------------------------------------------
     def resolve(self, name: str, what: str = "object") -> str:
-        """The IRI term of an individual named by its local name (or a full IRI)."""
+        """The IRI term of an individual named by its local name (or a full IRI). A name in
+        another letter case is taken when it names one individual; a miss suggests the close
+        names of individuals of that kind ("did you mean PR5?")."""
         if name.startswith(("http://", "https://", "urn:")):
             term = t.iri(name)
             if self.store.objects(term, t.TYPE):
                 return term
             matches: list[str] = []
         else:
-            matches = self.store.lookup(name)
+            matches = self.store.lookup(name) or self.store.lookup_nocase(name)
         if len(matches) == 1:
             return matches[0]
-        if not matches:
-            raise NotFoundError(f"unknown {what} '{name}': the knowledge base has no individual of that name",
-                                hint="list what it knows with `pmk query spatial` or "
-                                     "`pmk query sparql 'SELECT ?s WHERE { ?s a ?c }'`")
-        raise NotFoundError(f"'{name}' names {len(matches)} individuals: {', '.join(m[1:-1] for m in matches)}",
-                            hint="give the full IRI")
+        if len(matches) > 1:
+            raise NotFoundError(f"'{name}' names {len(matches)} individuals: {', '.join(m[1:-1] for m in matches)}",
+                                hint="give the exact name or the full IRI")
+        kind = KINDS.get(what)
+        candidates = self.names(what) if kind else []
+        close = close_names(name, candidates)
+        listing = f"`pmk list {kind[1]}`" if kind else "`pmk list objects`"
+        hint = f"did you mean {' or '.join(close)}? {listing} lists them" if close else f"{listing} lists them"
+        raise NotFoundError(f"unknown {what} '{name}': the knowledge base has no individual of that name", hint=hint)
+
+    def members(self, what: str) -> list[str]:
+        """The terms of the individuals of one kind (KINDS), sorted; objects are those with a
+        pose (a grasp part is a WSubject too, but nothing stands anywhere without a pose)."""
+        found = {s for _, s in self.store.subjects(t.TYPE, KINDS[what][0])}
+        if what == "object":
+            found &= {s for _, s in self.store.subjects_with(HAS_POSE)}
+        return sorted(found)
+
+    def names(self, what: str) -> list[str]:
+        return sorted({t.local_name(s) for s in self.members(what)})
 
     # ---- values -------------------------------------------------------------------------
     def rows(self, s: str, p: str) -> list[tuple[int, str]]:
@@ -146,3 +165,11 @@ class Reader:
             return str(t.value(term))
         labels = self.values(term, t.LABEL)
         return str(t.value(labels[0])) if labels else t.local_name(term)
+
+
+def close_names(name: str, candidates: list[str]) -> list[str]:
+    """Up to three candidates a typo away from ``name``, best first (letter case ignored)."""
+    import difflib
+
+    lowered = {c.lower(): c for c in candidates}
+    return [lowered[c] for c in difflib.get_close_matches(name.lower(), list(lowered), n=3, cutoff=0.7)]

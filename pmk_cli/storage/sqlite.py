@@ -329,6 +329,10 @@ class SQLiteStore(PackedParts):
     def lookup(self, name: str) -> list[str]:
         return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE name = ?", (name,))})
 
+    def lookup_nocase(self, name: str) -> list[str]:
+        # a scan of the names, on a miss only: cheaper than a second index every write maintains
+        return sorted({r[0] for r in self.conn.execute("SELECT iri FROM names WHERE lower(name) = lower(?)", (name,))})
+
     def lookup_many(self, names: Sequence[str]) -> dict[str, list[str]]:
         """:meth:`lookup` for many names in a few queries; names nothing is known by are absent."""
         found: dict[str, set[str]] = {}
