@@ -60,6 +60,42 @@ class KBError(PmkError):
     """The knowledge base is missing, unreadable or of another version."""
 
 
+class KBDamaged(KBError):
+    """The knowledge base file is a damaged SQLite file (truncated, overwritten): `pmk kb
+    check` answers "no" (exit 1) and every other command stops with exit 2."""
+
+    def __init__(self, path: object, detail: str) -> None:
+        self.path, self.detail = path, detail
+        super().__init__(f"{path} is damaged ({detail})",
+                         hint=f"`pmk kb check --kb {path}` describes it; restore the last backup with "
+                              f"`pmk kb import BACKUP.nq --kb NEW.kb` (backups: `pmk kb export --out BACKUP.nq`)")
+
+
+class EnvironmentProblem(PmkError):
+    """The machine, not the input: a read-only file or directory, permission denied, a full
+    disk. Exit 2, the knowledge base unchanged, and what to do."""
+
+
+def explain_os_error(exc: OSError, doing: str = "use") -> EnvironmentProblem:
+    """An operating-system error as one message saying what to do."""
+    import errno
+
+    where = exc.filename or "a file"
+    code = exc.errno
+    if code in (errno.ENOSPC, errno.EFBIG, getattr(errno, "EDQUOT", -1)):
+        return EnvironmentProblem(f"cannot write {where}: no space left (the disk, a quota or a file size limit is full)",
+                                  hint="free space there and run the command again; nothing was changed")
+    if code == errno.EROFS:
+        return EnvironmentProblem(f"cannot write {where}: the file system is read-only",
+                                  hint="put the knowledge base somewhere writable (--kb or PMK_KB)")
+    if code in (errno.EACCES, errno.EPERM):
+        return EnvironmentProblem(f"cannot {doing} {where}: permission denied",
+                                  hint="give yourself permission (chmod / chown), or choose another place with --kb or PMK_KB")
+    if code == errno.EISDIR:
+        return EnvironmentProblem(f"{where} is a directory, not a file", hint="give a file path")
+    return EnvironmentProblem(f"cannot {doing} {where}: {exc.strerror or exc}", hint="check the path and its permissions")
+
+
 class OntologyError(PmkError):
     """An ontology file cannot be read or is unusable."""
 

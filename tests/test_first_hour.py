@@ -36,8 +36,9 @@ def test_help_keeps_square_brackets():
 
 
 def test_every_command_has_an_example():
-    from pmk_cli.cli import app
     import typer.main
+
+    from pmk_cli.cli import app
 
     def walk(cmd, path):
         subs = getattr(cmd, "commands", None)

@@ -223,18 +223,43 @@ def query_features(
 @query_app.command("sparql")
 @command
 def query_sparql(
-    query: Annotated[str, typer.Argument(metavar="QUERY", help="A SPARQL SELECT or ASK query; '-' reads it from standard input.")],
+    query: Annotated[Optional[str], typer.Argument(metavar="[QUERY]", help="A SPARQL SELECT or ASK query; '-' reads it from standard input.")] = None,
+    file: Annotated[Optional[str], typer.Option("--file", "-f", metavar="FILE", help="Read the query from this file ('-': standard input).")] = None,
+    iri: IriOpt = False,
     kb: KbOpt = None,
 ):
     """Run SPARQL over the knowledge base (ASK exits 1 when false).
 
-    Example: pmk query sparql 'PREFIX pmk: <https://w3id.org/pmk#> SELECT ?a ?b WHERE { ?a pmk:on ?b }'
-    """
-    import sys
+    The prefixes pmk:, ioc:, kb:, graph:, rdf:, rdfs:, owl:, xsd: and IEEE 1872's sumo:,
+    cora:, corax:, rparts:, pos: are declared for you. Tables show IRIs as prefix:name
+    (--iri: in full); JSON always has them in full. docs/cli.md lists the graphs.
 
+    Example: pmk query sparql 'SELECT ?a ?b WHERE { ?a pmk:on ?b }'; pmk query sparql --file q.rq --json
+    """
+    from pmk_cli.errors import UsageError
     from pmk_cli.storage.sparql import query_sparql as run
 
-    return run(kb, sys.stdin.read() if query == "-" else query)
+    if (query is None) == (file is None):
+        raise UsageError("give the query as QUERY or --file FILE (one of them)",
+                         hint="pmk query sparql 'SELECT ?a ?b WHERE { ?a pmk:on ?b }'")
+    return run(kb, _read_text(file if file is not None else query, literal=file is None), iri)
+
+
+def _read_text(source: str, literal: bool) -> str:
+    """A query given as text, '-' (standard input) or, with ``literal`` False, a file name."""
+    import sys
+
+    from pmk_cli.errors import UsageError
+
+    if source == "-":
+        return sys.stdin.read()
+    if literal:
+        return source
+    try:
+        with open(source, encoding="utf-8") as f:
+            return f.read()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise UsageError(f"cannot read the query file {source}: {getattr(exc, 'strerror', None) or exc}") from None
 
 
 @ontology_app.command("check")
@@ -280,12 +305,14 @@ def kb_check(kb: KbOpt = None):
 @command
 def kb_export(
     out: Annotated[Optional[str], typer.Option("--out", "-O", metavar="FILE", help="Write here (atomically) instead of stdout.")] = None,
-    fmt: Annotated[str, typer.Option("--format", help="nquads or trig.")] = "nquads",
+    fmt: Annotated[str, typer.Option("--format", help="nquads or trig (both restorable by `pmk kb import`), or turtle (the graphs merged, for other tools).")] = "nquads",
     kb: KbOpt = None,
 ):
     """Back the knowledge base up as N-Quads (or TriG): ontology, closure, asserted, inferred, episodes.
 
-    Example: pmk kb export --out lab.nq
+    Without --out the data goes to stdout (with --json, as the document's "data").
+
+    Example: pmk kb export --out lab.nq; pmk kb export --format trig | gzip > lab.trig.gz
     """
     from pmk_cli.storage.backup import export_kb
 
@@ -295,12 +322,12 @@ def kb_export(
 @kb_app.command("import")
 @command
 def kb_import(
-    source: Annotated[str, typer.Argument(metavar="FILE", help="A file written by `pmk kb export` (N-Quads).")],
+    source: Annotated[str, typer.Argument(metavar="FILE", help="A file written by `pmk kb export` (N-Quads or TriG); '-' reads standard input.")],
     kb: KbOpt = None,
 ):
     """Restore a backup into a new knowledge base (--kb must not exist); the situation is recomputed.
 
-    Example: pmk kb import lab.nq --kb restored.kb
+    Example: pmk kb import lab.nq --kb restored.kb; gunzip -c lab.trig.gz | pmk kb import - --kb restored.kb
     """
     from pmk_cli.assertion.restore import import_kb
 

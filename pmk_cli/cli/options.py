@@ -74,7 +74,13 @@ def command(func):
         except KeyboardInterrupt:
             sys.stderr.write("pmk: interrupted; the knowledge base is unchanged\n")
             raise typer.Exit(130) from None
-        except Exception as exc:  # a bug: say so in one line, never a traceback
+        except Exception as exc:  # the environment's (a full disk), else a bug: one line, never a traceback
+            from pmk_cli.storage.backends import explain
+
+            known = explain(exc, kwargs.get("kb"))
+            if known is not None:
+                sys.stderr.write(f"pmk: error: {known}\n")
+                raise typer.Exit(known.exit_code) from None
             sys.stderr.write(f"pmk: internal error: {type(exc).__name__}: {exc}\n"
                              "pmk: this is a bug in pmk; please report it with the command you ran\n")
             raise typer.Exit(3) from None

@@ -160,7 +160,10 @@ class Server:
             return {"id": rid, "error": {"code": exc.exit_code, "type": type(exc).__name__, "message": exc.message, "hint": exc.hint}}
         except (TypeError, ValueError) as exc:  # a wrongly typed argument, say
             return {"id": rid, "error": {"code": 2, "type": "UsageError", "message": f"bad arguments: {exc}", "hint": None}}
-        except Exception as exc:  # a bug: report it, keep serving
+        except Exception as exc:  # the environment's (a full disk), else a bug: report it, keep serving
+            known = backends.explain(exc, self.path)
+            if known is not None:
+                return {"id": rid, "error": {"code": known.exit_code, "type": type(known).__name__, "message": known.message, "hint": known.hint}}
             return {"id": rid, "error": {"code": 3, "type": "InternalError", "message": f"{type(exc).__name__}: {exc}", "hint": None}}
         out: dict[str, Any] = {"id": rid, "result": result.data}
         if result.answer is not None:

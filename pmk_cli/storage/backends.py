@@ -15,7 +15,7 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TypeVar, Union
 
-from pmk_cli.errors import KBError
+from pmk_cli.errors import KBError, PmkError, explain_os_error
 from pmk_cli.storage.protocol import Backend, WriteConflict
 from pmk_cli.storage.remote.http import ServerURL, is_server
 
@@ -77,6 +77,18 @@ def create(location: str | os.PathLike[str] | None) -> AbstractContextManager[Ba
     a failed first write); raises KBAppeared when another process created it meanwhile."""
     target = kb_path(location)
     return _backend(target).create(target)
+
+
+def explain(exc: BaseException, location: str | os.PathLike[str] | None) -> PmkError | None:
+    """An error of the environment raised anywhere in a command (SQLite's, the operating
+    system's), as what it means for the user; None for anything else (a bug)."""
+    if type(exc).__module__ == "sqlite3":
+        from pmk_cli.storage.sqlite import explain as explain_sqlite
+
+        return explain_sqlite(exc, kb_path(location))
+    if isinstance(exc, OSError):
+        return explain_os_error(exc)
+    return None
 
 
 def retrying(write: Callable[[], T]) -> T:

@@ -14,7 +14,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pmk_cli.errors import InputError, Problem, UsageError
+from pmk_cli.errors import InputError, Problem, UsageError, explain_os_error
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
@@ -54,33 +54,74 @@ def export_lines(store: Backend):
         yield f"{s} {p} {o} <{GRAPH_IRI[G.TEMPORAL]}> .\n"
 
 
+FORMATS = ("nquads", "trig", "turtle")
+
+
 def export_kb(path: str | None, out: str | None, fmt: str = "nquads") -> Result:
-    if fmt not in ("nquads", "trig"):
-        raise UsageError(f"unknown format '{fmt}'; choose nquads or trig")
+    """The knowledge base as N-Quads or TriG (both restorable by `pmk kb import`), or Turtle
+    (every graph merged: a plain RDF view for other tools, not a backup); to ``out``
+    atomically, else to stdout (with --json, inside the JSON document as ``data``)."""
+    if fmt not in FORMATS:
+        raise UsageError(f"unknown format '{fmt}'", hint=f"choose one of {', '.join(FORMATS)}")
     store = backends.open_read(path, any_schema=True)  # an old KB can be exported, then imported
     try:
         text = "".join(export_lines(store))
     finally:
         store.close()
-    if fmt == "trig":
-        import warnings
-
-        import rdflib
-
-        with warnings.catch_warnings():  # rdflib's own deprecations, inside its TriG writer
-            warnings.simplefilter("ignore", DeprecationWarning)
-            dataset = rdflib.Dataset()
-            dataset.parse(data=text, format="nquads")
-            text = dataset.serialize(format="trig")
+    if fmt != "nquads":
+        text = _rdflib_serialize(text, fmt)
     lines = text.count("\n")
+    kb = str(kb_path(path))
     if out and out != "-":
         target = Path(out)
         tmp = target.with_name(f".{target.name}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        tmp.replace(target)  # a half-written backup never takes the place of a good one
-        return Result({"kb": str(kb_path(path)), "file": str(target), "lines": lines},
-                      [Table(["kb", "exported to", "lines"], [[str(kb_path(path)), str(target), lines]])])
-    return Result({"kb": str(kb_path(path)), "lines": lines}, [], text=text)
+        try:
+            tmp.write_text(text, encoding="utf-8")
+            tmp.replace(target)  # a half-written backup never takes the place of a good one
+        except OSError as exc:
+            tmp.unlink(missing_ok=True) if tmp.parent.is_dir() and not tmp.is_dir() else None
+            raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None
+        return Result({"kb": kb, "file": str(target), "format": fmt, "lines": lines},
+                      [Table(["kb", "exported to", "format", "lines"], [[kb, str(target), fmt, lines]])])
+    return Result({"kb": kb, "format": fmt, "lines": lines, "data": text}, [], text=text)
+
+
+def _rdflib_serialize(nquads: str, fmt: str) -> str:
+    import warnings
+
+    import rdflib
+
+    with warnings.catch_warnings():  # rdflib's own deprecations, inside its writers
+        warnings.simplefilter("ignore", DeprecationWarning)
+        dataset = rdflib.Dataset()
+        dataset.parse(data=nquads, format="nquads")
+        if fmt == "trig":
+            return dataset.serialize(format="trig")
+        merged = rdflib.Graph()
+        for prefix, ns in t.PREFIXES.items():
+            merged.bind(prefix, ns)
+        for s, p, o, _g in dataset.quads((None, None, None, None)):
+            merged.add((s, p, o))
+        return merged.serialize(format="turtle")
+
+
+def _to_nquads(text: str, source: str) -> str:
+    """A TriG backup (`pmk kb export --format trig`) as N-Quads lines; N-Quads as it is."""
+    head = next((line for line in text.splitlines() if line.strip() and not line.startswith("#")), "")
+    if not head.lstrip().startswith(("@prefix", "PREFIX", "@base", "{", "GRAPH")) and not head.rstrip().endswith("{"):
+        return text
+    import warnings
+
+    import rdflib
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            dataset = rdflib.Dataset()
+            dataset.parse(data=text, format="trig")
+            return dataset.serialize(format="nquads")
+    except Exception as exc:  # rdflib's parser raises many types; all mean "not valid TriG"
+        raise InputError([Problem(source, "", "", f"not a TriG file pmk exported: {str(exc).splitlines()[0][:200]}")]) from None
 
 
 def _parse_line(line: str, number: int, name: str) -> tuple[str, str, str, str]:
@@ -103,9 +144,15 @@ class Backup:
 def read_backup(source: str) -> Backup:
     """Parse a `pmk kb export` file; InputError naming the line for anything else."""
     try:
-        text = Path(source).read_text(encoding="utf-8")
+        if source == "-":
+            import sys
+
+            text, source = sys.stdin.read(), "<stdin>"
+        else:
+            text = Path(source).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError([Problem(source, "", "", f"cannot read it ({exc})")]) from None
+        raise InputError([Problem(source, "", "", f"cannot read it ({getattr(exc, 'strerror', None) or exc})")]) from None
+    text = _to_nquads(text, source)
     by_iri = {f"<{GRAPH_IRI[g]}>": g for g in G}
     backup = Backup()
     episodes: dict[str, dict[str, str]] = {}

@@ -4,6 +4,7 @@ and the packed situation decodes with in-range indexes."""
 
 from __future__ import annotations
 
+from pmk_cli.errors import KBDamaged
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
@@ -16,7 +17,23 @@ def check_kb(path: str | None) -> Result:
     individual has a type, a pose with x, y, z and a name, and that the packed situation
     decodes with in-range indexes. Answer False (exit 1) when something is wrong."""
     target = kb_path(path)
-    store = backends.open_read(path)
+    try:
+        return _check(target, backends.open_read(path))
+    except KBDamaged as exc:
+        damaged = exc
+    except Exception as exc:  # damage found part-way (a page that does not decode)
+        known = backends.explain(exc, path)
+        if not isinstance(known, KBDamaged):
+            raise
+        damaged = known
+    problems = [f"the file is damaged: {damaged.detail}",
+                f"restore the last backup: pmk kb import BACKUP.nq --kb NEW.kb (then point --kb or PMK_KB at NEW.kb; "
+                f"backups are made with `pmk kb export --kb {target} --out BACKUP.nq`)"]
+    data = {"kb": str(target), "ok": False, "problems": problems, "asserted": None, "triples": None}
+    return Result(data, [Table(["check", "value"], [["problem", p] for p in problems], title=f"check of {target}")], answer=False)
+
+
+def _check(target: object, store) -> Result:
     problems: list[str] = []
     try:
         integrity = store.integrity()

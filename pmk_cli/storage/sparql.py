@@ -10,6 +10,7 @@ under its own IRI (store.GRAPH_IRI) for those who want to see what was asserted 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import tempfile
 import time
@@ -17,6 +18,7 @@ from pathlib import Path
 
 from pmk_cli.errors import UsageError
 from pmk_cli.results import Result, Table
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads
 from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
 from pmk_cli.storage.reader import KB, Reader, opened
@@ -100,20 +102,22 @@ def _dump(store: Backend, out) -> None:
     out.seek(0)
 
 
-def query_sparql(path: KB, query: str) -> Result:
+def query_sparql(path: KB, query: str, full_iris: bool = False) -> Result:
+    """A SELECT or ASK over the knowledge base, with :data:`terms.PREFIXES` predeclared; the
+    table shows IRIs as prefix:name unless ``full_iris`` (JSON always has them in full)."""
     import pyoxigraph as ox
 
     from pmk_cli.storage import backends
 
     if not isinstance(path, Reader) and backends.is_remote(path):
-        return _on_server(path, query)
+        return _on_server(path, query, full_iris)
     with opened(path) as reader:
         graph = reader.memo("oxigraph", lambda: _graph(reader.store))  # opened once per open KB
     try:
-        answer = graph.query(query, default_graph=[ox.NamedNode(g) for g in DEFAULT],
+        answer = graph.query(query, prefixes=t.PREFIXES, default_graph=[ox.NamedNode(g) for g in DEFAULT],
                              named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])
     except SyntaxError as exc:
-        raise UsageError(f"SPARQL syntax error: {exc}", hint="check the query; prefixes must be declared") from None
+        raise _syntax_error(query, str(exc)) from None
     except (OSError, ValueError) as exc:
         raise UsageError(f"SPARQL query failed: {exc}") from None
     if isinstance(answer, ox.QueryBoolean):
@@ -127,9 +131,32 @@ def query_sparql(path: KB, query: str) -> Result:
         for name in names:
             term = solution[name]
             if term is not None:
-                row[name] = term.value
+                row[name] = (term.value, isinstance(term, ox.NamedNode))
         out.append(row)
-    return _selected(names, out)
+    return _selected(names, out, full_iris)
+
+
+def _syntax_error(query: str, message: str) -> UsageError:
+    """One short line for a parser's message: where, what is there, what went wrong (the
+    parser's list of expected characters is Unicode ranges nobody can read)."""
+    found = re.match(r"error at (\d+):(\d+): (.*)", message, re.S)
+    if not found:
+        return UsageError(f"SPARQL syntax error: {message.splitlines()[0][:200]}", hint=_SPARQL_HINT)
+    line, col, detail = int(found[1]), int(found[2]), found[3]
+    text = (query.splitlines() or [""])[min(line, len(query.splitlines() or [""])) - 1]
+    before = text[:max(col - 1, 0)]
+    if "Prefix not found" in detail:
+        prefix = re.search(r"([A-Za-z][\w.-]*)?:[\w.-]*$", before)
+        what = f"undeclared prefix '{prefix[1] or ''}:'" if prefix else "undeclared prefix"
+        hint = f"declare it (PREFIX ex: <...>); predeclared: {', '.join(t.PREFIXES)}"
+    else:
+        what = detail if len(detail) <= 60 and "\n" not in detail else "unexpected text"
+        hint = _SPARQL_HINT
+    near = (before[-20:] + text[max(col - 1, 0):][:20]).strip()
+    return UsageError(f"SPARQL syntax error at line {line}, column {col}, near '{near}': {what}", hint=hint)
+
+
+_SPARQL_HINT = "check the query (SELECT or ASK; `pmk query sparql --help` has an example)"
 
 
 def _asked(value: bool) -> Result:
@@ -137,12 +164,15 @@ def _asked(value: bool) -> Result:
     return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
 
 
-def _selected(names: list[str], rows: list[dict[str, str]]) -> Result:
-    """A SELECT's solutions, each variable bound to its value, as every backend shows them."""
-    return Result(rows, [Table(names, [[r.get(n, "") for n in names] for r in rows])])
+def _selected(names: list[str], rows: list[dict[str, tuple[str, bool]]], full_iris: bool) -> Result:
+    """A SELECT's solutions as every backend shows them: each variable bound to its value
+    (IRIs in full) in JSON, IRIs as prefix:name in the table (``full_iris``: in full)."""
+    shown = (lambda v, is_iri: v) if full_iris else (lambda v, is_iri: t.compact(v) if is_iri else v)
+    table = Table(names, [[shown(*r[n]) if n in r else "" for n in names] for r in rows])
+    return Result([{n: v[0] for n, v in r.items()} for r in rows], [table])
 
 
-def _on_server(path: KB, query: str) -> Result:
+def _on_server(path: KB, query: str, full_iris: bool) -> Result:
     """The query answered by the server the knowledge base lives on, over the same dataset as
     the embedded index: the union graphs as the default graph, the named graphs by IRI."""
     from pmk_cli.storage.backends import kb_path
@@ -150,7 +180,7 @@ def _on_server(path: KB, query: str) -> Result:
 
     endpoint = Endpoint.at(kb_path(path))  # type: ignore[arg-type]
     try:
-        answer = endpoint.select(query, DEFAULT, tuple(GRAPH_IRI[g] for g in G))
+        answer = endpoint.select(_declared(query), DEFAULT, tuple(GRAPH_IRI[g] for g in G))
     except ServerError as exc:
         if exc.status != 400:
             raise
@@ -159,4 +189,13 @@ def _on_server(path: KB, query: str) -> Result:
     bindings = answer.get("results", {}).get("bindings", [])
     if "boolean" in answer or names == ["__ASK_RETVAL"]:  # Virtuoso answers ASK as a one-row SELECT
         return _asked(bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1")
-    return _selected(names, [{k: v["value"] for k, v in b.items() if k in names} for b in bindings])
+    return _selected(names, [{k: (v["value"], v.get("type") == "uri") for k, v in b.items() if k in names} for b in bindings], full_iris)
+
+
+def _declared(query: str) -> str:
+    """The query with the predeclared prefixes it uses and does not declare, for a server
+    (which knows none of them): declared on the query's first line, so that line numbers in
+    the server's errors stay the query's own."""
+    own = {m.lower() for m in re.findall(r"PREFIX\s+([\w.-]*):", query, re.I)}
+    used = [p for p in t.PREFIXES if p not in own and re.search(rf"(?<![\w<]){re.escape(p)}:", query)]
+    return "".join(f"PREFIX {p}: <{t.PREFIXES[p]}> " for p in used) + query

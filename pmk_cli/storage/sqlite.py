@@ -22,7 +22,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
-from pmk_cli.errors import KBError
+from pmk_cli.errors import EnvironmentProblem, KBDamaged, KBError, PmkError
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
 from pmk_cli.storage.packed import PackedParts
 from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
@@ -48,6 +48,38 @@ CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEF
                     PRIMARY KEY (name, iri, src));
 """
 
+def explain(exc: Exception, path: object) -> PmkError:
+    """What an SQLite error on the knowledge base at ``path`` means for the user."""
+    text = str(exc).lower()
+    if "readonly" in text or "read-only" in text:
+        return EnvironmentProblem(f"cannot write {path}: it is read-only ({exc})",
+                                  hint=f"make it and its directory writable, or write to a copy: cp {path} new.kb; --kb new.kb")
+    if "disk is full" in text or "disk i/o error" in text:
+        return EnvironmentProblem(f"cannot write {path}: the disk is full or failed ({exc})",
+                                  hint="free space on its file system and run the command again; the knowledge base is unchanged")
+    if "unable to open" in text:
+        return EnvironmentProblem(f"cannot open {path} ({exc})", hint="check that it and its directory can be read and written")
+    if "locked" in text or "busy" in text:
+        return KBError(f"{path} is locked by another process ({exc})", hint="wait for it to finish and try again")
+    try:
+        with open(path, "rb") as f:  # type: ignore[arg-type]
+            sqlite = f.read(16) == b"SQLite format 3\x00"
+    except (OSError, TypeError):
+        sqlite = False
+    if sqlite and ("malformed" in text or "corrupt" in text or "not a database" in text):
+        return KBDamaged(path, str(exc))
+    return KBError(f"{path} is not a pmk knowledge base ({exc})", hint="pass --kb with the path of a knowledge base made by pmk")
+
+
+def _check_writable(path: Path) -> None:
+    """Refuse before any work when the file or its directory (where SQLite writes its journal)
+    cannot be written: a clear message, not SQLite's "attempt to write a readonly database"."""
+    for target, what in ((path, "it is read-only"), (path.parent, f"its directory {path.parent} is read-only")):
+        if not os.access(target, os.W_OK):
+            raise EnvironmentProblem(f"cannot write {path}: {what}",
+                                     hint=f"make it writable (chmod u+w), or write to a copy: cp {path} new.kb; --kb new.kb")
+
+
 class SQLiteStore(PackedParts):
     """One open knowledge base file (a :class:`protocol.Backend`)."""
 
@@ -56,11 +88,14 @@ class SQLiteStore(PackedParts):
         self.path = path
         self.writable = writable
         self.lock = lock  # False while it is a private temporary file being created
+        self.target = path  # what messages call it (the place a new KB is being created for)
     # ---- opening ----------------------------------------------------------------------
     @classmethod
     def open_read(cls, path: Path, any_schema: bool = False) -> SQLiteStore:
         """Open for reading; ``any_schema`` (export) accepts knowledge bases of older pmk
         versions too, whose quads and meta tables have the same layout."""
+        if path.is_dir():
+            raise KBError(f"{path} is a directory, not a knowledge base file", hint=f"give the file: --kb {path / 'pmk.kb'}")
         if not path.is_file():
             raise KBError(f"no knowledge base at {path}",
                           hint="create it with `pmk assert SCENE.yaml` (or `pmk kb init`), "
@@ -76,8 +111,7 @@ class SQLiteStore(PackedParts):
             elif store.meta("schema_version") is None:
                 raise sqlite3.DatabaseError("no schema version")
         except sqlite3.DatabaseError as exc:
-            raise KBError(f"{path} is not a pmk knowledge base ({exc})",
-                          hint="pass --kb with the path of a knowledge base made by pmk") from None
+            raise explain(exc, path) from None
         return store
 
     @staticmethod
@@ -98,6 +132,7 @@ class SQLiteStore(PackedParts):
         """Open an existing knowledge base for writing."""
         store = cls.open_read(path)
         store.conn.close()
+        _check_writable(path)
         conn = sqlite3.connect(str(path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
         conn.execute("PRAGMA synchronous=FULL")
         return cls(conn, path, writable=True)
@@ -109,13 +144,20 @@ class SQLiteStore(PackedParts):
         block succeeds: a failed first assert leaves no file behind."""
         import tempfile
 
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        if path.is_dir():
+            raise KBError(f"{path} is a directory, not a knowledge base file", hint=f"give the file: --kb {path / 'pmk.kb'}")
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        except OSError as exc:
+            raise EnvironmentProblem(f"cannot create {path}: its directory {path.parent} cannot be written ({exc.strerror})",
+                                     hint="choose a writable place with --kb or PMK_KB, or make the directory writable") from None
         os.close(fd)
         conn = sqlite3.connect(tmp, isolation_level=None)
         try:
             conn.executescript(_DDL)
             store = cls(conn, Path(tmp), writable=True, lock=False)
+            store.target = path
             store.set_meta("schema_version", SCHEMA_VERSION)
             yield store
             conn.close()
@@ -150,7 +192,7 @@ class SQLiteStore(PackedParts):
         try:
             return str(self.conn.execute("PRAGMA integrity_check").fetchone()[0])
         except sqlite3.DatabaseError as exc:
-            raise KBError(f"{self.path} is damaged: {exc}", hint="restore it from a `pmk kb export` backup") from None
+            raise KBDamaged(self.path, str(exc)) from None
 
     def mark_current_schema(self) -> None:
         """This file now holds what only this schema's readers understand (a packed part's delta)."""
@@ -175,14 +217,18 @@ class SQLiteStore(PackedParts):
                               hint="wait for it to finish and try again") from None
             try:
                 yield
-            except BaseException:
-                self.conn.execute("ROLLBACK")
-                raise
-            else:
                 # a token no other commit has: what was built from this state (the SPARQL
                 # index) knows whether it is still current, in any process, after any restart
                 self.set_meta("generation", uuid.uuid4().hex)
                 self.conn.execute("COMMIT")
+            except BaseException as exc:
+                try:
+                    self.conn.execute("ROLLBACK")
+                except sqlite3.Error:
+                    pass  # SQLite has rolled back already (a full disk ends the transaction)
+                if isinstance(exc, sqlite3.Error):
+                    raise explain(exc, self.target) from None
+                raise
 
     @contextmanager
     def snapshot(self) -> Iterator[None]:

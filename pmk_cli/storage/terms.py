@@ -19,6 +19,13 @@ IOC = "https://w3id.org/pmk/ioc-lab#"
 KB = "https://w3id.org/pmk/kb#"
 ERRNS = "http://www.daml.org/2002/03/agents/agent-ont#"
 
+# Predeclared in `pmk query sparql` and used to print IRIs compactly: the project's
+# vocabularies, the IOC-Lab's, the KB's own individuals and graphs, and IEEE 1872-owl's.
+PREFIXES = {"pmk": PMK, "ioc": IOC, "kb": KB, "graph": "https://w3id.org/pmk/graph/", "rdf": RDF, "rdfs": RDFS, "owl": OWL,
+            "xsd": XSD, "sumo": "http://purl.org/ieee1872-owl/sumo-cora#", "cora": "http://purl.org/ieee1872-owl/cora-bare#",
+            "corax": "http://purl.org/ieee1872-owl/corax#", "rparts": "http://purl.org/ieee1872-owl/rparts#",
+            "pos": "http://purl.org/ieee1872-owl/pos#"}
+
 TYPE = f"<{RDF}type>"
 SUBCLASS = f"<{RDFS}subClassOf>"
 LABEL = f"<{RDFS}label>"
@@ -178,3 +185,12 @@ def split_nquad(line: str) -> tuple[str, str, str, str]:
     if line[pos:].strip() != ".":
         raise ValueError("a line ends with ' .'")
     return out[0], out[1], out[2], out[3]
+
+
+def compact(value: str) -> str:
+    """An IRI (plain, not N-Triples) as prefix:local where a PREFIXES entry fits and the local
+    part is a plain name, else as it is."""
+    for prefix, ns in PREFIXES.items():
+        if value.startswith(ns) and re.fullmatch(r"[A-Za-z_][\w.-]*", value[len(ns):] or "-"):
+            return f"{prefix}:{value[len(ns):]}"
+    return value
