@@ -227,8 +227,24 @@ class SQLiteStore(PackedParts):
                 except sqlite3.Error:
                     pass  # SQLite has rolled back already (a full disk ends the transaction)
                 if isinstance(exc, sqlite3.Error):
+                    self._restore_now()
                     raise explain(exc, self.target) from None
                 raise
+
+    def _restore_now(self) -> None:
+        """After a failed write (a full disk) SQLite leaves its pager in an error state and the
+        file half-written beside a hot journal, for the next opener to roll back: roll it back
+        now, while this writer still holds the lock, so the file is byte for byte as before."""
+        if not Path(f"{self.path}-journal").exists():
+            return
+        self.conn.close()
+        try:
+            conn = sqlite3.connect(str(self.path), isolation_level=None)
+            conn.execute("SELECT COUNT(*) FROM meta").fetchone()  # any read rolls a hot journal back
+            conn.close()
+        except sqlite3.Error:
+            pass  # the next opener rolls it back (open_read's recovery)
+        self.conn = sqlite3.connect(str(self.path), timeout=LOCK_TIMEOUT_S, isolation_level=None)
 
     @contextmanager
     def snapshot(self) -> Iterator[None]:
