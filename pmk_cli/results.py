@@ -5,6 +5,7 @@ The CLI's one renderer turns any of them into a table, JSON or NDJSON; the core 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 
@@ -13,6 +14,19 @@ class Table:
     columns: list[str]
     rows: list[list[object]]
     title: str | None = None
+    brief: list[list[object]] | None = None  # what a person at a terminal sees instead (a count, not 10,000 ids)
+
+
+@dataclass(frozen=True)
+class Step:
+    """A stage of long work, for a progress display: stage ``index`` of ``total``, over
+    ``count`` ``unit`` ("reasoning", 2, 4, 10000, "individuals")."""
+
+    stage: str
+    index: int
+    total: int
+    count: int
+    unit: str
 
 
 @dataclass
@@ -28,3 +42,6 @@ class Result:
     @property
     def is_list(self) -> bool:
         return isinstance(self.data, list)
+
+
+Progress = Callable[["str | Step"], None]  # how the core reports long work; the CLI draws it

@@ -5,6 +5,8 @@ properties, the situation closed in with the individuals. Inside the caller's tr
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from pmk_cli.errors import InconsistentError
 from pmk_cli.reasoning.individuals import ABOX_SRC, asserted_individuals, reason
 from pmk_cli.reasoning.rules import SAME
@@ -16,7 +18,8 @@ Triple = tuple[str, str, str]
 
 
 def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str],
-          changed: set[str] | None, max_distance: object = KEEP, refuse_inconsistent: bool = False) -> int:
+          changed: set[str] | None, max_distance: object = KEEP, refuse_inconsistent: bool = False,
+          situation_started: Callable[[int], None] | None = None) -> int:
     """Reason over ``plan`` (IRI -> asserted triples; their old INFERRED rows are gone and
     their ASSERTED rows written) and write the INFERRED rows, then the situation; when rules
     read the spatial properties, or a box is the same as another node, close the situation in
@@ -32,6 +35,8 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     if reasoned.complete or others is not None:
         _clear_inferred(store)
     store.insert(reasoned.rows)
+    if situation_started:
+        situation_started(len(plan))
     facts = update_situation(store, tb, changed, max_distance)
     if spatial or _equal_boxes(store, tb, reasoned.rows):  # the situation joins the closure
         everything = asserted_individuals(store)

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from pmk_cli.errors import UsageError
@@ -14,11 +14,11 @@ from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.reasoning.values import resolve
+from pmk_cli.results import Progress
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend, G
 
-Progress = Callable[[str], None]
 Triple = tuple[str, str, str]
 ONTOLOGY_SRC = "#ontology"
 

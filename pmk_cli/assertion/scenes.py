@@ -10,7 +10,7 @@ detections, plan each individual's triples, reason over them
 from __future__ import annotations
 
 import gc
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
@@ -21,6 +21,7 @@ from pmk_cli.perception import scene as scenes
 from pmk_cli.perception.detections import Interpreter, Options
 from pmk_cli.reasoning.classes import Classes, DetectorClasses
 from pmk_cli.reasoning.tbox import TBox, load_tbox
+from pmk_cli.results import Progress, Step
 from pmk_cli.situation import temporal
 from pmk_cli.situation.geometry import compose
 from pmk_cli.situation.layout import boxes, frame_pose
@@ -31,7 +32,6 @@ from pmk_cli.storage.backends import kb_path
 from pmk_cli.storage.protocol import Backend, G, KBAppeared
 from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
 
-Progress = Callable[[str], None]
 Triple = tuple[str, str, str]
 MASS, FILLED = t.pmk("mass"), t.pmk("filled")
 REASONERS = ("incremental", "owlrl")
@@ -44,6 +44,7 @@ class AssertResult:
     facts: int = 0
     warnings: list[str] = field(default_factory=list)
     perception: dict[str, object] | None = None  # messages read, detections, skipped: for ROS input
+    created: bool = False  # this write made the knowledge base
 
 
 def _kind(tb: TBox, types: set[str]) -> str | None:
@@ -147,6 +148,10 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
     return plan
 
 
+BIG_INPUT = 1 << 20  # bytes of scene input worth a progress display
+BIG_PLAN = 200  # individuals
+
+
 def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequence[str] = (),
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
@@ -192,6 +197,9 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
                  perception: Options | None, max_distance: object, refuse_inconsistent: bool = False) -> AssertResult:
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
+    size = sum(len(data) for _, data in sources)
+    if progress and size > BIG_INPUT:
+        progress(Step("parsing", 1, 4, len(sources), "files" if len(sources) != 1 else "file"))
     for name, data in sources:
         try:
             parsed.append(scenes.parse_scene(name, data))
@@ -290,15 +298,19 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
         store.insert((int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples)
         store.delete_names(sources)
         store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
-        if job.progress and len(plan) > 200:
-            job.progress(f"reasoning over {len(plan)} individuals ({job.engine}), then the situation...")
-        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance, job.refuse_inconsistent)
+        shown = job.progress if job.progress and len(plan) > BIG_PLAN else None
+        if shown:
+            shown(Step("reasoning", 2, 4, len(plan), "individuals"))
+        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance, job.refuse_inconsistent,
+                      (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None)
         if timeline or stamped:
             warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
+        if shown:
+            shown(Step("writing", 4, 4, facts, "spatial facts"))
     kb_file = str(target if target else store.path)
     named = {o.id for sc in all_scenes for o in sc.objects}
     asserted = sorted({t.local_name(x) for x in plan} & named)
-    return AssertResult(asserted, kb_file, facts, warnings, perception)
+    return AssertResult(asserted, kb_file, facts, warnings, perception, creating)
 
 
 def _record_episodes(store: Backend, plan: dict[str, list[Triple]], stamped: list[scenes.Scene], timeline: list,

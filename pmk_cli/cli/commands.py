@@ -98,6 +98,9 @@ def assert_(
 
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
     """
+    import os
+    import sys
+
     from pmk_cli.assertion.scenes import assert_files
     from pmk_cli.perception.detections import Options
     from pmk_cli.results import Result, Table
@@ -108,10 +111,15 @@ def assert_(
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
     done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
                         refuse_inconsistent)
+    if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
+        sys.stderr.write(f"pmk: created {done.kb} in {os.getcwd()} (a new knowledge base; "
+                         "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)\n")
     data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
     if done.perception is not None:
         data["perception"] = done.perception
-    table = Table(["asserted", "kb", "spatial facts"], [[", ".join(done.asserted) or "-", done.kb, done.facts]])
+    ids = done.asserted
+    brief = None if len(ids) <= 10 else [[f"{len(ids):,} individuals ({', '.join(ids[:3])}, ...)", done.kb, done.facts]]
+    table = Table(["asserted", "kb", "spatial facts"], [[", ".join(ids) or "-", done.kb, done.facts]], brief=brief)
     return Result(data, [table], warnings=done.warnings)
 
 

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.render import Format, render
+from pmk_cli.cli.render import Format, end_progress, render
 
 
 def names(kind: str):
@@ -62,7 +62,10 @@ def command(func):
             raise typer.Exit(2)
         fmt = chosen[0] if chosen else Format.table
         try:
-            result = func(*args, **kwargs)
+            try:
+                result = func(*args, **kwargs)
+            finally:
+                end_progress()
         except PmkError as exc:
             sys.stderr.write(f"pmk: error: {exc}\n")
             raise typer.Exit(exc.exit_code) from None

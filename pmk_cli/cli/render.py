@@ -9,7 +9,7 @@ import os
 import sys
 from enum import Enum
 
-from pmk_cli.results import Result, Table
+from pmk_cli.results import Result, Step, Table
 
 
 class Format(str, Enum):
@@ -24,11 +24,38 @@ def warn(message: str) -> None:
     sys.stderr.write(f"pmk: {message}\n")
 
 
-def progress(message: str) -> None:
-    """Progress of long work, shown only to a person at a terminal."""
-    if sys.stderr.isatty():
+_bar = None  # the progress display of the running command, if one is shown
+
+
+def progress(message: str | Step) -> None:
+    """Progress of long work, shown only to a person at a terminal: a message as a line, a
+    Step as a bar over the stages with the counts (drawn by rich, gone when the work is)."""
+    global _bar
+    if not sys.stderr.isatty():
+        return
+    if isinstance(message, str):
         sys.stderr.write(f"pmk: {message}\n")
         sys.stderr.flush()
+        return
+    if _bar is None:
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        _bar = Progress(TextColumn("pmk: {task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                        console=Console(stderr=True), transient=True)
+        _bar.start()
+        _bar.add_task("", total=message.total)
+    task = _bar.tasks[0].id
+    _bar.update(task, completed=message.index - 1, total=message.total,
+                description=f"{message.stage} {message.count:,} {message.unit}")
+
+
+def end_progress() -> None:
+    """Take the progress display away (the command has finished, or failed)."""
+    global _bar
+    if _bar is not None:
+        _bar.stop()
+        _bar = None
 
 
 def render(result: Result, fmt: Format) -> None:
@@ -103,6 +130,6 @@ def _rich(tables: list[Table]) -> None:
         shown = RichTable(title=table.title, show_lines=False)
         for column in table.columns:
             shown.add_column(column, overflow="fold")
-        for row in table.rows:
+        for row in table.brief if table.brief is not None else table.rows:
             shown.add_row(*[_text(v) for v in row])
         console.print(shown)

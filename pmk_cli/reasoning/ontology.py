@@ -9,16 +9,16 @@ from __future__ import annotations
 import hashlib
 import importlib.resources
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from pmk_cli.errors import OntologyError
 from pmk_cli.reasoning.tbox import TBox, compile_tbox
+from pmk_cli.results import Progress
 from pmk_cli.storage import terms as t
 
 Triple = tuple[str, str, str]
-Progress = Callable[[str], None]
 BUNDLED = ("pmk.ttl", "ioc-lab.ttl")
 # Bumped whenever materialisation or compilation changes, so cached closures are redone.
 ENGINE_VERSION = "2"  # 2: the complete OWL 2 RL tables (equality, keys, chains, checks)

@@ -4,6 +4,7 @@ and how pmk's classes align to IEEE 1872."""
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.results import Result, Table
@@ -14,11 +15,14 @@ from pmk_cli.storage.protocol import G
 
 IEEE = "http://purl.org/ieee1872-owl/"
 STANDARD_CONCEPT = t.pmk("standardConcept")
+IMPORTS, ONTOLOGY = f"<{t.OWL}imports>", f"<{t.OWL}Ontology>"
+RDF_SUFFIXES = (".owl", ".ttl", ".rdf", ".xml", ".nt", ".n3", ".owx")
 
 
 def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progress=None) -> Result:
     target = kb_path(path)
     there = backends.exists(target)
+    imports: list[dict[str, str | None]] = []
     if there and not ontology_files:
         store = backends.open_read(target)
         try:
@@ -41,8 +45,8 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
                 store.close()
         else:
             source = onto.parse_all(onto.bundled_sources())
-        extra = [onto.read_source(f) for f in ontology_files]
-        source.update(onto.parse_all(extra))
+        parsed, imports = with_imports(ontology_files)
+        source.update(parsed)
         closure = onto.materialise(source, progress, engine="owlrl")  # the check is owlrl's
         closure_count, errors, classes = len(closure.inferred), closure.errors, len(closure.tbox.classes)
     triples = [tr for trs in source.values() for tr in trs]
@@ -69,6 +73,59 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
         Table(["class", "IEEE 1872 IRI", "defined in loaded files"],
               [[a["class"], a["standard"], "yes" if a["defined"] else "no"] for a in alignment], "alignment"),
     ]
+    if imports:
+        data["imports"] = imports
+        tables.insert(1, Table(["file", "imports", "followed"], [[Path(i["file"]).name, i["imports"], Path(i["followed"]).name
+                                                                   if i["followed"] else "no: " + str(i["why"])] for i in imports], "owl:imports"))
     if errors:
         tables.append(Table(["problem"], [[e] for e in errors], "consistency problems (owlrl)"))
-    return Result(data, tables, answer=not errors)
+    warnings = [f"{Path(i['file']).name} imports {i['imports']}, not followed: {i['why']}" for i in imports if not i["followed"]]
+    return Result(data, tables, answer=not errors, warnings=warnings)
+
+
+def with_imports(files: Sequence[str]) -> tuple[dict[str, list[tuple[str, str, str]]], list[dict[str, str | None]]]:
+    """The files' triples and those of the files their owl:imports name, found next to the
+    importing file (never fetched): a file whose name is the import IRI's last segment with an
+    RDF extension (http://purl.org/ieee1872-owl/sumo-cora -> sumo-cora.owl), or whose
+    owl:Ontology is that IRI. Returns the triples per file and one row per import: followed to
+    which file, or why not."""
+    parsed: dict[str, list[tuple[str, str, str]]] = {}
+    report: list[dict[str, str | None]] = []
+    queue = [onto.read_source(f) for f in files]
+    while queue:
+        src = queue.pop(0)
+        if src.name in parsed:
+            continue
+        parsed.update(onto.parse_all([src]))
+        for _s, _p, target in sorted(tr for tr in parsed[src.name] if tr[1] == IMPORTS):
+            iri = t.lexical(target)
+            if iri in _ontology_iris(parsed):
+                report.append({"file": src.name, "imports": iri, "followed": "(already loaded)", "why": None})
+                continue
+            found = _beside(Path(src.name).parent, iri)
+            report.append({"file": src.name, "imports": iri, "followed": str(found) if found else None,
+                           "why": None if found else f"no file for it in {Path(src.name).parent}"})
+            if found:
+                queue.append(onto.read_source(str(found)))
+    return parsed, report
+
+
+def _ontology_iris(parsed: dict[str, list[tuple[str, str, str]]]) -> set[str]:
+    return {t.lexical(s) for trs in parsed.values() for s, p, o in trs if p == t.TYPE and o == ONTOLOGY}
+
+
+def _beside(folder: Path, iri: str) -> Path | None:
+    stem = iri.rstrip("/#").rsplit("/", 1)[-1].rsplit("#", 1)[-1]
+    for suffix in RDF_SUFFIXES:
+        candidate = folder / f"{stem}{suffix}"
+        if candidate.is_file():
+            return candidate.resolve()
+    for candidate in sorted(folder.iterdir()) if folder.is_dir() else []:
+        if candidate.suffix.lower() in RDF_SUFFIXES and candidate.is_file():
+            try:
+                head = candidate.read_bytes()[:20000].decode("utf-8", errors="replace")
+            except OSError:
+                continue
+            if f'rdf:about="{iri}"' in head and "Ontology" in head or f"<{iri}> a owl:Ontology" in head:
+                return candidate.resolve()
+    return None
