@@ -178,3 +178,65 @@ def test_export_to_stdout_json_turtle_and_import_from_stdin(run, scene_file, tmp
         done = pmk("kb", "import", "-", "--kb", restored, input=text)
         assert done.returncode == 0, done.stderr
         assert json.loads(pmk("query", "spatial", "--kb", restored, "--json").stdout) == spatial
+
+
+def test_progress_on_a_terminal_and_a_count_not_every_id(tmp_path):
+    """A bar with the stages' counts on a terminal's stderr; the table names how many were
+    asserted; a pipe (and --json) keeps every id."""
+    import pty
+
+    scene = tmp_path / "many.json"
+    scene.write_text(json.dumps({"pmk": 1, "objects": [{"id": f"c{i}", "class": "Cup", "pose": {"position": [0.3 + 0.01 * (i % 40), 0.01 * (i // 40), 0.1]}}
+                                                     for i in range(400)]}))
+    master, slave = pty.openpty()
+    env = {**os.environ, "COLUMNS": "120"}
+    done = subprocess.run([sys.executable, "-c", MAIN, "assert", str(scene), "--kb", str(tmp_path / "a.kb")], stdin=slave,
+                          stdout=slave, stderr=slave, env=env, timeout=120)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    text = seen.decode("utf-8", errors="replace")
+    assert done.returncode == 0, text
+    assert "reasoning 400 individuals" in text and "situation 400 objects" in text and "writing" in text
+    assert "400 individuals (c0, c1, c10, ...)" in text and "c399" not in text
+    piped = pmk("assert", scene, "--kb", tmp_path / "b.kb")
+    assert "c399" in piped.stdout and "reasoning" not in piped.stderr
+    assert len(json.loads(pmk("assert", scene, "--kb", tmp_path / "b.kb", "--json").stdout)["asserted"]) == 400
+
+
+def test_a_new_default_kb_says_so(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "PMK_KB"}
+    first = subprocess.run([sys.executable, "-c", MAIN, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
+                           text=True, cwd=tmp_path, env=env, timeout=120)
+    assert first.returncode == 0 and f"created pmk.kb in {tmp_path}" in first.stderr and "PMK_KB" in first.stderr
+    again = subprocess.run([sys.executable, "-c", MAIN, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
+                           text=True, cwd=tmp_path, env=env, timeout=120)
+    assert again.returncode == 0 and "created" not in again.stderr
+    chosen = pmk("assert", SCENES / "serve-wineglass.yaml", "--kb", tmp_path / "lab.kb")
+    assert chosen.returncode == 0 and "created" not in chosen.stderr
+
+
+def test_ontology_check_follows_imports_beside_the_file(tmp_path):
+    from conftest import PREFIXES
+
+    (tmp_path / "base.ttl").write_text(PREFIXES + "<http://example.org/base> a owl:Ontology .\n"
+                                                  "<http://example.org/base#Mug> a owl:Class ; rdfs:subClassOf pmk:WSubject .\n")
+    (tmp_path / "kitchen.ttl").write_text(PREFIXES + "<http://example.org/kitchen> a owl:Ontology ; owl:imports <http://example.org/base> ,"
+                                                     " <http://example.org/elsewhere> .\n")
+    done = pmk("ontology", "check", "-o", tmp_path / "kitchen.ttl", "--kb", tmp_path / "x.kb", "--json")
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    names = [Path(o["name"]).name for o in report["ontologies"]]
+    assert "base.ttl" in names and "kitchen.ttl" in names
+    followed = {i["imports"]: i for i in report["imports"]}
+    assert followed["http://example.org/base"]["followed"] == str((tmp_path / "base.ttl").resolve())
+    assert followed["http://example.org/elsewhere"]["followed"] is None
+    assert "http://example.org/elsewhere, not followed" in done.stderr

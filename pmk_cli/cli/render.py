@@ -47,7 +47,7 @@ def progress(message: str | Step) -> None:
         _bar.add_task("", total=message.total)
     task = _bar.tasks[0].id
     _bar.update(task, completed=message.index - 1, total=message.total,
-                description=f"{message.stage} {message.count:,} {message.unit}")
+                description=f"{message.stage} {message.count:,} {message.unit}", refresh=True)  # each stage drawn, however short
 
 
 def end_progress() -> None:
