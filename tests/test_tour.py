@@ -65,3 +65,34 @@ def test_every_file_the_readme_names_is_there():
     named = set(re.findall(r"(?<![\w/.-])((?:examples|scenes|docs|bench|tests)/[\w./-]+\.\w+)", README))
     missing = sorted(n for n in named if not (ROOT / n).exists())
     assert not missing
+
+
+def test_the_docs_cover_what_users_need():
+    """The contracts users get, in the project's own words: every relation, every exit code,
+    every scene key, every environment variable pmk reads."""
+    docs = ROOT / "docs"
+    relations = (docs / "relations.md").read_text()
+    for name in ("on", "inside", "left", "right", "above", "below", "behind", "in_front_of", "contains"):
+        assert f"`{name}(A, B)`" in relations
+    cli = (docs / "cli.md").read_text()
+    for code in ("| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 130 |"):
+        assert code in cli
+    scene = (docs / "scene-format.md").read_text()
+    for key in ("pmk:", "scene:", "frame:", "stamp:", "objects:", "id:", "class:", "position:", "orientation:", "rpy:", "size:",
+                "mass:", "filled:", "tag:"):
+        assert key in scene
+    import pmk_cli
+
+    used = set()
+    for path in Path(pmk_cli.__file__).parent.rglob("*.py"):
+        used |= set(re.findall(r"environ(?:\.get)?\(\s*\"(PMK_\w+)\"|environ\[\"(PMK_\w+)\"\]", path.read_text()) and
+                    [m for pair in re.findall(r"\"(PMK_\w+)\"", path.read_text()) for m in [pair]])
+    assert used and all(v in cli for v in used), sorted(v for v in used if v not in cli)
+
+
+def test_errors_point_at_the_docs(run, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pmk: 1\nobjects:\n  - id: x\n    class: Cup\n    pose: {positon: [0, 0, 0]}\n")
+    done = run("assert", str(bad))
+    assert done.exit_code == 2 and "docs/scene-format.md" in done.stderr
+    assert (ROOT / "docs" / "scene-format.md").exists()

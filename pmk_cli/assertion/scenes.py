@@ -206,7 +206,7 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         except InputError as exc:
             problems.extend(exc.problems)
     if problems:
-        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+        raise InputError(problems, hint="fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
     if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
         raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
     job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance, refuse_inconsistent)

@@ -58,5 +58,5 @@ def read(files: list[str], fmt: str = "auto", topics: list[str] | None = None,
         except InputError as exc:
             problems.extend(exc.problems)
     if problems:
-        raise InputError(problems, hint="fix the listed fields; see the scene format in the README")
+        raise InputError(problems, hint="fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
     return out
