@@ -44,6 +44,8 @@ def open_dir():
     if os.geteuid() == 0 and (shutil.which("setpriv") is None or
                               subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable,
                                               "-c", "import pmk_cli"], capture_output=True).returncode != 0):
+        if os.environ.get("PMK_REQUIRE_SERVERS"):  # CI (.ci/run) makes the tree reachable: there it must run
+            pytest.fail("cannot run pmk as nobody: the Python and the repository must be reachable by other users")
         pytest.skip("cannot run pmk as an unprivileged user here")
     folder = Path(tempfile.mkdtemp(prefix="pmk-env-"))
     folder.chmod(0o777)

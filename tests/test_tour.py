@@ -83,11 +83,9 @@ def test_the_docs_cover_what_users_need():
         assert key in scene
     import pmk_cli
 
-    used = set()
-    for path in Path(pmk_cli.__file__).parent.rglob("*.py"):
-        used |= set(re.findall(r"environ(?:\.get)?\(\s*\"(PMK_\w+)\"|environ\[\"(PMK_\w+)\"\]", path.read_text()) and
-                    [m for pair in re.findall(r"\"(PMK_\w+)\"", path.read_text()) for m in [pair]])
-    assert used and all(v in cli for v in used), sorted(v for v in used if v not in cli)
+    read = {name for path in Path(pmk_cli.__file__).parent.rglob("*.py") for name in re.findall(r"\"(PMK_[A-Z_]+)\"", path.read_text())}
+    assert {"PMK_KB", "PMK_LOCK_TIMEOUT"} <= read
+    assert not sorted(v for v in read if v not in cli)
 
 
 def test_errors_point_at_the_docs(run, tmp_path):
