@@ -18,11 +18,11 @@ import pytest
 
 from conftest import SCENES
 
-MAIN = "from pmk_cli.cli import main; main()"
+PMK = [str(Path(sys.executable).with_name("pmk"))]  # the installed command (never the source tree a `python -c` would import)
 
 
 def pmk(*args, cwd=None, user=False, limit=None, input=None, env=None):
-    cmd = [sys.executable, "-c", MAIN, *map(str, args)]
+    cmd = [*PMK, *map(str, args)]
     if user and os.geteuid() == 0:
         cmd = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *cmd]
 
@@ -42,8 +42,8 @@ def digest(path: Path) -> str:
 def open_dir():
     """A folder anyone may enter (pytest's own tmp folder is private to root)."""
     if os.geteuid() == 0 and (shutil.which("setpriv") is None or
-                              subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable,
-                                              "-c", "import pmk_cli"], capture_output=True).returncode != 0):
+                              subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *PMK,
+                                              "--version"], capture_output=True).returncode != 0):
         if os.environ.get("PMK_REQUIRE_SERVERS"):  # CI (.ci/run) makes the tree reachable: there it must run
             pytest.fail("cannot run pmk as nobody: the Python and the repository must be reachable by other users")
         pytest.skip("cannot run pmk as an unprivileged user here")
@@ -192,7 +192,7 @@ def test_progress_on_a_terminal_and_a_count_not_every_id(tmp_path):
                                                      for i in range(400)]}))
     master, slave = pty.openpty()
     env = {**os.environ, "COLUMNS": "120"}
-    done = subprocess.run([sys.executable, "-c", MAIN, "assert", str(scene), "--kb", str(tmp_path / "a.kb")], stdin=slave,
+    done = subprocess.run([*PMK, "assert", str(scene), "--kb", str(tmp_path / "a.kb")], stdin=slave,
                           stdout=slave, stderr=slave, env=env, timeout=120)
     os.close(slave)
     seen = b""
@@ -216,10 +216,10 @@ def test_progress_on_a_terminal_and_a_count_not_every_id(tmp_path):
 
 def test_a_new_default_kb_says_so(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "PMK_KB"}
-    first = subprocess.run([sys.executable, "-c", MAIN, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
+    first = subprocess.run([*PMK, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
                            text=True, cwd=tmp_path, env=env, timeout=120)
     assert first.returncode == 0 and f"created pmk.kb in {tmp_path}" in first.stderr and "PMK_KB" in first.stderr
-    again = subprocess.run([sys.executable, "-c", MAIN, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
+    again = subprocess.run([*PMK, "assert", str(SCENES / "serve-wineglass.yaml")], capture_output=True,
                            text=True, cwd=tmp_path, env=env, timeout=120)
     assert again.returncode == 0 and "created" not in again.stderr
     chosen = pmk("assert", SCENES / "serve-wineglass.yaml", "--kb", tmp_path / "lab.kb")

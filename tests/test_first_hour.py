@@ -6,13 +6,15 @@ import io
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 
 def pmk(*args: str, cwd=None, env=None, input: str | None = None) -> subprocess.CompletedProcess:
     """The installed command itself: what a user runs (the help escaping happens in main())."""
-    return subprocess.run([sys.executable, "-c", "from pmk_cli.cli import main; main()", *args], capture_output=True,
+    command = Path(sys.executable).with_name("pmk")  # the installed one (a `python -c` would import the source tree)
+    return subprocess.run([str(command), *args], capture_output=True,
                           text=True, cwd=cwd, env={**os.environ, "COLUMNS": "200", **(env or {})}, input=input, timeout=120)
 
 

@@ -53,6 +53,8 @@ READS = [
     ["query", "sparql", "SELECT ?a ?b WHERE { ?a <https://w3id.org/pmk#on> ?b } ORDER BY ?a ?b"],
     ["query", "sparql", "SELECT ?x WHERE { ?x a <https://w3id.org/pmk#WSubject> } ORDER BY ?x"],
     ["query", "sparql", "ASK { GRAPH <https://w3id.org/pmk/graph/asserted> { ?s ?p ?o } }"],
+    ["query", "sparql", "SELECT ?a ?b WHERE { ?a pmk:on ?b . ?b a ioc:Table } ORDER BY ?a ?b"],  # predeclared prefixes, sent declared
+    ["list", "objects"], ["list", "regions"], ["list", "sensors"],
 ]
 
 
