@@ -148,7 +148,7 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
     return plan
 
 
-BIG_INPUT = 1 << 20  # bytes of scene input worth a progress display
+BIG_INPUT = 1 << 18  # bytes of scene input worth a progress display (about 2,500 objects as JSON)
 BIG_PLAN = 200  # individuals
 
 

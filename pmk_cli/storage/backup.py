@@ -79,7 +79,10 @@ def export_kb(path: str | None, out: str | None, fmt: str = "nquads") -> Result:
             tmp.write_text(text, encoding="utf-8")
             tmp.replace(target)  # a half-written backup never takes the place of a good one
         except OSError as exc:
-            tmp.unlink(missing_ok=True) if tmp.parent.is_dir() and not tmp.is_dir() else None
+            try:
+                tmp.unlink(missing_ok=True)  # a full disk's half-written copy
+            except OSError:
+                pass  # never made (the folder cannot be written)
             raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None
         return Result({"kb": kb, "file": str(target), "format": fmt, "lines": lines},
                       [Table(["kb", "exported to", "format", "lines"], [[kb, str(target), fmt, lines]])])
