@@ -14,7 +14,7 @@ import sys
 # user sets wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from pmk_cli.cli import commands, planning  # noqa: E402,F401 - planning registers its commands
+from pmk_cli.cli import commands, planning, show  # noqa: E402,F401 - planning and show register their commands
 
 app = commands.app
 _MARKUP = re.compile(r"(\\*)(\[[a-zA-Z#/@][^[]*?\])")  # what rich would read as a style tag

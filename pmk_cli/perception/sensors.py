@@ -36,7 +36,7 @@ def _sensors_of(world: World, robot_term: str, arm_terms: list[str]) -> list[str
     return out
 
 
-def _describe(world: World, s: str) -> dict[str, object]:
+def describe(world: World, s: str) -> dict[str, object]:
     v = world.view
     on = v.value(s, t.pmk("mountedOn"))
     process = v.value(s, t.pmk("usesProcess"))
@@ -81,7 +81,7 @@ def query_perception(path: KB, robot: str | None = None, obj: str | None = None,
             if term in sensors:
                 sensors.remove(term)
                 excluded.append({"sensor": t.local_name(term), "reason": "excluded (--without)"})
-        described = [(s, _describe(world, s)) for s in sensors]
+        described = [(s, describe(world, s)) for s in sensors]
         target = world.resolve(obj) if obj else None
         if target:
             above = {(s, o) for s, _p, o in stored_facts(world.store, {ABOVE}, subject=target)}

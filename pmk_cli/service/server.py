@@ -67,6 +67,22 @@ def _retract(kb: Any, a: Args) -> Result:
     return Result({"retracted": done.retracted})
 
 
+def _show(kb: Any, a: Args) -> Result:
+    """The picture as SVG text: {"svg": ..., "elements": [ids], "plan": [...]} (plan: {"task",
+    "object", "to"}). Over HTTP, GET /show?view=top&object=can01 answers with the SVG itself."""
+    from pmk_cli.picture.show import picture_bytes
+
+    plan = a.get("plan")
+    if plan is not None and (not isinstance(plan, dict) or not all(isinstance(plan.get(k), str) for k in ("task", "object", "to"))):
+        raise UsageError("'plan' is {\"task\": ..., \"object\": ..., \"to\": ...}")
+    data, picture = picture_bytes(kb, str(a.get("view", "top")), "svg", a.get("object"),
+                                  (plan["task"], plan["object"], plan["to"]) if plan else None, a.get("robot"))
+    out: dict[str, object] = {"svg": data.decode("utf-8"), "elements": picture.ids()}
+    if picture.plan is not None:
+        out["plan"] = picture.plan.get("plan", [])
+    return Result(out, answer=None if picture.plan is None else bool(picture.plan.get("plan")), warnings=picture.warnings)
+
+
 def _strings(value: Any, name: str) -> list[str]:
     if isinstance(value, str):
         return [value]
@@ -81,6 +97,7 @@ QUERIES: dict[str, Query] = {
                      optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri")),
     "features": Query(lambda kb, a: _q("world.features", "query_features")(kb, a["object"], bool(a.get("iri"))), ("object",), ("iri",)),
     "sparql": Query(lambda kb, a: _q("storage.sparql", "query_sparql")(kb, a["query"], bool(a.get("iri"))), ("query",), ("iri",)),
+    "show": Query(lambda kb, a: _show(kb, a), optional=("view", "object", "plan", "robot")),
     "list": Query(lambda kb, a: _q("world.catalog", "list_kind")(kb, a["kind"]), ("kind",)),
     "feasible": Query(lambda kb, a: _q("planning.feasibility", "feasible")(kb, a["object"], a.get("action"), a.get("robot"), a.get("arm")),
                       ("object",), ("action", "robot", "arm")),
@@ -206,6 +223,28 @@ def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None 
             data = reply.encode()
             self.send_response(200)
             self.send_header("Content-Type", "application/x-ndjson")
+            self.send_header("Content-Length", str(len(data)))
+            self.end_headers()
+            self.wfile.write(data)
+
+        def do_GET(self) -> None:  # noqa: N802 - a browser's: /show?view=top&object=can01, /show?task=serve&plan=wineglass01&to=PR5
+            from urllib.parse import parse_qs, urlsplit
+
+            url = urlsplit(self.path)
+            if url.path.rstrip("/") != "/show":
+                return self._send(404, "text/plain", b"pmk serves GET /show (a picture) and POST request lines\n")
+            query = {k: v[-1] for k, v in parse_qs(url.query).items()}
+            args: dict[str, Any] = {k: query[k] for k in ("view", "object", "robot") if k in query}
+            if "task" in query:  # /show?task=serve&plan=wineglass01&to=PR5
+                args["plan"] = {"task": query["task"], "object": query.get("plan", ""), "to": query.get("to", "")}
+            answer = server.handle(json.dumps({"id": None, "query": "show", "args": args}))
+            if "error" in answer:
+                return self._send(400, "application/json", json.dumps(answer["error"]).encode())
+            self._send(200, "image/svg+xml", answer["result"]["svg"].encode())
+
+        def _send(self, status: int, kind: str, data: bytes) -> None:
+            self.send_response(status)
+            self.send_header("Content-Type", kind)
             self.send_header("Content-Length", str(len(data)))
             self.end_headers()
             self.wfile.write(data)

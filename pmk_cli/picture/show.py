@@ -1,0 +1,50 @@
+"""`pmk show`: gather the picture, draw it, write it (atomically, as every file pmk writes)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pmk_cli.errors import UsageError, explain_os_error
+from pmk_cli.picture.draw import FORMATS, render
+from pmk_cli.picture.scene import gather
+from pmk_cli.results import Result, Table
+from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.reader import KB, Reader
+
+
+def picture_bytes(path: KB, view: str = "top", fmt: str = "svg", obj: str | None = None,
+                  plan: tuple[str, str, str] | None = None, robot: str | None = None):
+    """(the drawn bytes, the Picture): what `pmk show` writes and `pmk serve` answers with."""
+    picture = gather(path, obj, plan, robot)
+    name = "knowledge base" if isinstance(path, Reader) else Path(str(kb_path(path))).name
+    title = f"{name}: {view} view" + (f", relations of {obj}" if obj else "") + \
+        (f", plan {plan[0]} {plan[1]} to {plan[2]}" if plan else "")
+    return render(picture, view, fmt, title), picture
+
+
+def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tuple[str, str, str] | None = None,
+         robot: str | None = None) -> Result:
+    target = Path(out)
+    fmt = target.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        raise UsageError(f"cannot write '{out}': pmk draws .svg, .png and .pdf files", hint="pmk show --out scene.svg")
+    data, picture = picture_bytes(path, view, fmt, obj, plan, robot)
+    tmp = target.with_name(f".{target.name}.tmp")
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(target)
+    except OSError as exc:
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+        raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None
+    ids = picture.ids()
+    result: dict[str, object] = {"file": str(target), "view": view, "format": fmt, "bytes": len(data), "elements": ids}
+    rows = [["file", str(target)], ["view", view], ["drawn", f"{len(ids)} individuals"]]
+    if picture.plan is not None:
+        steps = picture.plan.get("plan", [])
+        result["plan"] = steps
+        rows.append(["plan steps", len(steps)])  # type: ignore[arg-type]
+    answer = None if picture.plan is None else bool(picture.plan.get("plan"))
+    return Result(result, [Table(["picture", "value"], rows)], answer=answer, warnings=picture.warnings)
