@@ -178,3 +178,13 @@ def test_the_server_answers_show(run, tmp_path):
         server.close()
     drawn = elements(answer["result"]["svg"])
     assert "step5.label" in drawn and "wineglass01" in drawn and answer["answer"] is True
+
+
+def test_the_readme_pictures_script(tmp_path):
+    root = Path(__file__).resolve().parents[1]
+    done = subprocess.run([sys.executable, str(root / "docs" / "make_pictures.py"), str(tmp_path)], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=120)
+    assert done.returncode == 0, done.stderr
+    made = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert made == sorted(p.name for p in (root / "docs" / "pictures").glob("*.png")) and len(made) == 3
+    assert all((tmp_path / m).read_bytes()[:4] == b"\x89PNG" for m in made)

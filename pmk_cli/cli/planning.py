@@ -195,8 +195,10 @@ def serve(
     """Answer JSON-lines requests on stdin, one response line each, the KB loaded once.
 
     A request: {"id": 1, "query": "reach", "args": {"object": "wineglass01"}}; queries are the
-    CLI's (spatial, features, sparql, feasible, reach, reach_placement, placement, constraints,
-    perception, task, plan, pddl_domain, pddl_problem, assert, retract, ping).
+    CLI's (list, spatial, features, sparql, feasible, reach, reach_placement, placement,
+    constraints, perception, task, plan, pddl_domain, pddl_problem, show, assert, retract,
+    ping). With --http, GET /show?view=top (or ?task=serve&plan=wineglass01&to=PR5) answers
+    with the picture's SVG, for a browser.
 
     Example: echo '{"id": 1, "query": "reach", "args": {"object": "wineglass01"}}' | pmk serve
     """

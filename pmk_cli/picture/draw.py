@@ -127,7 +127,7 @@ def _draw(ax, picture: Picture, view: str) -> None:
     for mark_id, at, label in picture.marks:
         u, v = P(at)
         ax.plot([u], [v], marker="o", markersize=4, color=STEP, zorder=8, gid=mark_id, linestyle="")
-        _badge(ax, (u, v), label.partition(" ")[0], f"{mark_id}.number", offset=True)
+        _badge(ax, (u, v), label.partition(" ")[0], f"{mark_id}.number", offset=len(steps))
         steps.append((mark_id, label))
     _frame(ax, picture, view)
     handles = [Patch(facecolor=FURNITURE, alpha=0.45, edgecolor="#333333", label="furniture"),
@@ -166,9 +166,11 @@ def _on_arc(a: tuple[float, float], b: tuple[float, float], bend: float, f: floa
     return s * x, y
 
 
-def _badge(ax, at: tuple[float, float], number: str, gid: str, offset: bool = False) -> None:
-    """A step's number in a circle, where the step happens."""
-    ax.annotate(number, at, xytext=(6, 6) if offset else (0, 0), textcoords="offset points", fontsize=7, color="white",
+def _badge(ax, at: tuple[float, float], number: str, gid: str, offset: int | None = None) -> None:
+    """A step's number in a circle, where the step happens; a pick's beside its mark, turned
+    around it from one pick to the next (two picks at one place stay readable)."""
+    shift = (0, 0) if offset is None else ((8, 8), (-8, 8), (8, -8), (-8, -8))[offset % 4]
+    ax.annotate(number, at, xytext=shift, textcoords="offset points", fontsize=7, color="white",
                 ha="center", va="center", zorder=10, gid=gid,
                 bbox={"boxstyle": "circle,pad=0.2", "facecolor": STEP, "edgecolor": "none"})
 
