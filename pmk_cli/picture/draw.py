@@ -58,6 +58,8 @@ def render(picture: Picture, view: str, fmt: str, title: str) -> bytes:
 
 
 def _draw(ax, picture: Picture, view: str) -> None:
+    """Every label is drawn with in_layout=False: they sit inside the axes, and the layout's
+    measuring of each one's extent was 1 s of a 1,000-object picture's 3.6 s (cProfile)."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 
@@ -77,7 +79,7 @@ def _draw(ax, picture: Picture, view: str) -> None:
                              alpha=0.75 if s.movable else 0.45, edgecolor="#333333", linewidth=0.7, gid=s.id,
                              zorder=4 if s.movable else 2))
         if s.movable:
-            ax.text(*P(s.center), s.id, ha="center", va="center", fontsize=6.5, zorder=7, gid=f"{s.id}.label", color="#0b2545")
+            ax.text(*P(s.center), s.id, in_layout=False, ha="center", va="center", fontsize=6.5, zorder=7, gid=f"{s.id}.label", color="#0b2545")
         else:  # inside the bottom edge: a table's centre is where what stands on it is
             outline = [P(c) for c in s.corners]
             labels.add((P(s.center)[0], min(v for _u, v in outline)), s.id, s.id, ha="center", va="bottom", color="#5a4a2a")
@@ -101,17 +103,17 @@ def _draw(ax, picture: Picture, view: str) -> None:
         if high:
             ax.add_patch(Circle((u, v), high, fill=False, edgecolor=SENSOR, linestyle=":", linewidth=0.8, gid=f"{e.id}.range", zorder=1))
         span = f"{low or 0:g}-{high:g} m" if high else "range unknown"
-        ax.text(u, v, f"  {e.id} ({span})", fontsize=6.5, color=SENSOR, va="center", zorder=7, gid=f"{e.id}.label")
+        ax.text(u, v, f"  {e.id} ({span})", in_layout=False, fontsize=6.5, color=SENSOR, va="center", zorder=7, gid=f"{e.id}.label")
     for name, at in picture.bases:
         u, v = P(at)
         ax.plot([u], [v], marker="^" if view == "top" else "s", color="#000000", markersize=9, gid=name, zorder=6, linestyle="")
-        ax.text(u, v, f"\n{name} (base)", fontsize=7, ha="center", va="top", zorder=7, gid=f"{name}.label")
+        ax.text(u, v, f"\n{name} (base)", in_layout=False, fontsize=7, ha="center", va="top", zorder=7, gid=f"{name}.label")
     steps = []  # (id, label): numbered on the picture, written out in the legend's column
     for k, a in enumerate(picture.arrows):
         (u0, v0), (u1, v1) = P(a.start), P(a.end)
         colour = STEP if a.kind == "step" else RELATION
         bend = 0.2 if a.kind == "step" else 0.1 * (1 + k // 2) * (-1) ** k  # arrows to targets in one line part
-        ax.annotate("", xy=(u1, v1), xytext=(u0, v0), zorder=8, gid=a.id,
+        ax.annotate("", xy=(u1, v1), xytext=(u0, v0), zorder=8, gid=a.id, in_layout=False,
                     arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.1, "shrinkA": 3, "shrinkB": 3,
                                 "connectionstyle": f"arc3,rad={bend}"})
         # on the arc, near the target for a relation (two relations' labels then sit apart)
@@ -122,7 +124,7 @@ def _draw(ax, picture: Picture, view: str) -> None:
             _badge(ax, middle, number, f"{a.id}.number")
             steps.append((a.id, a.label))
         else:
-            ax.text(*middle, a.label, fontsize=6, color=colour, zorder=9, gid=f"{a.id}.label", ha="center",
+            ax.text(*middle, a.label, in_layout=False, fontsize=6, color=colour, zorder=9, gid=f"{a.id}.label", ha="center",
                     bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.85})
     for mark_id, at, label in picture.marks:
         u, v = P(at)
@@ -170,7 +172,7 @@ def _badge(ax, at: tuple[float, float], number: str, gid: str, offset: int | Non
     """A step's number in a circle, where the step happens; a pick's beside its mark, turned
     around it from one pick to the next (two picks at one place stay readable)."""
     shift = (0, 0) if offset is None else ((8, 8), (-8, 8), (8, -8), (-8, -8))[offset % 4]
-    ax.annotate(number, at, xytext=shift, textcoords="offset points", fontsize=7, color="white",
+    ax.annotate(number, at, xytext=shift, textcoords="offset points", fontsize=7, color="white", in_layout=False,
                 ha="center", va="center", zorder=10, gid=gid,
                 bbox={"boxstyle": "circle,pad=0.2", "facecolor": STEP, "edgecolor": "none"})
 
@@ -189,7 +191,7 @@ class _Labels:
             shown = self.texts[key]
             shown.set_text(f"{shown.get_text()}, {text}")  # type: ignore[attr-defined]
             return
-        self.texts[key] = self.ax.text(*at, text, fontsize=6, zorder=7, gid=f"{gid}.label", **style)
+        self.texts[key] = self.ax.text(*at, text, in_layout=False, fontsize=6, zorder=7, gid=f"{gid}.label", **style)
 
 
 def _frame(ax, picture: Picture, view: str) -> None:
