@@ -39,7 +39,7 @@ def digest(path: Path) -> str:
 
 
 @pytest.fixture
-def open_dir():
+def open_dir(monkeypatch):
     """A folder anyone may enter (pytest's own tmp folder is private to root)."""
     if os.geteuid() == 0 and (shutil.which("setpriv") is None or
                               subprocess.run(["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", *PMK,
@@ -51,9 +51,8 @@ def open_dir():
     folder.chmod(0o777)
     (folder / "cache").mkdir(mode=0o777)
     (folder / "cache").chmod(0o777)
-    os.environ["XDG_CACHE_HOME"], old = str(folder / "cache"), os.environ.get("XDG_CACHE_HOME")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(folder / "cache"))  # a cache nobody may write
     yield folder
-    os.environ["XDG_CACHE_HOME"] = old or ""
     for p in folder.rglob("*"):
         p.chmod(0o777) if p.is_dir() else None
     shutil.rmtree(folder, ignore_errors=True)
