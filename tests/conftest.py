@@ -2,6 +2,7 @@
 
 import json
 import shutil
+import sys
 from importlib.resources import files
 from pathlib import Path
 
@@ -15,6 +16,9 @@ SCENES = files("pmk_cli.scenes")
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 IEEE = SHARED / "data" / "ieee1872-owl"
 GOLDEN = Path(__file__).parent / "golden"
+# the installed command, as a user runs it (a `python -c` from the repository root would import
+# the source tree, which has no pmk_cli.ontology)
+PMK = str(Path(sys.executable).with_name("pmk"))
 # the prefixes of the small test ontologies written inline
 PREFIXES = """@prefix pmk: <https://w3id.org/pmk#> . @prefix ioc: <https://w3id.org/pmk/ioc-lab#> .
 @prefix owl: <http://www.w3.org/2002/07/owl#> . @prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .

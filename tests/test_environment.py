@@ -10,15 +10,15 @@ import os
 import resource
 import shutil
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import pytest
 
+from conftest import PMK as INSTALLED
 from conftest import SCENES
 
-PMK = [str(Path(sys.executable).with_name("pmk"))]  # the installed command (never the source tree a `python -c` would import)
+PMK = [INSTALLED]
 
 
 def pmk(*args, cwd=None, user=False, limit=None, input=None, env=None):

@@ -5,16 +5,15 @@ import csv
 import io
 import os
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
+
+from conftest import PMK
 
 
 def pmk(*args: str, cwd=None, env=None, input: str | None = None) -> subprocess.CompletedProcess:
     """The installed command itself: what a user runs (the help escaping happens in main())."""
-    command = Path(sys.executable).with_name("pmk")  # the installed one (a `python -c` would import the source tree)
-    return subprocess.run([str(command), *args], capture_output=True,
+    return subprocess.run([PMK, *args], capture_output=True,
                           text=True, cwd=cwd, env={**os.environ, "COLUMNS": "200", **(env or {})}, input=input, timeout=120)
 
 

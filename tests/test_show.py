@@ -14,10 +14,9 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from conftest import SCENES  # noqa: E402
+from conftest import PMK, SCENES  # noqa: E402
 
 SVG = "{http://www.w3.org/2000/svg}"
-PMK = str(Path(sys.executable).with_name("pmk"))
 
 
 def text(element: ET.Element) -> str:

@@ -23,13 +23,10 @@ _MARKUP = re.compile(r"(\\*)(\[[a-zA-Z#/@][^[]*?\])")  # what rich would read as
 def _escape_help(cmd) -> None:
     """Help is drawn by rich, which reads "[default: ./pmk.kb]" or 'pip install "pmk[fd]"' as
     style tags and drops them: escape every help text once, here, so authors write plain text."""
-    for attr in ("help", "epilog", "short_help"):
-        text = getattr(cmd, attr, None)
+    for owner, attr in [(cmd, "help"), (cmd, "epilog"), (cmd, "short_help"), *((p, "help") for p in getattr(cmd, "params", ()))]:
+        text = getattr(owner, attr, None)
         if text:
-            setattr(cmd, attr, _MARKUP.sub(lambda m: m.group(1) * 2 + "\\" + m.group(2), text))
-    for param in getattr(cmd, "params", ()):
-        if getattr(param, "help", None):
-            param.help = _MARKUP.sub(lambda m: m.group(1) * 2 + "\\" + m.group(2), param.help)
+            setattr(owner, attr, _MARKUP.sub(lambda m: m.group(1) * 2 + "\\" + m.group(2), text))
     for sub in getattr(cmd, "commands", {}).values():
         _escape_help(sub)
 

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, command, names
-from pmk_cli.cli.render import progress
+from pmk_cli.cli.render import progress, warn
 
 HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
         "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`. "
@@ -99,7 +99,6 @@ def assert_(
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
     """
     import os
-    import sys
 
     from pmk_cli.assertion.scenes import assert_files
     from pmk_cli.perception.detections import Options
@@ -112,8 +111,8 @@ def assert_(
     done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
                         refuse_inconsistent)
     if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
-        sys.stderr.write(f"pmk: created {done.kb} in {os.getcwd()} (a new knowledge base; "
-                         "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)\n")
+        warn(f"created {done.kb} in {os.getcwd()} (a new knowledge base; "
+             "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)")
     data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
     if done.perception is not None:
         data["perception"] = done.perception

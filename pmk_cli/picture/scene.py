@@ -89,6 +89,11 @@ class Picture:
     plan: dict[str, object] | None = None  # `pmk plan`'s answer, when one was asked for
     warnings: list[str] = field(default_factory=list)
 
+    @property
+    def answer(self) -> bool | None:
+        """None without a plan asked for; else whether there is one (exit 1 when not)."""
+        return None if self.plan is None else bool(self.plan.get("plan"))
+
     def ids(self) -> list[str]:
         """Every drawn individual's name."""
         return sorted({*(s.id for s in self.solids), *(p.id for p in self.places), *(r.id for r in self.reaches),

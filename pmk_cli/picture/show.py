@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pmk_cli.errors import UsageError, explain_os_error
+from pmk_cli.errors import UsageError
 from pmk_cli.picture.draw import FORMATS, render
 from pmk_cli.picture.scene import gather
 from pmk_cli.results import Result, Table
 from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.files import write_atomically
 from pmk_cli.storage.reader import KB, Reader
 
 
@@ -29,16 +30,7 @@ def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tu
     if fmt not in FORMATS:
         raise UsageError(f"cannot write '{out}': pmk draws .svg, .png and .pdf files", hint="pmk show --out scene.svg")
     data, picture = picture_bytes(path, view, fmt, obj, plan, robot)
-    tmp = target.with_name(f".{target.name}.tmp")
-    try:
-        tmp.write_bytes(data)
-        tmp.replace(target)
-    except OSError as exc:
-        try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
-        raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None
+    write_atomically(target, data)
     ids = picture.ids()
     result: dict[str, object] = {"file": str(target), "view": view, "format": fmt, "bytes": len(data), "elements": ids}
     rows = [["file", str(target)], ["view", view], ["drawn", f"{len(ids)} individuals"]]
@@ -46,5 +38,4 @@ def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tu
         steps = picture.plan.get("plan", [])
         result["plan"] = steps
         rows.append(["plan steps", len(steps)])  # type: ignore[arg-type]
-    answer = None if picture.plan is None else bool(picture.plan.get("plan"))
-    return Result(result, [Table(["picture", "value"], rows)], answer=answer, warnings=picture.warnings)
+    return Result(result, [Table(["picture", "value"], rows)], answer=picture.answer, warnings=picture.warnings)

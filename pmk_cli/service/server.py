@@ -80,7 +80,7 @@ def _show(kb: Any, a: Args) -> Result:
     out: dict[str, object] = {"svg": data.decode("utf-8"), "elements": picture.ids()}
     if picture.plan is not None:
         out["plan"] = picture.plan.get("plan", [])
-    return Result(out, answer=None if picture.plan is None else bool(picture.plan.get("plan")), warnings=picture.warnings)
+    return Result(out, answer=picture.answer, warnings=picture.warnings)
 
 
 def _strings(value: Any, name: str) -> list[str]:

@@ -14,11 +14,12 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pmk_cli.errors import InputError, Problem, UsageError, explain_os_error
+from pmk_cli.errors import InputError, Problem, UsageError
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.files import write_atomically
 from pmk_cli.storage.protocol import GRAPH_IRI, SITUATION_SRC, Backend, G, Row
 
 BASE = "https://w3id.org/pmk/graph/"
@@ -74,16 +75,7 @@ def export_kb(path: str | None, out: str | None, fmt: str = "nquads") -> Result:
     kb = str(kb_path(path))
     if out and out != "-":
         target = Path(out)
-        tmp = target.with_name(f".{target.name}.tmp")
-        try:
-            tmp.write_text(text, encoding="utf-8")
-            tmp.replace(target)  # a half-written backup never takes the place of a good one
-        except OSError as exc:
-            try:
-                tmp.unlink(missing_ok=True)  # a full disk's half-written copy
-            except OSError:
-                pass  # never made (the folder cannot be written)
-            raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None
+        write_atomically(target, text.encode("utf-8"))
         return Result({"kb": kb, "file": str(target), "format": fmt, "lines": lines},
                       [Table(["kb", "exported to", "format", "lines"], [[kb, str(target), fmt, lines]])])
     return Result({"kb": kb, "format": fmt, "lines": lines, "data": text}, [], text=text)
