@@ -24,6 +24,14 @@ class Problem:
         return f"{self.file}: {place}: {self.message}" if place else f"{self.file}: {self.message}"
 
 
+DISTRIBUTION = "pmk-cli"  # the name on the package index; the command is `pmk`, the package pmk_cli
+
+
+def install_hint(extra: str) -> str:
+    """How to install an optional extra, from the package index and from a clone."""
+    return f'pip install "{DISTRIBUTION}[{extra}]" (from a clone of the repository: pip install ".[{extra}]")'
+
+
 class PmkError(Exception):
     """Base of every error pmk reports to the user; ``exit_code`` is what the CLI returns."""
 
@@ -58,6 +66,10 @@ class NotFoundError(PmkError):
 
 class KBError(PmkError):
     """The knowledge base is missing, unreadable or of another version."""
+
+
+class Busy(KBError):
+    """Another writer holds the knowledge base longer than this one would wait (HTTP 409)."""
 
 
 class KBDamaged(KBError):

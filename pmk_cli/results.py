@@ -9,12 +9,25 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 
+class Vector(tuple):
+    """A table cell that is a point or an interval: one column in a table ("0.40, -0.35,
+    0.06"), one column per axis in CSV and TSV (position_x, position_y, position_z), so that a
+    pipeline reads numbers, not a string to split."""
+
+    axes: tuple[str, ...]
+
+    def __new__(cls, values, axes: tuple[str, ...] = ("x", "y", "z")) -> Vector:
+        self = super().__new__(cls, values)
+        self.axes = axes
+        return self
+
+
 @dataclass
 class Table:
     columns: list[str]
-    rows: list[list[object]]
+    rows: list[list[object]]  # cells: str, numbers, bool, None (empty), a list (of names), a Vector
     title: str | None = None
-    brief: list[list[object]] | None = None  # what a person at a terminal sees instead (a count, not 10,000 ids)
+    brief: list[list[object]] | None = None  # what a table shows instead (a count, not 10,000 ids); JSON and CSV have it all
 
 
 @dataclass(frozen=True)

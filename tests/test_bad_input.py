@@ -26,7 +26,6 @@ CASES = {
     "position inf json": ('{"pmk": 1, "objects": [{"id": "c", "class": "Cup", "pose": {"position": [0, Infinity, 0]}}]}', "NaN and infinity"),
     "position string": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, '0.4', 0]}}\n", "numbers are never quoted"),
     "position bool": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, true, 0]}}\n", "is a boolean, not a number"),
-    "yaml 1.1 exponent": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, 1e-3, 0]}}\n", "YAML 1.1"),
     "quaternion three": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, 0, 0], orientation: [0, 0, 1]}}\n", "list of 4 numbers"),
     "quaternion norm": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, 0, 0], orientation: [0, 0, 0, 2]}}\n", "norm is 2"),
     "orientation and rpy": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, 0, 0], orientation: [0, 0, 0, 1], rpy: [0, 0, 0]}}\n", "not both"),

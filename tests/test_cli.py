@@ -136,7 +136,7 @@ def test_sparql_select_and_ask(run, scene_file):
     # one mass per object in the default graph, the instance's own winning
     masses = run.json("query", "sparql", "PREFIX ioc: <https://w3id.org/pmk/ioc-lab#> PREFIX pmk: <https://w3id.org/pmk#> "
                       "SELECT ?m WHERE { ioc:can01 pmk:mass ?m }")
-    assert masses == [{"m": "0.55"}]
+    assert masses == [{"m": 0.55}]  # a typed number is a JSON number (issue 24)
     yes = run("query", "sparql", "ASK { ?s <https://w3id.org/pmk#on> <https://w3id.org/pmk/ioc-lab#smallTable> }")
     assert yes.exit_code == 0 and yes.stdout.strip().endswith("true")
     no = run("query", "sparql", "ASK { ?s <https://w3id.org/pmk#inside> <https://w3id.org/pmk/ioc-lab#smallTable> }", "--json")

@@ -183,7 +183,7 @@ def test_export_to_stdout_json_turtle_and_import_from_stdin(run, scene_file, tmp
 
 def test_progress_on_a_terminal_and_a_count_not_every_id(tmp_path):
     """A bar with the stages' counts on a terminal's stderr; the table names how many were
-    asserted; a pipe (and --json) keeps every id."""
+    asserted, on a terminal and in a pipe; --json and --csv keep every id."""
     import pty
 
     scene = tmp_path / "many.json"
@@ -209,7 +209,8 @@ def test_progress_on_a_terminal_and_a_count_not_every_id(tmp_path):
     assert "reasoning 400 individuals" in text and "situation 400 objects" in text and "writing" in text
     assert "400 individuals (c0, c1, c10, ...)" in text and "c399" not in text
     piped = pmk("assert", scene, "--kb", tmp_path / "b.kb")
-    assert "c399" in piped.stdout and "reasoning" not in piped.stderr
+    assert "400 individuals (c0, c1, c10, ...)" in piped.stdout and "reasoning" not in piped.stderr  # a count (issue 24)
+    assert "c399" in pmk("assert", scene, "--kb", tmp_path / "b.kb", "--csv").stdout
     assert len(json.loads(pmk("assert", scene, "--kb", tmp_path / "b.kb", "--json").stdout)["asserted"]) == 400
 
 

@@ -33,7 +33,7 @@ def test_help_keeps_square_brackets():
     out = pmk("query", "spatial", "--help").stdout
     assert "[default: ./pmk.kb]" in out.replace("\n", " ").replace("│", " ").replace("  ", " ") or "./pmk.kb]" in out
     assert "[default: 0.01]" in out
-    assert 'pmk[fd]' in pmk("plan", "--help").stdout
+    assert 'pmk-cli[fd]' in pmk("plan", "--help").stdout
 
 
 def test_every_command_has_an_example():
@@ -69,7 +69,7 @@ def test_csv_and_tsv(run, scene_file):
     rows = list(csv.reader(io.StringIO(run("query", "spatial", "--relation", "inside", "--csv").stdout)))
     assert rows == [["subject", "relation", "object"], ["wineglass01", "inside", "box01"]]
     tsv = run("feasible", "can01", "--tsv").stdout.splitlines()
-    assert tsv[0].split("\t") == ["action", "feasible", "arms", "reasons"] and tsv[2].startswith("push\tyes\t")
+    assert tsv[0].split("\t") == ["action", "feasible", "arms", "reasons", "figures"] and tsv[2].startswith("push\tyes\t")
     both = run("reach", "can01", "--json", "--csv")
     assert both.exit_code == 2 and "one output format" in both.stderr
 

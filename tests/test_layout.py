@@ -9,9 +9,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent / "pmk_cli"
 # The packages in the order data flows through them: each may import only those before it.
-LAYERS = ["errors", "results", "storage", "reasoning", "situation", "world", "perception", "planning",
+LAYERS = ["errors", "results", "bounds", "commits", "storage", "reasoning", "situation", "world", "perception", "planning",
           "picture", "assertion", "service", "cli"]
-SHARED = {"errors", "results"}  # the vocabulary every floor speaks; they import nothing of pmk
+SHARED = {"errors", "results", "bounds", "commits"}  # the vocabulary every floor speaks; they import nothing of pmk
 
 
 def _modules() -> dict[str, Path]:

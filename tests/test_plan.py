@@ -84,7 +84,7 @@ def test_no_plan_exits_1_and_names_the_blocker(run, tmp_path):
     data = json.loads(result.stdout)
     assert data["plan"] == []
     assert data["reasons"] == [
-        "PR3 is occupied by can01, which can be neither picked (graspable part body 0.10 m wider than the 0.05 m aperture; "
+        "PR3, on the way, is occupied by can01, which can be neither picked (graspable part body 0.10 m wider than the 0.05 m aperture; "
         "mass 3 kg over the 0.5 kg payload) nor pushed (sliding it takes 8.83 N (friction 0.30 x 3 kg x 9.81), over the 5 N push force)"]
 
 

@@ -151,7 +151,7 @@ def test_without_the_extra_the_message_says_how_to_get_it(kb, tmp_path):
     env = {**os.environ, "PYTHONPATH": str(blocked.parent)}
     subprocess.run([PMK, "assert", str(SCENES / "serve-wineglass.yaml"), "--kb", str(kb)], env=env, check=True, capture_output=True)
     done = subprocess.run([PMK, "show", "--out", str(tmp_path / "x.svg"), "--kb", str(kb)], env=env, capture_output=True, text=True)
-    assert done.returncode == 2 and 'pip install ".[show]"' in done.stderr and "Traceback" not in done.stderr
+    assert done.returncode == 2 and 'pip install "pmk-cli[show]"' in done.stderr and 'pip install ".[show]"' in done.stderr and "Traceback" not in done.stderr
 
 
 def test_a_robot_from_an_ontology_file_is_drawn(run, tmp_path):

@@ -9,7 +9,8 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from pmk_cli.errors import UsageError
+from pmk_cli import bounds
+from pmk_cli.errors import OntologyError, UsageError
 from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.tbox import TBox
@@ -45,8 +46,46 @@ def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[ont
         return [], known
     names = {s.name for s in changed}
     listing = [k for k in known if k["name"] not in names]
-    listing += [{"name": s.name, "sha256": s.sha256, "bundled": s.bundled} for s in changed]
+    listing += [{"name": s.name, "sha256": s.sha256, "bundled": s.bundled, "prefixes": onto.prefixes_of(s)} for s in changed]
     return changed, listing
+
+
+# The figures of pmk's vocabulary, with the bounds of docs/scene-format.md: an ontology file's
+# value outside them is refused as a scene's is (a 1e308 m table is no table).
+_BOUNDED = {**{t.pmk(p): bounds.POSITION for p in ("x", "y", "z", "minX", "maxX", "minY", "maxY", "minZ", "maxZ")},
+            **{t.pmk(p): bounds.SIZE for p in ("dx", "dy", "dz", "width")},
+            **{t.pmk(p): bounds.MASS for p in ("mass", "contentMass", "payload")},
+            **{t.pmk(p): bounds.QUATERNION for p in ("qx", "qy", "qz", "qw")},
+            **{t.pmk(p): bounds.OPENING for p in ("minAperture", "maxAperture")},
+            **{t.pmk(p): bounds.RANGE for p in ("minRange", "maxRange")},
+            t.pmk("maxPushForce"): bounds.FORCE, t.pmk("friction"): bounds.FRICTION, t.pmk("tagId"): bounds.TAG}
+_ON, _HAS_VALUE = f"<{t.OWL}onProperty>", f"<{t.OWL}hasValue>"
+
+
+def check_bounds(source: dict[str, list[Triple]]) -> None:
+    """Every figure of pmk's vocabulary in the ontology files, stated (ex:mug pmk:mass 0.3) or
+    a class's default (a restriction's owl:hasValue on pmk:mass), within its bound; else an
+    OntologyError listing each, with file and subject."""
+    problems = []
+    for name, triples in source.items():
+        restricted = {s: o for s, p, o in triples if p == _ON and o in _BOUNDED}
+        owner = {o: s for s, p, o in triples if p in (t.SUBCLASS, f"<{t.OWL}equivalentClass>") and o in restricted}
+        for s, p, o in triples:
+            bound = _BOUNDED.get(p) or (_BOUNDED.get(restricted[s]) if p == _HAS_VALUE and s in restricted else None)
+            if bound is None or not t.is_literal(o):
+                continue
+            try:
+                why = bounds.check(t.number(o), bound)
+            except ValueError:
+                continue  # not a number: the reasoner's datatype checks say so
+            if why:
+                prop = restricted[s] if p == _HAS_VALUE else p
+                subject = f"{t.local_name(owner[s]) if s in owner else 'a class'}'s default" if p == _HAS_VALUE else t.local_name(s)
+                problems.append(f"{name}: {subject}, {t.local_name(prop)}: {why}")
+    if problems:
+        raise OntologyError("refused: " + ("1 value" if len(problems) == 1 else f"{len(problems)} values") +
+                            " outside what pmk accepts, nothing was changed\n" + "\n".join(f"  - {p}" for p in problems),
+                            hint="fix the values (the bounds: docs/scene-format.md)")
 
 
 def closure_of(store: Backend | None, changed: list[onto.Source], progress: Progress | None,
@@ -58,6 +97,7 @@ def closure_of(store: Backend | None, changed: list[onto.Source], progress: Prog
     kept = cache.load(key)
     if kept is not None and all(sha in kept["source"] for sha in shas.values()):
         source = {name: [tuple(tr) for tr in kept["source"][sha]] for name, sha in shas.items()}
+        check_bounds({s.name: source[s.name] for s in changed if s.name in source})  # type: ignore[misc]
         return onto.Closure(source, [tuple(tr) for tr in kept["inferred"]], TBox.from_json(kept["tbox"]),  # type: ignore[misc]
                             list(kept["errors"]), float(kept["seconds"]), cached=True)
     triples: dict[str, list[Triple]] = defaultdict(list)
@@ -66,7 +106,9 @@ def closure_of(store: Backend | None, changed: list[onto.Source], progress: Prog
             triples[src].append((s, p, o))
     for name in [s.name for s in changed]:
         triples.pop(name, None)
-    triples.update(onto.parse_all(changed))
+    parsed = onto.parse_all(changed)
+    check_bounds(parsed)
+    triples.update(parsed)
     closure = onto.materialise(dict(triples), progress)
     cache.save(key, cache.pack({shas[name]: got for name, got in closure.source.items() if name in shas},
                                closure.inferred, closure.tbox, closure.errors, closure.seconds))
@@ -116,10 +158,12 @@ def _resolve_closure(tb: TBox, source: set[Triple], inferred: list[Triple]) -> l
     return [tr for tr in inferred if tr not in drop]
 
 
-def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Progress | None = None) -> InitResult:
+def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Progress | None = None,
+            parents: bool = False) -> InitResult:
     target = backends.kb_path(path)
     if backends.exists(path):
         raise UsageError(f"{target} already exists", hint="add ontologies with `pmk assert --ontology FILE`, or choose another --kb")
+    backends.prepare_new(target, parents)
     start = time.perf_counter()
     changed, listing = plan_ontology(None, ontology_files)
     closure = closure_of(None, changed, progress, listing)

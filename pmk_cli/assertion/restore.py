@@ -16,11 +16,12 @@ from pmk_cli.storage.protocol import G
 ONTOLOGY_SRC = "#ontology"
 
 
-def import_kb(path: str | None, source: str) -> Result:
+def import_kb(path: str | None, source: str, parents: bool = False) -> Result:
     """Restore an export into a new knowledge base at ``path`` (which must not exist)."""
     target = backends.kb_path(path)
     if backends.exists(path):
         raise UsageError(f"{target} already exists: import writes a new knowledge base", hint="choose another --kb, or move the old one away")
+    backends.prepare_new(target, parents)
     backup = read_backup(source)
     rows = backup.rows
     with backends.create(path) as store:

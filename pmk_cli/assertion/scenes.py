@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.assertion.closure import close
 from pmk_cli.assertion.ontologies import closure_of, plan_ontology, write_ontology
+from pmk_cli.bounds import POSITION, check
 from pmk_cli.errors import InputError, Problem, UsageError
 from pmk_cli.perception import scene as scenes
 from pmk_cli.perception.detections import Interpreter, Options
@@ -144,6 +145,11 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
                 problems.append(Problem(sc.file, where, "size", f"missing, and class '{t.local_name(cls) if cls else '?'}' has no default size; "
                                         "give size: [x, y, z] in metres"))
                 continue
+        world = compose(pose, (obj.position, obj.orientation))[0] if pose else obj.position
+        far = next((why for why in (check(v, POSITION) for v in world) if why), None)
+        if far:  # a detection far from its sensor, or a scene in a frame far from the world's origin
+            problems.append(Problem(sc.file, where, "pose.position", f"in the world frame, {far}"))
+            continue
         plan[x] = _object_triples(x, obj, cls, sc.stamp, pose or None)
     return plan
 
@@ -156,12 +162,14 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
                  perception: Options | None = None, max_distance: object = KEEP,
-                 refuse_inconsistent: bool = False) -> AssertResult:
-    """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`)."""
+                 refuse_inconsistent: bool = False, parents: bool = False) -> AssertResult:
+    """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`); ``parents``: create the
+    missing directories of a new file KB (else they are refused, :func:`backends.prepare_new`)."""
     from pmk_cli.perception import inputs
 
     if engine not in REASONERS:
         raise UsageError(f"unknown reasoner '{engine}'; choose one of {', '.join(REASONERS)}")
+    backends.prepare_new(path, parents)
     read = inputs.read(list(files), fmt, list(topics) or None, max_bytes)
     if progress and sum(len(m) for _, m in read.messages) > 1000:
         progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
@@ -172,8 +180,9 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
                 progress: Progress | None = None, engine: str = "incremental",
                 messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
-                max_distance: object = KEEP, refuse_inconsistent: bool = False) -> AssertResult:
+                max_distance: object = KEEP, refuse_inconsistent: bool = False, parents: bool = False) -> AssertResult:
     """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
+    backends.prepare_new(path, parents)
     with _collector_paused():
         return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance, refuse_inconsistent)
 

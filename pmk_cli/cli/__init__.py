@@ -2,7 +2,8 @@
 module that imports rich). See `pmk --help`.
 
 Imports: every package (each command imports the core function it calls when it runs, so a
-read never pays for the write path's imports).
+read never pays for the write path's imports). Even the commands are imported inside
+:func:`main`, so that an interrupt while Python loads them gets pmk's one line, not a traceback.
 """
 
 import os
@@ -14,14 +15,24 @@ import sys
 # user sets wins.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from pmk_cli.cli import commands, planning, show  # noqa: E402,F401 - planning and show register their commands
-
-app = commands.app
 _MARKUP = re.compile(r"(\\*)(\[[a-zA-Z#/@][^[]*?\])")  # what rich would read as a style tag
+INTERRUPTED = 130
+
+
+def __getattr__(name: str):
+    if name == "app":  # the Typer app, for tests and tools (typer.testing.CliRunner)
+        return _app()
+    raise AttributeError(name)
+
+
+def _app():
+    from pmk_cli.cli import commands, planning, show  # noqa: F401 - planning and show register their commands
+
+    return commands.app
 
 
 def _escape_help(cmd) -> None:
-    """Help is drawn by rich, which reads "[default: ./pmk.kb]" or 'pip install "pmk[fd]"' as
+    """Help is drawn by rich, which reads "[default: ./pmk.kb]" or 'pip install "pmk-cli[fd]"' as
     style tags and drops them: escape every help text once, here, so authors write plain text."""
     for owner, attr in [(cmd, "help"), (cmd, "epilog"), (cmd, "short_help"), *((p, "help") for p in getattr(cmd, "params", ()))]:
         text = getattr(owner, attr, None)
@@ -31,24 +42,66 @@ def _escape_help(cmd) -> None:
         _escape_help(sub)
 
 
+def _click_errors():
+    """click's exception classes, wherever this typer has them (0.26 carries its own click)."""
+    import typer
+
+    module = sys.modules[typer.BadParameter.__module__]
+    return module.UsageError, module.ClickException, module.Abort, getattr(module, "NoArgsIsHelpError", ())
+
+
+def _usage_error(exc, no_args) -> int:
+    """A usage error as every other error: `pmk: error:` and a `hint:` line (not click's box)."""
+    if isinstance(exc, no_args) and exc.ctx is not None:  # `pmk query`: the help is the answer
+        exc.ctx.command.get_help(exc.ctx) and print(exc.ctx.get_help())
+        return exc.exit_code
+    message = exc.format_message()
+    message = message[:1].lower() + message[1:] if message[:2] != message[:2].upper() else message
+    ctx = getattr(exc, "ctx", None)
+    hint = f"`{ctx.command_path} -h` shows the options and an example; usage: {ctx.get_usage().removeprefix('Usage: ')}" if ctx else \
+        "`pmk -h` lists the commands"
+    sys.stderr.write(f"pmk: error: {message.rstrip('.')}\nhint: {hint}\n")
+    return exc.exit_code
+
+
+def _run() -> int:
+    import typer.main
+
+    usage, other, abort, no_args = _click_errors()
+    try:
+        cli = typer.main.get_command(_app())
+        _escape_help(cli)
+        code = cli.main(prog_name="pmk", standalone_mode=False)
+    except abort:  # an interrupt click saw first (it turns Ctrl-C into Abort)
+        return INTERRUPTED
+    except usage as exc:
+        return _usage_error(exc, no_args)
+    except other as exc:
+        sys.stderr.write(f"pmk: error: {exc.format_message()}\n")
+        return exc.exit_code
+    return code if isinstance(code, int) else 0
+
+
 def main() -> None:
     """Run one command and leave without the interpreter's teardown: every command has closed
     its knowledge base and files by the time it returns, and unloading numpy, sqlite3 and the
     rest cost 40 ms of a 450 ms assert here (median of 10, `os._exit` against a normal exit)."""
-    import typer.main
-
-    cli = typer.main.get_command(app)
-    _escape_help(cli)
     try:
-        cli.main(prog_name="pmk")
-        code: object = 0
-    except SystemExit as exc:
-        code = exc.code
+        try:
+            code: object = _run()
+        except SystemExit as exc:  # --help, completion, typer.Exit raised outside a command
+            code = exc.code
+    except KeyboardInterrupt:
+        code = INTERRUPTED
     if code is None:
         code = 0
     elif not isinstance(code, int):  # sys.exit("message"): printed, status 1, as Python does
         print(code, file=sys.stderr)
         code = 1
+    if code == INTERRUPTED:  # wherever the interrupt came: the one line that says what the KB holds
+        from pmk_cli.commits import interrupted
+
+        sys.stderr.write(f"pmk: {interrupted()}\n")
     if sys.gettrace() is not None or sys.getprofile() is not None:
         sys.exit(code)  # a profiler, debugger or coverage tool: let it write its results
     try:

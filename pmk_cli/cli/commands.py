@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, command, names
+from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, ParentsOpt, command, names
 from pmk_cli.cli.render import progress, warn
 
 HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
@@ -89,6 +89,7 @@ def assert_(
     max_bytes: Annotated[int, typer.Option("--max-bytes", min=1, help="Largest scene file accepted.")] = 64 * 1024 * 1024,
     reasoner: Annotated[Reasoner, typer.Option(help="incremental: pmk's OWL 2 RL engine (each new individual alone when none can interact, else the whole ABox); "
                                                     "owlrl: owlrl's full closure of the whole KB (the slow reference).")] = Reasoner.incremental,
+    parents: ParentsOpt = False,
     refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the assert makes the KB inconsistent (disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
 ):
     """Assert what perception saw: scene files, ROS message dumps or bags; all or nothing.
@@ -104,12 +105,16 @@ def assert_(
     from pmk_cli.perception.detections import Options
     from pmk_cli.results import Result, Table
 
+    if min_score is not None and not -1e9 < min_score < 1e9:  # NaN too
+        from pmk_cli.errors import UsageError
+
+        raise UsageError(f"--min-score takes a detector's score (a finite number), got {min_score}")
     opts = Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose))
     from pmk_cli.situation.stored import KEEP
 
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
     done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
-                        refuse_inconsistent)
+                        refuse_inconsistent, parents)
     if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
         warn(f"created {done.kb} in {os.getcwd()} (a new knowledge base; "
              "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)")
@@ -118,33 +123,38 @@ def assert_(
         data["perception"] = done.perception
     ids = done.asserted
     brief = None if len(ids) <= 10 else [[f"{len(ids):,} individuals ({', '.join(ids[:3])}, ...)", done.kb, done.facts]]
-    table = Table(["asserted", "kb", "spatial facts"], [[", ".join(ids) or "-", done.kb, done.facts]], brief=brief)
+    table = Table(["asserted", "kb", "spatial facts"], [[ids, done.kb, done.facts]], brief=brief)
     return Result(data, [table], warnings=done.warnings)
 
 
 def _distance_option(text: str) -> float:
+    from pmk_cli.bounds import RANGE, check
     from pmk_cli.errors import UsageError
 
     try:
         value = float(text)
     except ValueError:
-        value = -1.0
-    if not (0 <= value < float("inf")):
-        raise UsageError(f"--max-distance takes metres (a number >= 0) or 'none', got '{text}'")
+        raise UsageError(f"--max-distance takes metres (a number >= 0) or 'none', got '{text}'") from None
+    if check(value, RANGE):
+        raise UsageError(f"--max-distance: {check(value, RANGE)}")
     return value
 
 
 def _pose_option(text: Optional[str]):
     if text is None:
         return None
+    from pmk_cli.bounds import POSITION, QUATERNION, check
     from pmk_cli.errors import UsageError
 
     try:
         nums = [float(v) for v in text.split(",")]
     except ValueError:
         nums = []
-    if len(nums) not in (3, 7) or not all(abs(v) < float("inf") for v in nums):
+    if len(nums) not in (3, 7):
         raise UsageError(f"--mount-pose takes x,y,z or x,y,z,qx,qy,qz,qw (metres), got '{text}'")
+    why = next((w for k, v in enumerate(nums) if (w := check(v, POSITION if k < 3 else QUATERNION))), None)
+    if why:
+        raise UsageError(f"--mount-pose: {why}")
     return (tuple(nums[:3]), tuple(nums[3:]) if len(nums) == 7 else (0.0, 0.0, 0.0, 1.0))
 
 
@@ -274,7 +284,7 @@ def _read_text(source: str, literal: bool) -> str:
 def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
     """Counts, owlrl's consistency problems and the IEEE 1872 alignment (exit 1 if inconsistent).
 
-    Example: pmk ontology check -o ../shared/data/ieee1872-owl/cora.owl
+    Example: pmk ontology check; pmk ontology check -o examples/kitchen.ttl
     """
     from pmk_cli.reasoning.ontology_check import check_ontology
 
@@ -283,7 +293,7 @@ def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
 
 @kb_app.command("init")
 @command
-def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None):
+def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None, parents: ParentsOpt = False):
     """Create a knowledge base with the bundled ontologies (plus --ontology files).
 
     Example: pmk kb init --kb lab.kb
@@ -291,7 +301,7 @@ def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None):
     from pmk_cli.assertion.ontologies import init_kb
     from pmk_cli.results import Result, Table
 
-    done = init_kb(kb, ontology or [], progress)
+    done = init_kb(kb, ontology or [], progress, parents)
     data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
     return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])
 
@@ -331,6 +341,7 @@ def kb_export(
 def kb_import(
     source: Annotated[str, typer.Argument(metavar="FILE", help="A file written by `pmk kb export` (N-Quads or TriG); '-' reads standard input.")],
     kb: KbOpt = None,
+    parents: ParentsOpt = False,
 ):
     """Restore a backup into a new knowledge base (--kb must not exist); the situation is recomputed.
 
@@ -338,4 +349,4 @@ def kb_import(
     """
     from pmk_cli.assertion.restore import import_kb
 
-    return import_kb(kb, source)
+    return import_kb(kb, source, parents)

@@ -31,6 +31,7 @@ def names(kind: str):
 KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH|URL",
                                               help="Knowledge base: a file [default: ./pmk.kb], or a SPARQL 1.1 server's query "
                                                    "endpoint (http://host:7878/query), shared by every robot that points at it.")]
+ParentsOpt = Annotated[bool, typer.Option("--parents", help="Create the missing directories of a new knowledge base file (as mkdir -p); without it a missing directory is refused, as a typo.")]
 IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
 OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
                         help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]
@@ -66,6 +67,7 @@ def command(func):
                 result = func(*args, **kwargs)
             finally:
                 end_progress()
+            render(result, fmt)
         except PmkError as exc:
             sys.stderr.write(f"pmk: error: {exc}\n")
             raise typer.Exit(exc.exit_code) from None
@@ -74,8 +76,7 @@ def command(func):
         except typer.BadParameter as exc:  # a parameter check inside a command: usage, not a bug
             sys.stderr.write(f"pmk: error: {exc.format_message()}\n")
             raise typer.Exit(2) from None
-        except KeyboardInterrupt:
-            sys.stderr.write("pmk: interrupted; the knowledge base is unchanged\n")
+        except KeyboardInterrupt:  # main() says what the knowledge base holds
             raise typer.Exit(130) from None
         except Exception as exc:  # the environment's (a full disk), else a bug: one line, never a traceback
             from pmk_cli.storage.backends import explain
@@ -87,7 +88,6 @@ def command(func):
             sys.stderr.write(f"pmk: internal error: {type(exc).__name__}: {exc}\n"
                              "pmk: this is a bug in pmk; please report it with the command you ran\n")
             raise typer.Exit(3) from None
-        render(result, fmt)
         if result.answer is False:
             raise typer.Exit(1)
 

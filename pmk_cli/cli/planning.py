@@ -137,7 +137,7 @@ def plan(
     obj: ObjArg,
     to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))],
     robot: RobotOpt = None,
-    planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk[fd]\").")] = Planner.pyperplan,
+    planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\").")] = Planner.pyperplan,
     kb: KbOpt = None,
 ):
     """Plan a task from the current situation with a real planner (exit 1: no plan, and why).

@@ -9,7 +9,7 @@ import os
 import sys
 from enum import Enum
 
-from pmk_cli.results import Result, Step, Table
+from pmk_cli.results import Result, Step, Table, Vector
 
 
 class Format(str, Enum):
@@ -82,12 +82,61 @@ def render(result: Result, fmt: Format) -> None:
         os.dup2(devnull, sys.stdout.fileno())
 
 
+def _number(value: float) -> str:
+    """A figure as people read it: two decimals where that is exact (0.40, -0.35), else six
+    significant digits (0.006, 1.61865): rounded here, at the display; JSON keeps the value."""
+    if value != value or value in (float("inf"), float("-inf")):
+        return str(value)
+    return f"{value:.2f}" if abs(value - round(value, 2)) < 1e-9 and abs(value) < 1e6 else f"{value:.6g}"
+
+
 def _text(value: object) -> str:
+    """A cell for people: '-' when empty."""
     if value is None:
         return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, Vector):
+        return ", ".join(_number(float(v)) for v in value) or "-"
     if isinstance(value, float):
         return f"{value:g}"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_text(v) for v in value) or "-"
     return str(value)
+
+
+def _field(value: object) -> str:
+    """A cell for CSV and TSV: empty when empty, numbers in full."""
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_field(v) for v in value)
+    return str(value)
+
+
+def _columns(table: Table) -> tuple[list[str], list[list[object]]]:
+    """The table with each column of vectors (every filled cell a Vector of one length) spread
+    over one column per axis."""
+    widths = []
+    for k in range(len(table.columns)):
+        cells = [row[k] for row in table.rows if row[k] is not None]
+        vectors = cells and all(isinstance(c, Vector) and len(c) == len(cells[0]) for c in cells)
+        widths.append(cells[0].axes[:len(cells[0])] if vectors else None)  # type: ignore[union-attr]
+    header: list[str] = []
+    for name, axes in zip(table.columns, widths):
+        base, unit = (name.split(" (", 1) + [""])[:2]  # "range (m)" -> "range_min (m)"
+        header.extend([f"{base}_{axis}".replace(" ", "_") + (f" ({unit}" if unit else "") for axis in axes] if axes else [name])
+    rows = []
+    for row in table.rows:
+        out: list[object] = []
+        for cell, axes in zip(row, widths):
+            out.extend((list(cell) if cell is not None else [None] * len(axes)) if axes else [cell])  # type: ignore[arg-type]
+        rows.append(out)
+    return header, rows
 
 
 def _delimited(tables: list[Table], sep: str) -> str:
@@ -101,8 +150,9 @@ def _delimited(tables: list[Table], sep: str) -> str:
         if i:
             out.write("\n")
         writer = csv.writer(out, delimiter=sep, lineterminator="\n")
-        writer.writerow(table.columns)
-        writer.writerows([_text(v) for v in row] for row in table.rows)
+        header, rows = _columns(table)
+        writer.writerow(header)
+        writer.writerows([_field(v) for v in row] for row in rows)
     return out.getvalue()
 
 
@@ -111,7 +161,7 @@ def _plain(tables: list[Table]) -> str:
     for table in tables:
         if table.title and len(tables) > 1:
             out.append(f"# {table.title}")
-        cells = [[_text(v) for v in row] for row in table.rows]
+        cells = [[_text(v) for v in row] for row in (table.brief if table.brief is not None else table.rows)]
         widths = [max([len(c)] + [len(r[i]) for r in cells]) for i, c in enumerate(table.columns)]
         line = lambda row: "  ".join(v.ljust(w) for v, w in zip(row, widths)).rstrip()  # noqa: E731
         out.append(line(table.columns))

@@ -35,7 +35,7 @@ def show(
     free or occupied (by what), each arm's reachability areas, fixed sensors and their
     range, the robot's base; in SVG each individual's element has its name as id.
 
-    Needs the show extra (pip install ".[show]"). Exit 1 when --plan finds no plan (the
+    Needs the show extra (pip install "pmk-cli[show]", or ".[show]" in a clone). Exit 1 when --plan finds no plan (the
     picture is drawn all the same).
 
     Example: pmk show --out scene.svg; pmk show --plan serve wineglass01 --to PR5 --out plan.png --open

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
+from pmk_cli.bounds import ANGLE, MASS, POSITION, SIZE, STAMP, TAG, Bound, check
 from pmk_cli.errors import InputError, Problem
 from pmk_cli.situation.geometry import IDENTITY, Quat, Vec3, quat_from_rpy
 
@@ -24,7 +25,6 @@ ID_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 _TOP_KEYS = ("pmk", "scene", "frame", "stamp", "objects")
 _OBJECT_KEYS = ("id", "class", "pose", "size", "mass", "filled", "tag")
 _POSE_KEYS = ("position", "orientation", "rpy")
-_YAML11_FLOAT = re.compile(r"^[-+]?[0-9]+(\.[0-9]*)?[eE][-+]?[0-9]+$")
 
 
 @dataclass(frozen=True)
@@ -123,25 +123,10 @@ def _load(name: str, data: bytes, problems: list[Problem]) -> object:
         return None
     import yaml
 
-    # libyaml's parser where PyYAML has it (4x faster on a 10,000-object scene), with the safe
-    # constructors either way: only plain scalars, lists and mappings are built
-    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
-        pass
+    from pmk_cli.perception.documents import loader
 
-    def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> dict[object, object]:
-        seen = set()
-        for key_node, _ in node.value:
-            key = loader.construct_object(key_node, deep=deep)
-            if isinstance(key, (list, dict)):
-                raise yaml.constructor.ConstructorError(None, None, "a mapping key must be a plain value", key_node.start_mark)
-            if key in seen:
-                raise yaml.constructor.ConstructorError(None, None, f"duplicate key '{key}'", key_node.start_mark)
-            seen.add(key)
-        return yaml.constructor.SafeConstructor.construct_mapping(loader, node, deep)
-
-    Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
     try:
-        docs = [d for d in yaml.load_all(text, Loader=Loader)]
+        docs = [d for d in yaml.load_all(text, Loader=loader())]
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -163,14 +148,11 @@ def _is_number(value: object) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def _number_problem(value: object) -> str | None:
-    """Why ``value`` is not a finite number, or None."""
+def _number_problem(value: object, bound: Bound | None = None) -> str | None:
+    """Why ``value`` is not a finite number (within ``bound``), or None."""
     if isinstance(value, bool):
         return f"{str(value).lower()} is a boolean, not a number"
     if isinstance(value, str):
-        if _YAML11_FLOAT.match(value.strip()):
-            return (f"'{value}' is a string: YAML 1.1 reads an exponent without a decimal point as text; "
-                    f"write it with a point (e.g. 1.0e-3) or as a plain decimal")
         try:
             float(value)
             return f"'{value}' is a string; numbers are never quoted"
@@ -178,6 +160,8 @@ def _number_problem(value: object) -> str | None:
             return f"'{value}' is a string, not a number"
     if not _is_number(value):
         return f"{_kind(value)} is not a number"
+    if bound is not None and not (isinstance(value, (int, float)) and value <= 0 and bound.low_open):
+        return check(value, bound)  # type: ignore[arg-type]
     if not math.isfinite(value):  # type: ignore[arg-type]
         return f"{value} is not finite (NaN and infinity are never accepted)"
     return None
@@ -195,7 +179,7 @@ def _kind(value: object) -> str:
     return repr(value)
 
 
-def _vector(value: object, n: int, positive: bool = False) -> tuple[tuple[float, ...] | None, str | None]:
+def _vector(value: object, n: int, bound: Bound | None, positive: bool = False) -> tuple[tuple[float, ...] | None, str | None]:
     if not isinstance(value, list) or len(value) != n:
         return None, f"must be a list of {n} numbers, got {_kind(value)}"
     for item in value:
@@ -204,6 +188,9 @@ def _vector(value: object, n: int, positive: bool = False) -> tuple[tuple[float,
             return None, why
         if positive and item <= 0:
             return None, f"{item} is not positive"
+        why = check(item, bound) if bound else None  # type: ignore[arg-type]
+        if why:
+            return None, why
     return tuple(float(v) for v in value), None
 
 
@@ -230,7 +217,7 @@ def _stamp(value: object) -> tuple[float | None, str | None]:
             return None, f"'{value}' is neither seconds nor an ISO-8601 time"
         stamp = stamp if stamp.tzinfo else stamp.replace(tzinfo=timezone.utc)
         return stamp.timestamp(), None
-    why = _number_problem(value)
+    why = _number_problem(value, STAMP)
     return (None, why) if why else (float(value), None)  # type: ignore[arg-type]
 
 
@@ -306,36 +293,36 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
         if "position" not in pose:
             bad(where, "pose.position", "missing")
         else:
-            position, why = _vector(pose["position"], 3)
+            position, why = _vector(pose["position"], 3, POSITION)
             if why:
                 bad(where, "pose.position", why)
         if "orientation" in pose and "rpy" in pose:
             bad(where, "pose", "give either orientation or rpy, not both")
         elif "orientation" in pose:
-            quat, why = _vector(pose["orientation"], 4)
+            quat, why = _vector(pose["orientation"], 4, None)  # the norm check below says more
             if why:
                 bad(where, "pose.orientation", why)
             elif quat is not None:
-                norm = math.sqrt(sum(v * v for v in quat))
+                norm = math.hypot(*quat)  # no overflow, whatever the components
                 if abs(norm - 1.0) > 1e-3:
                     bad(where, "pose.orientation", f"quaternion norm is {norm:.6g}, not 1 (within 1e-3); "
                         "give x, y, z, w of a unit quaternion")
                 else:
                     orientation = tuple(v / norm for v in quat)  # type: ignore[assignment]
         elif "rpy" in pose:
-            rpy, why = _vector(pose["rpy"], 3)
+            rpy, why = _vector(pose["rpy"], 3, ANGLE)
             if why:
                 bad(where, "pose.rpy", why)
             elif rpy is not None:
                 orientation = quat_from_rpy(*rpy)
     size = None
     if "size" in item:
-        size, why = _vector(item["size"], 3, positive=True)
+        size, why = _vector(item["size"], 3, SIZE, positive=True)
         if why:
             bad(where, "size", why)
     mass = None
     if "mass" in item:
-        why = _number_problem(item["mass"])
+        why = _number_problem(item["mass"], MASS)
         if why is None and item["mass"] <= 0:
             why = f"{item['mass']} is not positive"
         if why:
@@ -348,6 +335,9 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
     tag = item.get("tag")
     if tag is not None and (type(tag) is not int or tag < 0):
         bad(where, "tag", f"must be a non-negative integer, got {_kind(tag)}")
+    elif tag is not None and check(tag, TAG):
+        bad(where, "tag", check(tag, TAG))
+        tag = None
     if not isinstance(ident, str) or position is None:
         return None
     return SceneObject(ident, cls if isinstance(cls, str) else None, position, orientation,  # type: ignore[arg-type]

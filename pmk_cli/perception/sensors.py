@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from pmk_cli.errors import NotFoundError
-from pmk_cli.results import Result, Table
+from pmk_cli.results import Result, Table, Vector
 from pmk_cli.situation.query import stored_facts
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, opened
@@ -97,12 +97,12 @@ def query_perception(path: KB, robot: str | None = None, obj: str | None = None,
     if target:
         data["object"] = t.local_name(target)
     data["excluded"] = excluded
-    rows = [[d["sensor"], d["mounted_on"] or "-", "yes" if d["fixed"] else "no", d["process"] or "-",
-             d["feature_of_interest"] or "-", ", ".join(d["observes"]) or "-",
-             "..".join(metres(x) for x in d["range"] if x is not None) if d["range"] else "-", d["region"] or "-"]
+    rows = [[d["sensor"], d["mounted_on"], "yes" if d["fixed"] else "no", d["process"],
+             d["feature_of_interest"], d["observes"],
+             Vector(d["range"], ("min", "max")) if d["range"] and None not in d["range"] else None, d["region"]]
             for _, d in described]
     tables = [Table(["sensor", "mounted on", "fixed", "process", "feature of interest", "observes", "range (m)", "region"],
-                    rows or [["none"] + ["-"] * 7], title=f"sensors of {r.id}" + (f" that can observe {data['object']}" if target else ""))]
+                    rows or [["none"] + [None] * 7], title=f"sensors of {r.id}" + (f" that can observe {data['object']}" if target else ""))]
     if excluded:
         tables.append(Table(["sensor", "not used because"], [[e["sensor"], e["reason"]] for e in excluded]))
     warnings = [] if described else ["no sensor" + (f" can observe {data['object']}" if target else f" of {r.id}")

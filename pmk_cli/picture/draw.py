@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import io
 
-from pmk_cli.errors import UsageError
+from pmk_cli.errors import UsageError, install_hint
 from pmk_cli.picture.scene import Picture
 from pmk_cli.situation.geometry import Vec3
 
@@ -42,7 +42,7 @@ def render(picture: Picture, view: str, fmt: str, title: str) -> bytes:
         import matplotlib
         from matplotlib.figure import Figure
     except ImportError:
-        raise UsageError("pictures need matplotlib", hint='install the show extra: pip install ".[show]" (or "pmk[show]")') from None
+        raise UsageError("pictures need matplotlib", hint=install_hint("show")) from None
     settings = {"svg.hashsalt": "pmk", "svg.fonttype": "none", "font.size": 8, "path.simplify": False}
     with matplotlib.rc_context(settings):  # ids, text as <text>, no random clip-path names
         fig = Figure(figsize=(10, 7), layout="constrained")

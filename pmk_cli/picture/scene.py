@@ -87,12 +87,13 @@ class Picture:
     arrows: list[Arrow] = field(default_factory=list)
     marks: list[tuple[str, Vec3, str]] = field(default_factory=list)  # (id, where, label): a plan's picks
     plan: dict[str, object] | None = None  # `pmk plan`'s answer, when one was asked for
+    planned: bool | None = None  # whether `pmk plan` found one (an empty plan, when the goal holds, is one)
     warnings: list[str] = field(default_factory=list)
 
     @property
     def answer(self) -> bool | None:
         """None without a plan asked for; else whether there is one (exit 1 when not)."""
-        return None if self.plan is None else bool(self.plan.get("plan"))
+        return None if self.plan is None else self.planned
 
     def ids(self) -> list[str]:
         """Every drawn individual's name."""
@@ -175,6 +176,7 @@ def _steps(world: World, picture: Picture, task: str, obj: str, to: str, robot: 
     from where the object is at that step to the region it ends on."""
     answer = make_plan(world.view, task, obj, to, robot)
     picture.plan = answer.data  # type: ignore[assignment]
+    picture.planned = answer.answer is not False
     if answer.answer is False:
         picture.warnings.append(f"no plan for {task} {obj} to {to}: " + "; ".join(answer.data.get("reasons", [])))  # type: ignore[union-attr]
         return

@@ -38,4 +38,7 @@ def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tu
         steps = picture.plan.get("plan", [])
         result["plan"] = steps
         rows.append(["plan steps", len(steps)])  # type: ignore[arg-type]
+        if "note" in picture.plan:  # the goal already holds
+            result["note"] = picture.plan["note"]
+            rows.append(["plan", picture.plan["note"]])
     return Result(result, [Table(["picture", "value"], rows)], answer=picture.answer, warnings=picture.warnings)

@@ -19,9 +19,9 @@ def query_constraints(path: KB, obj: str) -> Result:
     push = [{"region": r.label, "id": r.id} for r in thing.push]
     data = {"object": thing.id, "material": thing.material, "mass": thing.mass, "friction": thing.friction,
             "damping": thing.damping, "restitution": thing.restitution, "grasp": grasp, "push": push}
-    rows = [["material", thing.material or "-"], ["mass", _n(thing.mass, "kg")], ["friction", _n(thing.friction)],
+    rows = [["material", thing.material], ["mass", _n(thing.mass, "kg")], ["friction", _n(thing.friction)],
             ["damping", _n(thing.damping)], ["restitution", _n(thing.restitution)]]
-    rows += [["grasp part", f"{g['part']}: width {_n(g['width'], 'm')}, approach {g['approach'] or '-'}"] for g in grasp]
+    rows += [["grasp part", f"{g['part']}: width {_n(g['width'], 'm') or '?'}, approach {g['approach'] or '?'}"] for g in grasp]
     rows += [["push region", r["region"]] for r in push]
     if not grasp:
         rows.append(["grasp part", "none"])
@@ -30,7 +30,7 @@ def query_constraints(path: KB, obj: str) -> Result:
     return Result(data, [Table(["constraint", "value"], rows, title=f"manipulation constraints of {thing.id}")])
 
 
-def _n(value: float | None, unit: str = "") -> str:
+def _n(value: float | None, unit: str = "") -> str | None:
     if value is None:
-        return "-"
+        return None
     return f"{value:g} {unit}".strip()

@@ -32,6 +32,7 @@ class ArmCheck:
     grasps: list[dict[str, object]] = field(default_factory=list)  # pick, place: the parts that fit
     regions: list[str] = field(default_factory=list)  # place: free tagged regions the arm reaches
     force: float | None = None  # push: newtons needed to slide the object
+    figures: list[str] = field(default_factory=list)  # what decided a yes, with its numbers ("1.62 N of the 5 N push force")
 
     def as_json(self) -> dict[str, object]:
         out: dict[str, object] = {"arm": self.arm, "feasible": self.feasible, "reasons": self.reasons}
@@ -64,6 +65,7 @@ def _grasp(obj: Target, arm: Arm, check: ArmCheck) -> None:
                                  f"{fmt(low, 'm')} smallest opening")
         else:
             check.grasps.append({"part": part.label, "id": part.id, "width": part.width, "approach": part.approach})
+            check.figures.append(f"{part.label} {fmt(part.width, 'm')} within the {fmt(gripper.max_aperture, 'm')} aperture")
     if check.grasps:  # one part that fits is enough: the others are not reasons
         check.reasons = [r for r in check.reasons if not r.startswith("graspable part")]
 
@@ -75,6 +77,8 @@ def _payload(obj: Target, arm: Arm, check: ArmCheck) -> None:
         check.reasons.append("no known payload")
     elif obj.mass > arm.payload:
         check.reasons.append(f"mass {fmt(obj.mass, 'kg')} over the {fmt(arm.payload, 'kg')} payload")
+    else:
+        check.figures.append(f"{fmt(obj.mass, 'kg')} of the {fmt(arm.payload, 'kg')} payload")
 
 
 def _reach(world: World, obj: Target, arm: Arm, check: ArmCheck) -> None:
@@ -105,7 +109,10 @@ def can_push(obj: Target, arm: Arm) -> ArmCheck:
     elif gripper is None or gripper.max_push_force is None:
         check.reasons.append("no gripper with a known push force")
     else:
-        check.force = obj.friction * obj.mass * GRAVITY
+        # computed, not measured: rounded far below any push force's precision, so the JSON
+        # says 1.61865, not 1.6186500000000001
+        check.force = round(obj.friction * obj.mass * GRAVITY, 9)
+        check.figures.append(f"{check.force:.2f} N of the {fmt(gripper.max_push_force, 'N')} push force")
         if check.force > gripper.max_push_force:
             check.reasons.append(f"sliding it takes {check.force:.2f} N (friction {metres(obj.friction)} x {fmt(obj.mass, 'kg')} x {GRAVITY}), "
                                  f"over the {fmt(gripper.max_push_force, 'N')} push force")
@@ -143,6 +150,8 @@ def check_place(world: World, obj: Target, arm: Arm) -> ArmCheck:
             why_not.append(f"{region.id} not reached")
         else:
             check.regions.append(region.id)
+    if check.regions:
+        check.figures.append(f"{arm.id} reaches free {', '.join(check.regions)}")
     if regions and not check.regions:
         check.reasons.append(f"no free tagged placement region it reaches ({'; '.join(why_not)})")
     check.feasible = not check.reasons
@@ -166,6 +175,15 @@ def _merge(checks: list[ArmCheck]) -> list[str]:
     return out
 
 
+def _figures(checks: list[ArmCheck]) -> list[str]:
+    """What decided it for the arms that can, once each (arms with the same gripper agree)."""
+    seen: list[str] = []
+    for c in checks:
+        if c.feasible:
+            seen.extend(f for f in c.figures if f not in seen)
+    return seen
+
+
 def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = None,
              arm: str | None = None) -> Result:
     if action is not None and action not in CHECKS:
@@ -182,9 +200,9 @@ def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = 
             checks = [CHECKS[name](world, thing, a) for a in arms]
             actions.append({"action": name, "feasible": any(c.feasible for c in checks),
                             "arms": sorted(c.arm for c in checks if c.feasible), "reasons": _merge(checks),
-                            "checks": [c.as_json() for c in checks]})
+                            "figures": _figures(checks), "checks": [c.as_json() for c in checks]})
     data = {"object": thing.id, "robot": r.id, "actions": actions}
-    rows = [[a["action"], "yes" if a["feasible"] else "no", ", ".join(a["arms"]) or "-", "; ".join(a["reasons"]) or "-"]
-            for a in actions]
-    table = Table(["action", "feasible", "arms", "reasons"], rows, title=f"feasibility for {thing.id} ({r.id})")
+    rows = [[a["action"], "yes" if a["feasible"] else "no", a["arms"], "; ".join(a["reasons"]) or None,
+             "; ".join(a["figures"]) or None] for a in actions]
+    table = Table(["action", "feasible", "arms", "reasons", "figures"], rows, title=f"feasibility for {thing.id} ({r.id})")
     return Result(data, [table], answer=actions[0]["feasible"] if action else None)

@@ -27,8 +27,7 @@ def query_placement(path: KB, obj: str, robot: str | None = None) -> Result:
                             "arms": sorted(a.id for a in arms if arm_reaches_region(a, region) is None)})
     regions.sort(key=lambda r: r["region"])
     data = {"object": name, "regions": regions}
-    rows = [[r["region"], r["surface"] or "-", ", ".join(r["occupied_by"]) or "-", "yes" if r["free"] else "no",
-             ", ".join(r["arms"]) or "-"] for r in regions]
+    rows = [[r["region"], r["surface"], r["occupied_by"], "yes" if r["free"] else "no", r["arms"]] for r in regions]
     table = Table(["region", "surface", "occupied by", "free", "arms"], rows, title=f"placement regions of {name}")
     warnings = [] if regions else [f"{name} has no tagged placement region (pmk:hasPlacementRegion)"]
     return Result(data, [table], warnings=warnings)

@@ -72,8 +72,41 @@ def _blocked(world: World, robot: Robot, blocker: str) -> str | None:
     return f"can be neither picked ({why(holds)}) nor pushed ({why(pushes)})"
 
 
+def _nowhere(problem: Problem, robot: Robot, blocker: str) -> str | None:
+    """Why ``blocker``, which some arm can move, still cannot leave where it stands in one
+    step, from the problem's own facts (so the reason agrees with the planner); None when it can."""
+    facts = set(problem.init)
+    at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == blocker), None)
+    arms = [a.id for a in robot.arms]
+    tagged = sorted(f[2] for f in problem.init if f[0] == "tagged" and f[1] == blocker)
+    if not tagged:
+        return "has nowhere to go: no placement region is tagged for it (pmk:hasPlacementRegion on it or its class)"
+    here = [a for a in arms if ("reaches", a, at) in facts]
+    if not here:
+        return f"is out of reach of every arm of {robot.id} where it stands ({problem.place(at)})"
+    pickers = [a for a in here if ("graspable", blocker, a) in facts]
+    pushers = [a for a in here if ("pushable", blocker, a) in facts]
+    occupied = problem.notes.get("occupied_by", {})
+    why = []
+    for region in tagged:
+        if region == at:
+            why.append(f"{region} (where it is)")
+        elif ("free", region) not in facts:
+            why.append(f"{region} (occupied by {', '.join(occupied.get(region, [])) or 'something'})")  # type: ignore[union-attr]
+        elif any(("reaches", a, region) in facts for a in pickers) or \
+                any(("reaches", a, region) in facts and ("adjacent", at, region) in facts for a in pushers):
+            return None
+        elif pickers:
+            why.append(f"{region} (free, but no arm that can pick it up reaches {region})")
+        else:
+            why.append(f"{region} (free, but not beside it on its surface, and it can only be pushed)")
+    return f"can be {'picked' if pickers else 'pushed'} but has nowhere to go: its placement regions are {', '.join(why)}"
+
+
 def explain(world: World, problem: Problem) -> list[str]:
-    """Reasons a user can act on, for a problem the planner found no plan for."""
+    """Reasons a user can act on, for a problem the planner found no plan for: first what is
+    wrong with the object and the asked region itself (what stands on it, and why that cannot
+    be cleared), then what blocks the regions on the way."""
     _, obj, goal = problem.goal[0]
     robot = world.robot(problem.robot)
     reasons = []
@@ -92,12 +125,18 @@ def explain(world: World, problem: Problem) -> list[str]:
     if not any(f[0] == "reaches" and f[2] == goal for f in problem.init):
         reasons.append(f"no arm of {robot.id} reaches {goal}")
     occupied = problem.notes.get("occupied_by", {})
-    for region in tagged:
-        for other in occupied.get(region, []):  # type: ignore[union-attr]
-            if other != obj:
-                why = _blocked(world, robot, other)
-                if why:
-                    reasons.append(f"{region} is occupied by {other}, which {why}")
+    for other in occupied.get(goal, []):  # type: ignore[union-attr]
+        if other != obj:
+            why = _blocked(world, robot, other) or _nowhere(problem, robot, other)
+            if why:
+                reasons.append(f"{goal} is occupied by {other}, which {why}")
+    if not reasons:  # the asked region could be cleared: what blocks the way there (a hand-over's region)
+        for region in tagged:
+            for other in occupied.get(region, []) if region != goal else []:  # type: ignore[union-attr]
+                if other != obj:
+                    why = _blocked(world, robot, other) or _nowhere(problem, robot, other)
+                    if why:
+                        reasons.append(f"{region}, on the way, is occupied by {other}, which {why}")
     if not reasons:
         reasons.append(f"no sequence of {', '.join(op.name for op in operators(world))} gets {obj} to {goal} "
                        "from the current situation")
@@ -126,14 +165,17 @@ def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, plann
         if wrong:
             raise InternalError(f"the {name} plan does not check against the domain: {wrong}")
         data["plan"] = _steps(world, problem, raw, ops)
-    rows = [[k, s["action"], s["arm"] or "-", s["object"] or "-", s["from"] or "-", s["to"] or "-", _detail(s)]
+    title = f"{problem.task}: {data['object']} to {data['to']} ({name}, {metres(seconds)} s)"
+    if not raw:  # the planner's empty plan: nothing to do is an answer, and it says so
+        data["note"] = f"the goal already holds: {data['object']} is on {data['to']}; nothing to do"
+        return Result(data, [Table(["plan"], [[data["note"]]], title=title)], answer=True)
+    rows = [[k, s["action"], s["arm"], s["object"], s["from"], s["to"], _detail(s)]
             for k, s in enumerate(data["plan"], 1)]  # type: ignore[arg-type]
-    table = Table(["#", "action", "arm", "object", "from", "to", "how"], rows,
-                  title=f"{problem.task}: {data['object']} to {data['to']} ({name}, {metres(seconds)} s)")
+    table = Table(["#", "action", "arm", "object", "from", "to", "how"], rows, title=title)
     return Result(data, [table], answer=True)
 
 
-def _detail(step: dict[str, object]) -> str:
+def _detail(step: dict[str, object]) -> str | None:
     if "grasp" in step:
         g = step["grasp"]
         return f"{g['part']} ({g['width']} m), {g['approach']} approach"  # type: ignore[index]
@@ -143,4 +185,4 @@ def _detail(step: dict[str, object]) -> str:
         return f"push on {', '.join(p['regions'])}: {force} of {p['max_force']:g} N"  # type: ignore[index]
     if step.get("surface"):
         return f"on {step['surface']}"
-    return "-"
+    return None

@@ -4,7 +4,7 @@ actions, lower-case names as PDDL gives them) or None out.
 - pyperplan (the default, a dependency): its Python API, in-process, A* with the admissible
   h_max heuristic, so plans are shortest. Its command line is not used: it exits 0 and leaves a
   stale .soln file behind when it finds nothing.
-- Fast Downward (`pip install "pmk[fd]"`), through unified-planning and up-fast-downward, with
+- Fast Downward (the `fd` extra), through unified-planning and up-fast-downward, with
   its optimal configuration. unified-planning parses the PDDL itself: a second, independent
   reading of what pmk exports.
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from pmk_cli.errors import UsageError
+from pmk_cli.errors import UsageError, install_hint
 
 Plan = list[tuple[str, ...]]
 
@@ -42,7 +42,7 @@ def fast_downward(domain: str, problem: str) -> Plan | None:
         from unified_planning.io import PDDLReader
         from unified_planning.shortcuts import OneshotPlanner, get_environment
     except ImportError:
-        raise UsageError("Fast Downward is not installed", hint='pip install "pmk[fd]" (unified-planning and up-fast-downward)') from None
+        raise UsageError("Fast Downward is not installed", hint=f"{install_hint('fd')}: unified-planning and up-fast-downward") from None
     get_environment().credits_stream = None  # no banner on our stdout
     parsed = PDDLReader().parse_problem_string(domain, problem)
     with OneshotPlanner(name="fast-downward-opt") as planner:

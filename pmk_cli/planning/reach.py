@@ -57,7 +57,7 @@ def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
     arms = sorted(a for a, _r, ok, _areas in rows if ok)
     data = {"object": t.local_name(term), "arms": arms, "position": list(centre)}
     table = Table(["arm", "robot", "reaches", "areas"],
-                  [[a, r, "yes" if ok else "no", ", ".join(areas) or "-"] for a, r, ok, areas in sorted(rows)],
+                  [[a, r, "yes" if ok else "no", list(areas)] for a, r, ok, areas in sorted(rows)],
                   title=f"arms reaching {t.local_name(term)} at {point(centre)}")
     return Result(data, [table])
 
@@ -67,7 +67,7 @@ def reach_placement(path: KB, arm_name: str) -> Result:
         world = World.of(reader)
         arm = world.arm(arm_name)
         regions = world.regions()
-        rows = [(r.id, r.surface or "-", arm_reaches_region(arm, r) is None) for r in regions]
+        rows = [(r.id, r.surface, arm_reaches_region(arm, r) is None) for r in regions]
     reached = sorted(r for r, _s, ok in rows if ok)
     data = {"arm": arm.id, "regions": reached}
     table = Table(["region", "surface", "reached"], [[r, s, "yes" if ok else "no"] for r, s, ok in rows],

@@ -34,7 +34,7 @@ def query_task(path: KB, task: str) -> Result:
         target = v.value(term, t.pmk("targetClass"))
     steps.sort(key=lambda s: (s["order"] is None, s["order"] or 0, s["subtask"]))
     data = {"task": t.local_name(term), "label": label, "target": t.local_name(target) if target else None, "subtasks": steps}
-    rows = [[s["order"] if s["order"] is not None else "-", s["subtask"], s["type"] or "-", ", ".join(s["atomic_functions"]) or "-",
-             " ".join(s["preconditions"]) or "-", " ".join(s["effects"]) or "-"] for s in steps]
+    rows = [[s["order"], s["subtask"], s["type"], s["atomic_functions"], " ".join(s["preconditions"]) or None,
+             " ".join(s["effects"]) or None] for s in steps]
     table = Table(["#", "subtask", "type", "atomic functions", "preconditions", "effects"], rows, title=f"task {data['task']}: {label}")
     return Result(data, [table])

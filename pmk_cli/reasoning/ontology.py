@@ -51,6 +51,21 @@ class Closure:
     cached: bool = False  # kept from an earlier knowledge base, not recomputed
 
 
+_TURTLE_PREFIX = re.compile(rb"^\s*(?:@prefix|PREFIX)\s+([A-Za-z][\w.-]*)?:\s*<([^>\s]+)>", re.M | re.I)
+_XML_PREFIX = re.compile(rb"""\bxmlns:([A-Za-z][\w.-]*)\s*=\s*["']([^"'\s]+)["']""")
+
+
+def prefixes_of(source: Source) -> dict[str, str]:
+    """The prefixes a file declares (Turtle's @prefix / PREFIX, RDF/XML's xmlns:), read from its
+    text: SPARQL answers show the user's own names (kit:Mug) as the user wrote them."""
+    pattern = _XML_PREFIX if source.fmt == "xml" else _TURTLE_PREFIX
+    found: dict[str, str] = {}
+    for name, iri in pattern.findall(source.data[:1 << 20]):  # declarations lead the file
+        if name:
+            found.setdefault(name.decode("utf-8", "replace"), iri.decode("utf-8", "replace"))
+    return found
+
+
 def bundled_sources(names: Iterable[str] = BUNDLED) -> list[Source]:
     root = importlib.resources.files("pmk_cli.ontology")
     return [Source(name, (root / name).read_bytes(), "turtle", bundled=True) for name in names]

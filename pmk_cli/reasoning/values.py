@@ -49,8 +49,8 @@ def resolve(tb: TBox, types: set[str], own: dict[str, set[str]], entailed: dict[
     """For each single-valued property: the individual's own value if it has one, else the
     chosen default. Returns the winners and conflict messages."""
     winners: dict[str, str] = {}
-    conflicts: list[str] = []
-    for prop in set(own) | set(entailed):
+    conflicts: dict[str, str] = {}
+    for prop in sorted(set(own) | set(entailed)):
         if prop not in tb.single_set:
             continue
         mine = own.get(prop)
@@ -60,5 +60,9 @@ def resolve(tb: TBox, types: set[str], own: dict[str, set[str]], entailed: dict[
         choice = pick_default(tb, types, prop, entailed[prop])
         winners[prop] = choice.value
         if choice.conflict:
-            conflicts.append(f"{t.local_name(prop)}: classes give {', '.join(t.lexical(v) for v in (choice.value, *choice.conflict))}; using {t.lexical(choice.value)}")
-    return winners, conflicts
+            shown = lambda v: t.local_name(v) if t.is_iri(v) else t.lexical(v)  # noqa: E731
+            conflicts[prop] = (f"{t.local_name(prop)}: classes give {', '.join(shown(v) for v in (choice.value, *choice.conflict))}; "
+                               f"using {shown(choice.value)}")
+    # one conflict, told once: not again for each super-property it is copied to (pmk:mass's)
+    told = [m for p, m in conflicts.items() if not any(p in tb.superprops.get(q, ()) for q in conflicts if q != p)]
+    return winners, list(dict.fromkeys(told))

@@ -191,6 +191,20 @@ class Server:
         return out
 
 
+# The HTTP status of an error answer, by its type: what it is for a client that reads only statuses.
+STATUS = {"NotFoundError": 404, "Busy": 409, "EnvironmentProblem": 503, "InternalError": 500}
+
+
+def http_status(answers: list[dict[str, Any]]) -> int:
+    """200 when every request line was answered; else the gravest error's status (the body
+    still holds every line's answer): 400 a bad request, 404 an unknown name, 409 another
+    writer holds the knowledge base, 503 the machine (a read-only or full disk), 500 a bug."""
+    errors = [a["error"] for a in answers if "error" in a]
+    if not errors:
+        return 200
+    return max(500 if e.get("code") == 3 else STATUS.get(str(e.get("type")), 400) for e in errors)
+
+
 def serve_lines(path: str | None, lines: Iterable[str], out: IO[str]) -> int:
     """Answer every non-blank line; returns how many were answered."""
     server = Server(path)
@@ -219,9 +233,9 @@ def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None 
             length = int(self.headers.get("Content-Length") or 0)
             body = self.rfile.read(length).decode("utf-8", errors="replace")
             lines = [line for line in body.splitlines() if line.strip()] or [""]
-            reply = "".join(json.dumps(server.handle(line), ensure_ascii=False, separators=(",", ":")) + "\n" for line in lines)
-            data = reply.encode()
-            self.send_response(200)
+            answers = [server.handle(line) for line in lines]
+            data = "".join(json.dumps(a, ensure_ascii=False, separators=(",", ":")) + "\n" for a in answers).encode()
+            self.send_response(http_status(answers))
             self.send_header("Content-Type", "application/x-ndjson")
             self.send_header("Content-Length", str(len(data)))
             self.end_headers()
@@ -239,7 +253,7 @@ def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None 
                 args["plan"] = {"task": query["task"], "object": query.get("plan", ""), "to": query.get("to", "")}
             answer = server.handle(json.dumps({"id": None, "query": "show", "args": args}))
             if "error" in answer:
-                return self._send(400, "application/json", json.dumps(answer["error"]).encode())
+                return self._send(http_status([answer]), "application/json", json.dumps(answer["error"]).encode())
             self._send(200, "image/svg+xml", answer["result"]["svg"].encode())
 
         def _send(self, status: int, kind: str, data: bytes) -> None:

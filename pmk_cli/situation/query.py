@@ -3,6 +3,7 @@ that the other families read (a subject's run of the packed parts, not the whole
 
 from __future__ import annotations
 
+from pmk_cli.bounds import RANGE, TOLERANCE, check
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.results import Result, Table
 from pmk_cli.situation.layout import boxes, frame_pose
@@ -40,10 +41,10 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
 
     if relation is not None and relation not in RELATIONS:
         raise UsageError(f"unknown relation '{relation}'; choose one of {', '.join(RELATIONS)}")
-    if eps is not None and not (eps >= 0 and eps < float("inf")):
-        raise UsageError(f"--eps must be a finite number >= 0, got {eps}")
-    if max_distance is not None and not (max_distance >= 0 and max_distance < float("inf")):
-        raise UsageError(f"--max-distance must be a finite number >= 0, got {max_distance}")
+    for flag, value, bound in (("--eps", eps, TOLERANCE), ("--max-distance", max_distance, RANGE)):
+        why = None if value is None else check(value, bound)
+        if why:
+            raise UsageError(f"{flag}: {why}")
     with opened(path) as view:
         store = view.store
         want = {name: view.resolve(name) for name in (subject, obj) if name}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 
+from pmk_cli.bounds import STAMP, check
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.results import Result, Table
 from pmk_cli.situation.relations import DEFAULT_EPS, RELATIONS, Box, relation_pairs
@@ -89,8 +90,8 @@ def allen(a: tuple[float, float], b: tuple[float, float]) -> str:
 
 
 def query_temporal(path: KB, at: float | None = None, between: tuple[str, str] | None = None) -> Result:
-    if at is not None and not math.isfinite(at):
-        raise UsageError(f"--at must be a finite time in seconds, got {at}")
+    if at is not None and check(at, STAMP):
+        raise UsageError(f"--at: {check(at, STAMP)}")
     with opened(path) as reader:
         rows = reader.store.episodes()
     episodes = [{"id": f"e{i}", "subject": t.local_name(s), "relation": t.local_name(p), "object": t.local_name(o),
@@ -111,7 +112,7 @@ def query_temporal(path: KB, at: float | None = None, between: tuple[str, str] |
         facts = [{"subject": e["subject"], "relation": e["relation"], "object": e["object"]} for e in held]
         return Result(facts, [Table(["subject", "relation", "object"], [list(f.values()) for f in facts], title=f"facts at {at}")])
     table = Table(["id", "subject", "relation", "object", "start", "end"],
-                  [[e["id"], e["subject"], e["relation"], e["object"], e["start"], e["end"] if e["end"] is not None else "-"]
+                  [[e["id"], e["subject"], e["relation"], e["object"], e["start"], e["end"]]
                    for e in episodes])
     warnings = [] if episodes else ["no episodes: assert stamped scenes or messages (a `stamp`, a header stamp)"]
     return Result(episodes, [table], warnings=warnings)

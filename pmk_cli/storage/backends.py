@@ -15,7 +15,7 @@ from contextlib import AbstractContextManager
 from pathlib import Path
 from typing import TypeVar, Union
 
-from pmk_cli.errors import KBError, PmkError, explain_os_error
+from pmk_cli.errors import Busy, KBError, PmkError, explain_os_error
 from pmk_cli.storage.protocol import Backend, WriteConflict
 from pmk_cli.storage.remote.http import ServerURL, is_server
 
@@ -72,6 +72,25 @@ def open_write(location: str | os.PathLike[str] | None) -> Backend:
     return _backend(target).open_write(target)
 
 
+def prepare_new(location: str | os.PathLike[str] | None, parents: bool = False) -> None:
+    """Before any work on a write that may create the knowledge base: a file KB whose directory
+    does not exist is a typo more often than a wish, so it is refused unless ``parents`` (the
+    commands' --parents) asks for the directories, as every other output path is."""
+    target = kb_path(location)
+    if isinstance(target, ServerURL) or target.exists() or target.parent.is_dir():
+        return
+    if not parents:
+        missing = target.parent
+        while not missing.parent.is_dir() and missing.parent != missing:
+            missing = missing.parent
+        raise KBError(f"no directory {target.parent} for the knowledge base {target} ({missing} does not exist)",
+                      hint="check the path for a typo; to create the directories, add --parents (or run mkdir -p first)")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise explain_os_error(exc, "create") from None
+
+
 def create(location: str | os.PathLike[str] | None) -> AbstractContextManager[Backend]:
     """A new knowledge base, in place only when the block succeeds (nothing is left behind by
     a failed first write); raises KBAppeared when another process created it meanwhile."""
@@ -102,5 +121,5 @@ def retrying(write: Callable[[], T]) -> T:
         except WriteConflict:
             conflicts += 1
             time.sleep(random.uniform(0, 0.05 * (attempt + 1)))
-    raise KBError(f"gave up after {CONFLICT_ATTEMPTS} conflicts with other writers",
+    raise Busy(f"gave up after {CONFLICT_ATTEMPTS} conflicts with other writers",
                   hint="other processes write to this knowledge base continuously; try again")

@@ -25,12 +25,14 @@ from pmk_cli.storage.protocol import GRAPH_IRI, SITUATION_SRC, Backend, G, Row
 BASE = "https://w3id.org/pmk/graph/"
 META_GRAPH, META_NODE = f"<{BASE}meta>", "<urn:pmk:meta>"
 EXPORTED = (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)  # SITUATION is recomputed; TEMPORAL below
+UNNAMED = "(an ontology file of an older export)"
 META_KEYS = ("ontologies", "tbox", "single_valued", "ontology_errors", "ontology_seconds", "engine_version", "reasoning")
 
 
 def _graph_iri(g: int, src: str) -> str:
     base = GRAPH_IRI[G(g)]
-    return f"<{base}/{_escape(src)}>" if src and G(g) in (G.ASSERTED, G.INFERRED) else f"<{base}>"
+    # the ontology's rows keep the file they came from (`pmk ontology check` lists them by it)
+    return f"<{base}/{_escape(src)}>" if src and G(g) in (G.ONTOLOGY, G.ASSERTED, G.INFERRED) else f"<{base}>"
 
 
 def _escape(src: str) -> str:
@@ -167,6 +169,8 @@ def read_backup(source: str) -> Backup:
             g, src = by_iri[f"<{base}>"], _unescape(tail)
         if g == G.TEMPORAL:
             episodes.setdefault(s, {})[p] = o
+        elif g == G.ONTOLOGY and not src:  # an export by a pmk that did not keep the files' names
+            backup.rows.append((int(g), s, p, o, UNNAMED))
         elif g in EXPORTED:
             backup.rows.append((int(g), s, p, o, src))
     missing = [k for k in ("ontologies", "tbox", "single_valued") if k not in backup.meta]

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from pmk_cli.errors import KBError
+from pmk_cli.errors import Busy, KBError
 
 LOCK_TIMEOUT_S = float(os.environ.get("PMK_LOCK_TIMEOUT", "30"))
 
@@ -54,7 +54,7 @@ def write_lock(kb: Path) -> Iterator[None]:
             except BlockingIOError:
                 if time.monotonic() > deadline:
                     holder = os.pread(fd, 1000, 0).decode("utf-8", errors="replace").strip() or "another process"
-                    raise KBError(f"{kb} is being written by {holder}; gave up after {LOCK_TIMEOUT_S:g} s",
+                    raise Busy(f"{kb} is being written by {holder}; gave up after {LOCK_TIMEOUT_S:g} s",
                                   hint="wait for it to finish (PMK_LOCK_TIMEOUT sets the wait), or stop that process") from None
                 time.sleep(0.02)
         os.ftruncate(fd, 0)

@@ -109,15 +109,18 @@ def query_sparql(path: KB, query: str, full_iris: bool = False) -> Result:
 
     from pmk_cli.storage import backends
 
+    _read_only(query)
     if not isinstance(path, Reader) and backends.is_remote(path):
         return _on_server(path, query, full_iris)
     with opened(path) as reader:
         graph = reader.memo("oxigraph", lambda: _graph(reader.store))  # opened once per open KB
+        theirs = reader.memo("prefixes", lambda: ontology_prefixes(reader.store))
+    prefixes = {**theirs, **t.PREFIXES}
     try:
-        answer = graph.query(query, prefixes=t.PREFIXES, default_graph=[ox.NamedNode(g) for g in DEFAULT],
+        answer = graph.query(query, prefixes=prefixes, default_graph=[ox.NamedNode(g) for g in DEFAULT],
                              named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])
     except SyntaxError as exc:
-        raise _syntax_error(query, str(exc)) from None
+        raise _syntax_error(query, str(exc), prefixes) from None
     except (OSError, ValueError) as exc:
         raise UsageError(f"SPARQL query failed: {exc}") from None
     if isinstance(answer, ox.QueryBoolean):
@@ -131,29 +134,87 @@ def query_sparql(path: KB, query: str, full_iris: bool = False) -> Result:
         for name in names:
             term = solution[name]
             if term is not None:
-                row[name] = (term.value, isinstance(term, ox.NamedNode))
+                datatype = term.datatype.value if isinstance(term, ox.Literal) else None
+                row[name] = (term.value, isinstance(term, ox.NamedNode), datatype)
         out.append(row)
-    return _selected(names, out, full_iris)
+    return _selected(names, out, full_iris, {**theirs, **_declared_in(query)})
 
 
-def _syntax_error(query: str, message: str) -> UsageError:
-    """One short line for a parser's message: where, what is there, what went wrong (the
-    parser's list of expected characters is Unicode ranges nobody can read)."""
+def ontology_prefixes(store: Backend) -> dict[str, str]:
+    """The prefixes the knowledge base's ontology files declare (kit: of a kitchen's file),
+    never one of pmk's own names: predeclared in queries and used in tables."""
+    found: dict[str, str] = {}
+    for entry in store.meta("ontologies", []) or []:  # type: ignore[union-attr]
+        for name, ns in sorted(dict(entry.get("prefixes") or {}).items()):
+            if name not in t.PREFIXES and ns not in t.PREFIXES.values():
+                found.setdefault(name, ns)
+    return found
+
+
+def _declared_in(query: str) -> dict[str, str]:
+    return {m[0]: m[1] for m in re.findall(r"PREFIX\s+([A-Za-z][\w.-]*):\s*<([^>\s]*)>", query, re.I)}
+
+
+_UPDATE = re.compile(r"^\s*(?:(?:PREFIX\s+[\w.-]*:\s*<[^>]*>|BASE\s*<[^>]*>|#[^\n]*)\s*)*"
+                     r"(INSERT|DELETE|LOAD|CLEAR|DROP|CREATE|ADD|MOVE|COPY|WITH)\b", re.I)
+
+
+def _read_only(query: str) -> None:
+    """An update is refused by name: pmk's SPARQL answers questions, and knowledge changes
+    through the commands that keep the reasoning and the situation right."""
+    found = _UPDATE.match(query)
+    if found:
+        raise UsageError(f"pmk query sparql is read-only: it answers SELECT and ASK, not {found[1].upper()}",
+                         hint="change the knowledge base with `pmk assert SCENE.yaml` (what perception saw), "
+                              "`pmk retract ID`, or `pmk assert --ontology FILE` (classes, robots, regions); "
+                              "docs/cli.md says how (and docs/shared-kb.md what plain SPARQL Update to a server KB does)")
+
+
+def _syntax_error(query: str, message: str, prefixes: dict[str, str]) -> UsageError:
+    """One short line: where the query goes wrong, the text at that place, what is wrong.
+    Oxigraph's parser reports where its longest attempt stopped, often tokens before the
+    mistake, and lists expected characters as Unicode ranges; rdflib's SPARQL grammar (only
+    imported for a query that failed) names the first token it cannot take, so its place is used."""
     found = re.match(r"error at (\d+):(\d+): (.*)", message, re.S)
-    if not found:
+    lines = query.splitlines() or [""]
+    if found and "Prefix not found" in found[3]:
+        for number, text in enumerate(lines, 1):
+            for used in re.finditer(r"(?<![\w<?$\"'])([A-Za-z][\w.-]*)?:[A-Za-z_]", text):
+                if (used[1] or "") not in prefixes and (used[1] or "") not in _declared_in(query):
+                    return UsageError(f"SPARQL syntax error at line {number}, column {used.start() + 1}: "
+                                      f"undeclared prefix '{used[1] or ''}:' (at '{_token(text, used.start())}')",
+                                      hint=f"declare it (PREFIX {used[1] or 'ex'}: <...>); predeclared: {', '.join(prefixes)}")
+    place = _first_bad_token(query)
+    if place is None and found:
+        place = int(found[1]), int(found[2])
+    if place is None:
         return UsageError(f"SPARQL syntax error: {message.splitlines()[0][:200]}", hint=_SPARQL_HINT)
-    line, col, detail = int(found[1]), int(found[2]), found[3]
-    text = (query.splitlines() or [""])[min(line, len(query.splitlines() or [""])) - 1]
-    before = text[:max(col - 1, 0)]
-    if "Prefix not found" in detail:
-        prefix = re.search(r"([A-Za-z][\w.-]*)?:[\w.-]*$", before)
-        what = f"undeclared prefix '{prefix[1] or ''}:'" if prefix else "undeclared prefix"
-        hint = f"declare it (PREFIX ex: <...>); predeclared: {', '.join(t.PREFIXES)}"
-    else:
-        what = detail if len(detail) <= 60 and "\n" not in detail else "unexpected text"
-        hint = _SPARQL_HINT
-    near = (before[-20:] + text[max(col - 1, 0):][:20]).strip()
-    return UsageError(f"SPARQL syntax error at line {line}, column {col}, near '{near}': {what}", hint=hint)
+    line, col = place
+    text = lines[min(line, len(lines)) - 1]
+    token = _token(text, col - 1)
+    at = f"at '{token}'" if token else "at the end of the line"
+    return UsageError(f"SPARQL syntax error at line {line}, column {col} ({at}): "
+                      f"'{text[max(col - 31, 0):col - 1].lstrip()}' cannot go on with it", hint=_SPARQL_HINT)
+
+
+def _first_bad_token(query: str) -> tuple[int, int] | None:
+    try:
+        from rdflib.plugins.sparql.parser import parseQuery
+    except ImportError:
+        return None
+    try:
+        parseQuery(query)
+    except Exception as exc:  # noqa: BLE001 - pyparsing's ParseException, whatever it is called in this version
+        line, col = getattr(exc, "lineno", None), getattr(exc, "col", None)
+        return (line, col) if isinstance(line, int) and isinstance(col, int) else None
+    return None
+
+
+def _token(text: str, at: int) -> str:
+    """The word or symbol of ``text`` that starts at ``at``."""
+    rest = text[at:]
+    found = re.match(r"[?$]?[\w:.-]+|<[^>\s]*>?|\S", rest)
+    return found[0] if found else ""
 
 
 _SPARQL_HINT = "check the query (SELECT or ASK; `pmk query sparql --help` has an example)"
@@ -164,12 +225,17 @@ def _asked(value: bool) -> Result:
     return Result(value, [Table(["answer"], [["true" if value else "false"]])], answer=value)
 
 
-def _selected(names: list[str], rows: list[dict[str, tuple[str, bool]]], full_iris: bool) -> Result:
-    """A SELECT's solutions as every backend shows them: each variable bound to its value
-    (IRIs in full) in JSON, IRIs as prefix:name in the table (``full_iris``: in full)."""
-    shown = (lambda v, is_iri: v) if full_iris else (lambda v, is_iri: t.compact(v) if is_iri else v)
-    table = Table(names, [[shown(*r[n]) if n in r else "" for n in names] for r in rows])
-    return Result([{n: v[0] for n, v in r.items()} for r in rows], [table])
+def _selected(names: list[str], rows: list[dict[str, tuple[str, bool, str | None]]], full_iris: bool,
+              prefixes: dict[str, str] | None = None) -> Result:
+    """A SELECT's solutions as every backend shows them: each variable bound to its value in
+    JSON (IRIs in full, typed numbers and booleans as JSON's), IRIs as prefix:name in the
+    table (the ontologies' and the query's own prefixes too; ``full_iris``: in full)."""
+    def shown(value: str, is_iri: bool, datatype: str | None) -> str:
+        return t.compact(value, prefixes) if is_iri and not full_iris else value
+
+    table = Table(names, [[shown(*r[n]) if n in r else None for n in names] for r in rows])
+    data = [{n: v[0] if v[1] else t.json_value(v[0], v[2]) for n, v in r.items()} for r in rows]
+    return Result(data, [table])
 
 
 def _on_server(path: KB, query: str, full_iris: bool) -> Result:
@@ -189,7 +255,8 @@ def _on_server(path: KB, query: str, full_iris: bool) -> Result:
     bindings = answer.get("results", {}).get("bindings", [])
     if "boolean" in answer or names == ["__ASK_RETVAL"]:  # Virtuoso answers ASK as a one-row SELECT
         return _asked(bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1")
-    return _selected(names, [{k: (v["value"], v.get("type") == "uri") for k, v in b.items() if k in names} for b in bindings], full_iris)
+    rows = [{k: (v["value"], v.get("type") == "uri", v.get("datatype")) for k, v in b.items() if k in names} for b in bindings]
+    return _selected(names, rows, full_iris, _declared_in(query))
 
 
 def _declared(query: str) -> str:

@@ -22,7 +22,8 @@ from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
-from pmk_cli.errors import EnvironmentProblem, KBDamaged, KBError, PmkError
+from pmk_cli import commits
+from pmk_cli.errors import Busy, EnvironmentProblem, KBDamaged, KBError, PmkError
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
 from pmk_cli.storage.packed import PackedParts
 from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
@@ -60,7 +61,7 @@ def explain(exc: Exception, path: object) -> PmkError:
     if "unable to open" in text:
         return EnvironmentProblem(f"cannot open {path} ({exc})", hint="check that it and its directory can be read and written")
     if "locked" in text or "busy" in text:
-        return KBError(f"{path} is locked by another process ({exc})", hint="wait for it to finish and try again")
+        return Busy(f"{path} is locked by another process ({exc})", hint="wait for it to finish and try again")
     try:
         with open(path, "rb") as f:  # type: ignore[arg-type]
             sqlite = f.read(16) == b"SQLite format 3\x00"
@@ -146,8 +147,7 @@ class SQLiteStore(PackedParts):
 
         if path.is_dir():
             raise KBError(f"{path} is a directory, not a knowledge base file", hint=f"give the file: --kb {path / 'pmk.kb'}")
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
+        try:  # its directory exists: backends.prepare_new refused a missing one before any work
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         except OSError as exc:
             raise EnvironmentProblem(f"cannot create {path}: its directory {path.parent} cannot be written ({exc.strerror})",
@@ -165,7 +165,8 @@ class SQLiteStore(PackedParts):
                 os.fsync(handle.fileno())
             if path.exists():
                 raise KBAppeared(f"{path} appeared while it was being created; nothing was changed")
-            os.replace(tmp, path)
+            with commits.committing(path):
+                os.replace(tmp, path)
             store.path = path
         finally:
             try:
@@ -213,14 +214,17 @@ class SQLiteStore(PackedParts):
             try:
                 self.conn.execute("BEGIN IMMEDIATE")
             except sqlite3.OperationalError as exc:
-                raise KBError(f"{self.path} is locked by another process ({exc})",
+                raise Busy(f"{self.path} is locked by another process ({exc})",
                               hint="wait for it to finish and try again") from None
             try:
                 yield
                 # a token no other commit has: what was built from this state (the SPARQL
                 # index) knows whether it is still current, in any process, after any restart
                 self.set_meta("generation", uuid.uuid4().hex)
-                self.conn.execute("COMMIT")
+                # an in-memory copy (a server KB's) or a file not yet in place commits nothing
+                # the user sees: the commit that counts is elsewhere (RemoteStore, create)
+                with commits.committing(self.target) if self.lock else nullcontext():
+                    self.conn.execute("COMMIT")
             except BaseException as exc:
                 try:
                     self.conn.execute("ROLLBACK")

@@ -187,10 +187,33 @@ def split_nquad(line: str) -> tuple[str, str, str, str]:
     return out[0], out[1], out[2], out[3]
 
 
-def compact(value: str) -> str:
-    """An IRI (plain, not N-Triples) as prefix:local where a PREFIXES entry fits and the local
-    part is a plain name, else as it is."""
-    for prefix, ns in PREFIXES.items():
+_INTEGERS = {f"{XSD}{t}" for t in ("integer", "int", "long", "short", "byte", "nonNegativeInteger", "positiveInteger",
+                                     "nonPositiveInteger", "negativeInteger", "unsignedLong", "unsignedInt",
+                                     "unsignedShort", "unsignedByte")}
+_REALS = {f"{XSD}{t}" for t in ("decimal", "double", "float")}
+
+
+def json_value(lexical: str, datatype: str | None) -> object:
+    """A literal as JSON: numbers of the numeric XSD types, booleans of xsd:boolean (so that a
+    pipeline reads a COUNT as 66, not "66"), its lexical form otherwise, and when the lexical
+    form is not a valid one of its type (JSON has no NaN, so "NaN"^^xsd:double stays a string)."""
+    try:
+        if datatype in _INTEGERS:
+            return int(lexical.strip())
+        if datatype in _REALS:
+            number = float(lexical.strip())
+            return number if math.isfinite(number) else lexical
+    except ValueError:
+        return lexical
+    if datatype == f"{XSD}boolean" and lexical.strip() in ("true", "false", "1", "0"):
+        return lexical.strip() in ("true", "1")
+    return lexical
+
+
+def compact(value: str, prefixes: dict[str, str] | None = None) -> str:
+    """An IRI (plain, not N-Triples) as prefix:local where a PREFIXES entry (or one of
+    ``prefixes``, a user's ontology's) fits and the local part is a plain name, else as it is."""
+    for prefix, ns in [*PREFIXES.items(), *(prefixes or {}).items()]:
         if value.startswith(ns) and re.fullmatch(r"[A-Za-z_][\w.-]*", value[len(ns):] or "-"):
             return f"{prefix}:{value[len(ns):]}"
     return value

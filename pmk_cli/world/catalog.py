@@ -6,11 +6,11 @@ checked against."""
 from __future__ import annotations
 
 from pmk_cli.errors import UsageError
-from pmk_cli.results import Result, Table
+from pmk_cli.results import Result, Table, Vector
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import G
 from pmk_cli.storage.reader import KB, KINDS, opened
-from pmk_cli.world.model import World, metres
+from pmk_cli.world.model import World
 
 PLURAL = {plural: kind for kind, (_cls, plural) in KINDS.items()}
 
@@ -25,14 +25,18 @@ def list_kind(path: KB, plural: str) -> Result:
     rows.sort(key=lambda r: r["id"])
     extra = [k for k in rows[0] if k not in ("id", "class")] if rows else []
     table = Table(["id", "class", *(k.replace("_", " ") for k in extra)],
-                  [[r["id"], r["class"], *(_cell(r[k]) for k in extra)] for r in rows], title=plural)
+                  [[r["id"], r["class"], *(_cell(k, r[k]) for k in extra)] for r in rows], title=plural)
     return Result(rows, [table])
 
 
-def _cell(value: object) -> object:
-    if isinstance(value, list):
-        return ", ".join(metres(v) if isinstance(v, float) else str(v) for v in value) or "-"
+def _cell(key: str, value: object) -> object:
+    """A row's value as a table cell: points and intervals as vectors (their own CSV columns)."""
+    if key in VECTORS and isinstance(value, list):
+        return Vector(value, VECTORS[key]) if value else None
     return value
+
+
+VECTORS = {"position": ("x", "y", "z"), "x": ("min", "max"), "y": ("min", "max")}
 
 
 def _describe(world: World, kind: str, term: str) -> dict[str, object]:

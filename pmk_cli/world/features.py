@@ -3,7 +3,7 @@ knowledge base knows and infers about it (section 5.3)."""
 
 from __future__ import annotations
 
-from pmk_cli.results import Result, Table
+from pmk_cli.results import Result, Table, Vector
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import HAS_POSE, KB, opened
 
@@ -70,16 +70,14 @@ def query_features(path: KB, obj: str, iri: bool = False) -> Result:
 
 
 def _cell(value: object) -> object:
+    if isinstance(value, list) and value and all(isinstance(v, float) for v in value):
+        return Vector(value)  # a position, an orientation, a size
     if isinstance(value, list):
-        return ", ".join(_fmt(v) for v in value)
+        return [_fmt(v) for v in value]
     return _fmt(value)
 
 
-def _fmt(value: object) -> str:
-    if value is None:
-        return "-"
+def _fmt(value: object) -> object:
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, float):
-        return f"{value:g}"
-    return str(value)
+    return value

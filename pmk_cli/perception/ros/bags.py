@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pmk_cli.errors import InputError, Problem, UsageError
+from pmk_cli.errors import InputError, Problem, UsageError, install_hint
 from pmk_cli.perception.ros.messages import FORMATS, Bad, Message, problem
 
 # The .msg definitions of the detection types pmk reads (from their ROS packages), for bags that
@@ -29,7 +29,7 @@ def _rosbags() -> None:
     try:
         import rosbags  # noqa: F401
     except ImportError:
-        raise UsageError("reading bags needs rosbags", hint='pip install "pmk[ros]"; echo dumps need nothing') from None
+        raise UsageError("reading bags needs rosbags", hint=f"{install_hint('ros')}; echo dumps need nothing") from None
 
 
 def typestore(ros2: bool):

@@ -1,25 +1,14 @@
 """The YAML that `rostopic echo` (ROS 1) and `ros2 topic echo` (ROS 2) print: one document per
 message, separated by `---`, often with keys followed by a space, padded numbers and a trailing
-empty document. Numbers are read as YAML 1.2 does (1e-05 is a float, not YAML 1.1's string)."""
+empty document. Numbers are read as YAML 1.2 does (1e-05 is a float, not YAML 1.1's string: :mod:`documents`)."""
 
 from __future__ import annotations
 
 import re
 
 from pmk_cli.errors import InputError, Problem
+from pmk_cli.perception.documents import loader
 from pmk_cli.perception.ros.messages import FORMATS, Bad, Message, guess, problem
-
-_FLOAT = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^[-+]?\.(inf|Inf|INF)$|^\.(nan|NaN|NAN)$")
-
-
-def _loader():
-    import yaml
-
-    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]  # libyaml's parser, safe constructors
-        pass
-
-    Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
-    return Loader
 
 
 def looks_like_echo(data: bytes) -> bool:
@@ -32,7 +21,7 @@ def read(name: str, data: bytes, fmt: str | None) -> list[Message]:
     import yaml
 
     try:
-        docs = [d for d in yaml.load_all(data.decode("utf-8"), Loader=_loader()) if d is not None]
+        docs = [d for d in yaml.load_all(data.decode("utf-8"), Loader=loader(strict=False)) if d is not None]
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise InputError([Problem(name, "", "", f"not a ROS message dump (YAML): {exc}".splitlines()[0])]) from None
     out, problems = [], []

@@ -8,6 +8,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from pmk_cli.bounds import NANOSECONDS, POSITION, SIZE, STAMP, TAG, Bound, check
 from pmk_cli.errors import Problem
 from pmk_cli.situation.geometry import Quat, Vec3
 
@@ -67,23 +68,26 @@ def _get(d: object, path: str, field: str) -> object:
     return cur
 
 
-def _num(value: object, field: str) -> float:
+def _num(value: object, field: str, bound: Bound | None = None) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise Bad(field, f"must be a number, got {value!r}")
     if not math.isfinite(value):
         raise Bad(field, f"must be finite, got {value}")
+    why = check(value, bound) if bound else None
+    if why:
+        raise Bad(field, why)
     return float(value)
 
 
-def _vec(d: object, path: str, field: str, keys: str = "xyz") -> tuple[float, ...]:
+def _vec(d: object, path: str, field: str, keys: str = "xyz", bound: Bound | None = POSITION) -> tuple[float, ...]:
     base = _get(d, path, field) if path else d
     where = f"{field}.{path}" if path else field
-    return tuple(_num(_get(base, k, where), f"{where}.{k}") for k in keys)
+    return tuple(_num(_get(base, k, where), f"{where}.{k}", bound) for k in keys)
 
 
 def _quat(d: object, path: str, field: str) -> Quat:
-    q = _vec(d, path, field, "xyzw")
-    norm = math.sqrt(sum(v * v for v in q))
+    q = _vec(d, path, field, "xyzw", None)  # finite; the norm check says the rest
+    norm = math.hypot(*q)
     if abs(norm - 1.0) > 1e-3:
         raise Bad(f"{field}.{path}", f"quaternion of norm {norm:.4g}, not 1: not a rotation")
     return tuple(v / norm for v in q)  # type: ignore[return-value]
@@ -97,7 +101,7 @@ def stamp(header: object, field: str) -> float | None:
     nsecs = _field(st, "nsecs", _field(st, "nanosec", 0))
     if secs is None:
         return None
-    return _num(secs, f"{field}.stamp.sec") + _num(nsecs, f"{field}.stamp.nanosec") * 1e-9
+    return _num(secs, f"{field}.stamp.sec", STAMP) + _num(nsecs, f"{field}.stamp.nanosec", NANOSECONDS) * 1e-9
 
 
 def _frame(header: object, field: str, default: str = "") -> str:
@@ -129,6 +133,7 @@ def alvar(msg: dict, source: str, index: int) -> Message:
         tag = _get(m, "id", f)
         if isinstance(tag, bool) or not isinstance(tag, int):
             raise Bad(f"{f}.id", f"must be an integer, got {tag!r}")
+        _num(tag, f"{f}.id", TAG)
         pose_stamped = _get(m, "pose", f)
         position, orientation = _pose(_get(pose_stamped, "pose", f"{f}.pose"), f"{f}.pose.pose")
         conf = _field(m, "confidence")
@@ -149,6 +154,7 @@ def apriltag(msg: dict, source: str, index: int) -> Message:
         ids = ids if isinstance(ids, list) else [ids]
         if len(ids) != 1 or isinstance(ids[0], bool) or not isinstance(ids[0], int):
             raise Bad(f"{f}.id", f"one tag id expected (bundles are not objects), got {ids!r}")
+        _num(ids[0], f"{f}.id", TAG)
         pws = _get(d, "pose", f)
         position, orientation = _pose(_get(pws, "pose.pose", f"{f}.pose"), f"{f}.pose.pose.pose")
         out.append(Detection(ids[0], None, None, None, position, orientation, None,
@@ -175,9 +181,7 @@ def detection3d(msg: dict, source: str, index: int) -> Message:
                 best = (str(label), score)
         assert best is not None
         position, orientation = _pose(_get(d, "bbox.center", f), f"{f}.bbox.center")
-        size = _vec(d, "bbox.size", f)
-        if any(v <= 0 for v in size):
-            raise Bad(f"{f}.bbox.size", f"must be positive, got {list(size)}")
+        size = _vec(d, "bbox.size", f, bound=SIZE)
         instance = _field(d, "id")
         out.append(Detection(None, best[0], str(instance) if instance not in (None, "") else None, best[1], position, orientation,
                              size, _frame(_field(d, "header", {}), f"{f}.header", frame), f))  # type: ignore[arg-type]
@@ -204,7 +208,7 @@ def tf(msg: dict, source: str, index: int) -> Message:
         st = stamp(header, f"{f}.header")
         if st is not None:
             stamps.append(st)
-        if child.startswith("ar_marker_") and child[len("ar_marker_"):].isdigit():
+        if child.startswith("ar_marker_") and child[len("ar_marker_"):].isdigit() and not check(int(child[len("ar_marker_"):]), TAG):
             dets.append(Detection(int(child[len("ar_marker_"):]), None, None, None, position, orientation, None, parent, f))  # type: ignore[arg-type]
         else:
             frames.append((parent, child, position, orientation))

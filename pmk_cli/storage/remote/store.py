@@ -38,7 +38,8 @@ import zlib
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 
-from pmk_cli.errors import KBError
+from pmk_cli import commits
+from pmk_cli.errors import Busy, KBError
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S
 from pmk_cli.storage.protocol import KBAppeared, WriteConflict
 from pmk_cli.storage.remote.http import Endpoint
@@ -208,8 +209,7 @@ class RemoteStore(SQLiteStore):
             self.endpoint.update(f"INSERT DATA {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {STAGED} \"{token} {time.time():.0f}\" }} }}")
             try:
                 self._upload(staged)
-                self.endpoint.update(self._commit(token, stage, targets, adds, dels, bool(dead)))
-                won = self._generation_on_server() == token
+                won = self._apply(self._commit(token, stage, targets, adds, dels, bool(dead)), token)
             finally:
                 self._drop_staging(token, list(staged))
         if not won:
@@ -218,6 +218,29 @@ class RemoteStore(SQLiteStore):
         self.pieces = {k: v for k, v in self.pieces.items() if k not in changed | gone}
         for key in changed:
             self.pieces[key] = [x for x, p in fresh if x.startswith(f"{PART}{key}/")]
+
+    def _apply(self, request: str, token: str) -> bool:
+        """Send the one request that commits; True when this write's generation is the
+        server's after it. From the moment it is sent until the server's generation is read
+        back, the outcome is unknown to this process (:mod:`commits`); a request cut off on
+        the way (the connection dropped, a timeout) is settled by reading the generation, so
+        an error is never reported for a write that was applied, nor success for one that was not."""
+        commits.record(self.path, commits.Outcome.unknown)
+        try:
+            self.endpoint.update(request)
+        except KBError as exc:
+            try:
+                now = self._generation_on_server()
+            except KBError:
+                raise KBError(f"{exc.message}; the write was being committed, and whether the server applied it is unknown",
+                              hint=f"when the server answers again, `pmk list objects --kb {self.path}` shows whether it did; "
+                                   "asserting the same input again is safe either way") from None
+            if now != token:
+                commits.record(self.path, None)
+                raise
+        won = self._generation_on_server() == token
+        commits.record(self.path, commits.Outcome.committed if won else None)
+        return won
 
     @contextmanager
     def _lease(self, token: str) -> Iterator[None]:
@@ -243,7 +266,7 @@ class RemoteStore(SQLiteStore):
             self.endpoint.update(f"DELETE DATA {{ {mine} }}")
             if time.monotonic() > deadline:
                 holder = live[0].split(" ", 2)[2]
-                raise KBError(f"{self.path} is being written by {holder} (waited {LOCK_TIMEOUT_S:g} s)",
+                raise Busy(f"{self.path} is being written by {holder} (waited {LOCK_TIMEOUT_S:g} s)",
                               hint="wait for it to finish and try again (PMK_LOCK_TIMEOUT sets the wait)")
             time.sleep(random.uniform(0, pause))
             pause = min(pause * 2, 1.0)
