@@ -17,6 +17,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PMK = [sys.executable, "-m", "pmk_cli"]
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+ENV.setdefault("PMK_LAB", "ioc-lab")  # the generated scenes are of the case study's lab
 CASES = [("serve-wineglass", "serve", "wineglass01", "PR5"), ("serve-coffee", "serveCan", "cup01", "PR5")]
 
 

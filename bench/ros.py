@@ -16,6 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 PMK = [sys.executable, "-m", "pmk_cli"]
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+ENV.setdefault("PMK_LAB", "ioc-lab")  # the generated scenes are of the case study's lab
 ALVAR = "ar_track_alvar_msgs/msg/AlvarMarkers"
 
 

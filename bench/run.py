@@ -57,6 +57,7 @@ def scene(n, seed=1):
 
 IEEE = ROOT.parent / "shared" / "data" / "ieee1872-owl"
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}  # time cached bytecode, as installed
+ENV.setdefault("PMK_LAB", "ioc-lab")  # the generated scenes are of the case study's lab
 
 
 def assert_row(tmp, label, ontology_args, quick):

@@ -24,6 +24,7 @@ from servers import WRITER, oxigraph, virtuoso  # noqa: E402
 
 PMK = [sys.executable, "-m", "pmk_cli"]
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+ENV.setdefault("PMK_LAB", "ioc-lab")  # the generated scenes are of the case study's lab
 SCENE = str(ROOT / "scenes" / "serve-wineglass.yaml")
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?a <https://w3id.org/pmk#on> ?b }"
 

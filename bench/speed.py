@@ -62,7 +62,7 @@ def main() -> None:
     quick = "--quick" in sys.argv
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        env = dict(os.environ, XDG_CACHE_HOME=str(tmp / "cache"))
+        env = dict(os.environ, XDG_CACHE_HOME=str(tmp / "cache"), PMK_LAB="ioc-lab")  # the case study's lab
         scene = ROOT / "scenes" / "serve-wineglass.yaml"
         floor, _ = median(FLOOR)
         kb = tmp / "f1.kb"

@@ -3,6 +3,7 @@
 # The scene format is docs/scene-format.md.
 pmk: 1
 scene: mugs
+lab: ioc-lab                 # the case study's lab (a bundled lab: docs/lab-format.md)
 frame: world
 objects:
   - id: mug01

@@ -58,6 +58,21 @@ def committing(location: object) -> Iterator[None]:
         raise KeyboardInterrupt
 
 
+_notices: list[str] = []  # what a read found out about the knowledge base's files, told once
+
+
+def notice(message: str) -> None:
+    if message not in _notices:
+        _notices.append(message)
+
+
+def take_notices() -> list[str]:
+    """The notices so far, and forget them (each is told once)."""
+    out = list(_notices)
+    _notices.clear()
+    return out
+
+
 def interrupted() -> str:
     """The one line an interrupted command prints about the knowledge bases it touched."""
     if not _done:

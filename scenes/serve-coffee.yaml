@@ -1,6 +1,7 @@
 # serve-coffee (paper, figure 13): a filled cup inside the box; the wineglass occupies PR3.
 pmk: 1
 scene: serve-coffee
+lab: ioc-lab                 # the case study's lab (a bundled lab: docs/lab-format.md)
 frame: world
 objects:
   - id: cup01

@@ -2,6 +2,7 @@
 # the hand-over region on the small table. Poses in world (the YuMi base frame), metres.
 pmk: 1
 scene: serve-wineglass
+lab: ioc-lab                 # the case study's lab (a bundled lab: docs/lab-format.md)
 frame: world
 objects:
   - id: wineglass01

@@ -33,13 +33,16 @@ def _closure_cache(tmp_path_factory):
     import os
 
     os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache"))
+    # the case study's lab for every new KB a test makes without naming one, as a user's
+    # scripts about the IOC-Lab would (docs/lab-format.md); tests of a KB without it unset it
+    os.environ["PMK_LAB"] = "ioc-lab"
     yield
 
 
 @pytest.fixture(scope="session")
 def template_kb(tmp_path_factory, _closure_cache) -> Path:
     path = tmp_path_factory.mktemp("template") / "pmk.kb"
-    init_kb(str(path))
+    init_kb(str(path), labs=["ioc-lab"])  # the case study's lab: most tests ask about it
     return path
 
 

@@ -6,7 +6,7 @@ import json
 import os
 
 from conftest import PREFIXES, Run
-from pmk_cli.assertion.ontologies import closure_of, plan_ontology
+from pmk_cli.assertion.ontologies import closure_of, plan_ontology, read_sources
 from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.tbox import TBox
@@ -17,27 +17,32 @@ def _blank_free(triples):
     return {tr for tr in map(tuple, triples) if not any(map(t.is_bnode, tr))}
 
 
-def test_the_shipped_closure_is_owlrls_of_the_bundled_ontology_today():
-    """Fails when ontology/*.ttl or the compiler changed and the file was not regenerated:
-    run `python -m pmk_cli.reasoning.cache`."""
-    sources = onto.bundled_sources()
-    key = cache.key_of([s.sha256 for s in sources], onto.ENGINE_VERSION)
-    shipped = cache.load(key)
-    assert shipped is not None, "ontology/bundled-closure.json is stale: run `python -m pmk_cli.reasoning.cache`"
-    source = {s.name: [tuple(tr) for tr in shipped["source"][s.sha256]] for s in sources}
-    fresh = onto.parse_all(sources)
-    for s in sources:  # the same triples as a fresh parse, up to blank-node labels
-        assert len(set(source[s.name])) == len(set(fresh[s.name]))
-        assert _blank_free(source[s.name]) == _blank_free(fresh[s.name])
-    recomputed = onto.materialise(source)  # owlrl, over the shipped parse (same labels)
-    assert set(recomputed.inferred) == {tuple(tr) for tr in shipped["inferred"]}
-    assert recomputed.tbox.to_json() == TBox.from_json(shipped["tbox"]).to_json()
+def test_the_shipped_closures_are_owlrls_of_the_metaontology_and_the_bundled_labs_today():
+    """Fails when ontology/pmk.ttl, a bundled lab or the compiler changed and the closures were
+    not regenerated: run `python -m pmk_cli.lab.shipped`."""
+    from pmk_cli.lab.shipped import shipped_sets
+
+    sets = shipped_sets()
+    assert [[s.name for s in sources] for sources in sets] == [["pmk.ttl"], ["pmk.ttl", "ioc-lab"]]
+    for sources in sets:
+        key = cache.key_of([s.sha256 for s in sources], onto.ENGINE_VERSION)
+        shipped = cache.load(key)
+        assert shipped is not None, "ontology/closures/ is stale: run `python -m pmk_cli.lab.shipped`"
+        source = {s.name: [tuple(tr) for tr in shipped["source"][s.sha256]] for s in sources}
+        fresh = onto.parse_all(sources)
+        for s in sources:  # the same triples as a fresh parse (or compile), up to blank-node labels
+            assert len(set(source[s.name])) == len(set(fresh[s.name]))
+            assert _blank_free(source[s.name]) == _blank_free(fresh[s.name])
+        recomputed = onto.materialise(source)  # pmk's engine, over the shipped parse (same labels)
+        assert set(recomputed.inferred) == {tuple(tr) for tr in shipped["inferred"]}
+        assert recomputed.tbox.to_json() == TBox.from_json(shipped["tbox"]).to_json()
 
 
 def test_a_user_ontology_closure_is_kept_for_the_next_kb(tmp_path):
     user = tmp_path / "user.ttl"
     user.write_text(PREFIXES + "@prefix ex: <https://example.org/kept#> .\nex:Mug rdfs:subClassOf ioc:Cup .\n")
-    changed, listing = plan_ontology(None, [str(user)])
+    plan = plan_ontology(None, read_sources([str(user)]))
+    changed, listing = plan.changed, plan.listing
     first = closure_of(None, changed, None, listing)
     second = closure_of(None, changed, None, listing)
     assert not first.cached and second.cached
@@ -48,7 +53,8 @@ def test_a_user_ontology_closure_is_kept_for_the_next_kb(tmp_path):
 def test_a_damaged_or_unwritable_cache_costs_only_a_recomputation(tmp_path, monkeypatch):
     user = tmp_path / "user.ttl"
     user.write_text(PREFIXES + "@prefix ex: <https://example.org/damaged#> .\nex:Jar rdfs:subClassOf ioc:Cup .\n")
-    changed, listing = plan_ontology(None, [str(user)])
+    plan = plan_ontology(None, read_sources([str(user)]))
+    changed, listing = plan.changed, plan.listing
     closure_of(None, changed, None, listing)
     key = cache.key_of([str(k["sha256"]) for k in listing], onto.ENGINE_VERSION)
     entry = cache.cache_dir() / f"{key}.json"

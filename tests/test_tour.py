@@ -33,7 +33,7 @@ def repo(tmp_path) -> Path:
 
 
 def shell(line: str, cwd: Path) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if k != "PMK_KB"}
+    env = {k: v for k, v in os.environ.items() if k not in ("PMK_KB", "PMK_LAB")}  # as on a fresh machine
     env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
     return subprocess.run(["bash", "-o", "pipefail", "-c", line], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
@@ -59,6 +59,16 @@ def test_the_tour_line_by_line(repo):
     mug = shell("pmk feasible mug01 --json", repo)
     assert '"feasible": true' in mug.stdout
     assert shell("pmk list objects --json", repo).stdout.count('"mug02"') == 0  # retracted
+
+
+def test_your_own_lab_line_by_line(repo):
+    """The README's lab section: a KB of the shelf lab alone (no YuMi), and its lab written back."""
+    for line in lines(blocks("## Your own lab")[0]):
+        done = shell(line, repo)
+        assert done.returncode == 0, f"{line}\n{done.stderr}"
+        assert "Traceback" not in done.stderr, line
+    robots = shell("pmk list robots --kb shelf.kb", repo).stdout
+    assert "panda" in robots and "yumi" not in robots
 
 
 def test_every_file_the_readme_names_is_there():

@@ -4,17 +4,21 @@ Used by every write that may bring ontologies (`pmk assert --ontology`, `pmk kb 
 
 from __future__ import annotations
 
+import os
 import time
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 from pmk_cli import bounds
 from pmk_cli.errors import OntologyError, UsageError
+from pmk_cli.lab.files import bundled_lab, is_lab_file, lab_source
 from pmk_cli.reasoning import cache
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.tbox import TBox
 from pmk_cli.reasoning.values import resolve
+from pmk_cli.reasoning.vocabulary import metaontology
 from pmk_cli.results import Progress
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
@@ -22,6 +26,12 @@ from pmk_cli.storage.protocol import Backend, G
 
 Triple = tuple[str, str, str]
 ONTOLOGY_SRC = "#ontology"
+
+
+def default_labs() -> list[str]:
+    """The lab a new knowledge base starts with when nothing names one: $PMK_LAB (ioc-lab)."""
+    chosen = os.environ.get("PMK_LAB", "").strip()
+    return [chosen] if chosen else []
 
 
 @dataclass
@@ -32,22 +42,78 @@ class InitResult:
     seconds: float
 
 
-def plan_ontology(store: Backend | None, files: Sequence[str]) -> tuple[list[onto.Source], list[dict[str, object]]]:
-    """The ontology sources to (re)load and the knowledge base's new list of sources; no
-    sources when nothing changed."""
-    known = list(store.meta("ontologies", [])) if store else []
-    # The bundled files too: a newer pmk with a changed ontology re-closes it on the next write.
-    incoming = onto.bundled_sources() + [onto.read_source(f) for f in files]
+@dataclass
+class OntologyPlan:
+    """What a write brings to the knowledge base's ontology: the sources to (re)load (none when
+    nothing changed), the KB's new list of sources, and what the user should hear."""
+
+    changed: list[onto.Source]
+    listing: list[dict[str, object]]
+    warnings: list[str] = field(default_factory=list)
+
+
+def read_sources(files: Sequence[str] = (), labs: Sequence[str] = (), base: Path | None = None) -> list[onto.Source]:
+    """The sources named on a command line: ontology files (a YAML or JSON lab given as an
+    ontology is read as the lab it is) and labs (bundled names or paths)."""
+    out = [lab_source(f) if is_lab_file(f) else onto.read_source(f) for f in files]
+    return out + [lab_source(ref, base) for ref in labs]
+
+
+def _entry(s: onto.Source) -> dict[str, object]:
+    return {"name": s.name, "sha256": s.sha256, "file_sha256": s.file_sha256, "bundled": s.bundled, "kind": s.kind,
+            "prefixes": onto.prefixes_of(s)}
+
+
+def plan_ontology(store: Backend | None, given: Sequence[onto.Source] = ()) -> OntologyPlan:
+    """The sources to (re)load: the metaontology (a newer pmk may ship a changed one), the
+    bundled labs the KB holds (likewise), the ``given`` sources, and every remembered file
+    whose content changed on disk since it was loaded: a remembered file is never silently
+    stale. A remembered file that is gone is kept as it was, with a warning."""
+    known = [dict(k) for k in (store.meta("ontologies", []) if store else []) or []]  # type: ignore[union-attr]
+    names = {s.name for s in given}
+    incoming = list(onto.bundled_sources())
+    warnings: list[str] = []
+    for k in known:
+        name = str(k["name"])
+        if name in names or name in onto.METAONTOLOGY:
+            continue
+        if k.get("bundled") and k.get("kind") == "lab":
+            incoming.append(bundled_lab(name))
+        elif not k.get("bundled") and Path(name).is_absolute():
+            if not Path(name).is_file():
+                warnings.append(f"{name}, which this knowledge base was given, is gone; it keeps what it had of it")
+                continue
+            now = lab_source(name) if k.get("kind") == "lab" else onto.read_source(name)
+            if now.sha256 != k["sha256"]:
+                warnings.append(f"{name} changed since the knowledge base loaded it: re-read and re-reasoned")
+                incoming.append(now)
+    incoming += list(given)
     changed = [s for s in incoming if not any(k["name"] == s.name and k["sha256"] == s.sha256 for k in known)]
     if store and store.meta("engine_version") != onto.ENGINE_VERSION:
         # compiled by another pmk: the bundled files are re-read, so everything is re-closed
         changed += [s for s in incoming if s.bundled and s not in changed]
     if not changed:
-        return [], known
-    names = {s.name for s in changed}
-    listing = [k for k in known if k["name"] not in names]
-    listing += [{"name": s.name, "sha256": s.sha256, "bundled": s.bundled, "prefixes": onto.prefixes_of(s)} for s in changed]
-    return changed, listing
+        return OntologyPlan([], known, warnings)
+    renamed = {s.name for s in changed}
+    listing = [k for k in known if k["name"] not in renamed] + [_entry(s) for s in changed]
+    return OntologyPlan(changed, listing, warnings)
+
+
+def unknown_terms(source: dict[str, list[Triple]], names: set[str]) -> list[str]:
+    """For the sources ``names`` (OWL files a user wrote): every pmk: term the metaontology
+    does not define, once, with the closest one (pmk:maxApperture -> pmk:maxAperture)."""
+    vocab = metaontology()
+    out: list[str] = []
+    for name in sorted(names):
+        seen: set[str] = set()
+        for triple in source.get(name, []):
+            for term in triple:
+                if term not in seen:
+                    seen.add(term)
+                    why = vocab.unknown(term)
+                    if why:
+                        out.append(f"{name}: {why}")
+    return out
 
 
 # The figures of pmk's vocabulary, with the bounds of docs/scene-format.md: an ontology file's
@@ -159,14 +225,17 @@ def _resolve_closure(tb: TBox, source: set[Triple], inferred: list[Triple]) -> l
 
 
 def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Progress | None = None,
-            parents: bool = False) -> InitResult:
+            parents: bool = False, labs: Sequence[str] = ()) -> InitResult:
+    """A new knowledge base: the metaontology, the labs (bundled names or paths; none given:
+    $PMK_LAB, else none) and the ontology files."""
     target = backends.kb_path(path)
     if backends.exists(path):
         raise UsageError(f"{target} already exists", hint="add ontologies with `pmk assert --ontology FILE`, or choose another --kb")
     backends.prepare_new(target, parents)
     start = time.perf_counter()
-    changed, listing = plan_ontology(None, ontology_files)
-    closure = closure_of(None, changed, progress, listing)
+    plan = plan_ontology(None, read_sources(ontology_files, labs or default_labs()))
+    closure = closure_of(None, plan.changed, progress, plan.listing)
+    listing = plan.listing
     with backends.create(target) as store:
         with store.transaction():
             write_ontology(store, closure, listing)

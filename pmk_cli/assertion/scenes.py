@@ -13,14 +13,17 @@ import gc
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pmk_cli.assertion.closure import close
-from pmk_cli.assertion.ontologies import closure_of, plan_ontology, write_ontology
+from pmk_cli.assertion.ontologies import closure_of, default_labs, plan_ontology, read_sources, unknown_terms, write_ontology
 from pmk_cli.bounds import POSITION, check
 from pmk_cli.errors import InputError, Problem, UsageError
+from pmk_cli.lab.files import bundled_classes
 from pmk_cli.perception import scene as scenes
 from pmk_cli.perception.detections import Interpreter, Options
 from pmk_cli.reasoning.classes import Classes, DetectorClasses
+from pmk_cli.reasoning.ontology import Source
 from pmk_cli.reasoning.tbox import TBox, load_tbox
 from pmk_cli.results import Progress, Step
 from pmk_cli.situation import temporal
@@ -122,6 +125,10 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
         cls = None
         if obj.cls:
             cls, why = classes.find(obj.cls)
+            if why and obj.cls in bundled_classes():
+                lab = bundled_classes()[obj.cls]
+                why += (f"; the bundled lab {lab} defines it: add `lab: {lab}` to the scene (or pmk assert --lab {lab}, "
+                        f"or PMK_LAB={lab} for new knowledge bases)")
             if why:
                 problems.append(Problem(sc.file, where, "class", why))
                 continue
@@ -162,7 +169,7 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
                  perception: Options | None = None, max_distance: object = KEEP,
-                 refuse_inconsistent: bool = False, parents: bool = False) -> AssertResult:
+                 refuse_inconsistent: bool = False, parents: bool = False, labs: Sequence[str] = ()) -> AssertResult:
     """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`); ``parents``: create the
     missing directories of a new file KB (else they are refused, :func:`backends.prepare_new`)."""
     from pmk_cli.perception import inputs
@@ -174,17 +181,20 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
     if progress and sum(len(m) for _, m in read.messages) > 1000:
         progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
     return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance,
-                       refuse_inconsistent)
+                       refuse_inconsistent, labs=labs)
 
 
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
                 progress: Progress | None = None, engine: str = "incremental",
                 messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
-                max_distance: object = KEEP, refuse_inconsistent: bool = False, parents: bool = False) -> AssertResult:
-    """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages."""
+                max_distance: object = KEEP, refuse_inconsistent: bool = False, parents: bool = False,
+                labs: Sequence[str] = ()) -> AssertResult:
+    """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages;
+    ``labs`` (bundled names or paths) and the scenes' own `lab:` join the knowledge base."""
     backends.prepare_new(path, parents)
     with _collector_paused():
-        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance, refuse_inconsistent)
+        return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance, refuse_inconsistent,
+                            labs)
 
 
 @contextmanager
@@ -203,7 +213,8 @@ def _collector_paused() -> Iterator[None]:
 
 def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str],
                  progress: Progress | None, engine: str, messages: Sequence[tuple[str, list]],
-                 perception: Options | None, max_distance: object, refuse_inconsistent: bool = False) -> AssertResult:
+                 perception: Options | None, max_distance: object, refuse_inconsistent: bool = False,
+                 labs: Sequence[str] = ()) -> AssertResult:
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
     size = sum(len(data) for _, data in sources)
@@ -218,7 +229,12 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         raise InputError(problems, hint="fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
     if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
         raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
-    job = _Job(parsed, list(messages), perception or Options(), ontology_files, progress, engine, max_distance, refuse_inconsistent)
+    given = read_sources(ontology_files, labs)
+    for sc in parsed:  # a scene's lab, relative to the scene file
+        if sc.lab and not any(s.name == sc.lab for s in given):
+            where = Path(sc.file).parent if sc.file not in ("<stdin>", "-", "<request>") else None
+            given += [s for s in read_sources(labs=[sc.lab], base=where) if s.name not in {g.name for g in given}]
+    job = _Job(parsed, list(messages), perception or Options(), given, progress, engine, max_distance, refuse_inconsistent)
     target = kb_path(path)
 
     def attempt() -> AssertResult:
@@ -242,7 +258,7 @@ class _Job:
     scenes: list[scenes.Scene]
     messages: list[tuple[str, list]]  # (name, [ros.messages.Message]): interpreted once the ontology is loaded
     perception: Options
-    ontology_files: Sequence[str]
+    given: list[Source]  # ontology files and labs this write brings
     progress: Progress | None
     engine: str
     max_distance: object = KEEP
@@ -272,9 +288,15 @@ def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnin
 
 
 def _assert_into(store: Backend, job: _Job, creating: bool, target: object = None) -> AssertResult:
-    changed, listing = plan_ontology(None if creating else store, job.ontology_files)
+    given = list(job.given)
+    if creating and not any(s.kind == "lab" for s in given):  # nothing named a lab: $PMK_LAB's, if any
+        given += read_sources(labs=default_labs())
+    plan = plan_ontology(None if creating else store, given)
+    changed, listing = plan.changed, plan.listing
     closure = closure_of(None if creating else store, changed, job.progress, listing) if changed else None
-    warnings: list[str] = []
+    warnings: list[str] = list(plan.warnings)
+    if closure:
+        warnings += unknown_terms(closure.source, {s.name for s in changed if s.kind == "ontology" and not s.bundled})
     perception = None
     with store.transaction():
         if closure:

@@ -26,7 +26,7 @@ def __getattr__(name: str):
 
 
 def _app():
-    from pmk_cli.cli import commands, planning, show  # noqa: F401 - planning and show register their commands
+    from pmk_cli.cli import commands, labs, planning, show  # noqa: F401 - labs, planning and show register their commands
 
     return commands.app
 

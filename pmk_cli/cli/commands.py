@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.options import IriOpt, KbOpt, OntologyOpt, ParentsOpt, command, names
+from pmk_cli.cli.options import IriOpt, KbOpt, LabOpt, OntologyOpt, ParentsOpt, command, names
 from pmk_cli.cli.render import progress, warn
 
 HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
@@ -16,7 +16,7 @@ HELP = ("pmk: perception and manipulation knowledge for robot manipulation plann
 EPILOG = ("Exit codes: 0 success; 1 a yes/no answer that is no (infeasible --action, ASK false, no plan, an inconsistent "
           "ontology, a damaged KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
           "130 interrupted.\n\n"
-          "Environment: PMK_KB (the knowledge base, as --kb), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
+          "Environment: PMK_KB (the knowledge base, as --kb), PMK_LAB (the lab of a new KB: ioc-lab, or a file), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
           "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE (a server KB: docs/shared-kb.md), "
           "XDG_CACHE_HOME (the closure cache's parent), NO_COLOR.")
 SETTINGS = {"help_option_names": ["-h", "--help"]}
@@ -75,7 +75,8 @@ class InputFormat(str, Enum):
 @app.command("assert")
 @command
 def assert_(
-    files: Annotated[list[str], typer.Argument(metavar="FILE...", help="Scene files (YAML or JSON), ROS echo dumps or bags; '-' reads standard input.")],
+    files: Annotated[Optional[list[str]], typer.Argument(metavar="[FILE]...", help="Scene files (YAML or JSON), ROS echo dumps or bags; '-' reads standard input. None: only --lab / --ontology.")] = None,
+    lab: LabOpt = None,
     ontology: OntologyOpt = None,
     kb: KbOpt = None,
     fmt: Annotated[InputFormat, typer.Option("--format", help="What the files are [default: detected].")] = InputFormat.auto,
@@ -97,7 +98,10 @@ def assert_(
     ROS input: rostopic / ros2 topic echo dumps of AlvarMarkers, AprilTagDetectionArray,
     Detection3DArray and TFMessage, and ROS 1 / ROS 2 bags. Everything is validated first.
 
-    Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert run.bag --topic /ar_pose_marker
+    The scene's `lab:` (or --lab) says which lab it is of; a new knowledge base holds the
+    metaontology and the labs it is given, nothing else.
+
+    Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert --lab my-lab.yaml scene.yaml
     """
     import os
 
@@ -105,6 +109,11 @@ def assert_(
     from pmk_cli.perception.detections import Options
     from pmk_cli.results import Result, Table
 
+    if not files and not lab and not ontology:
+        from pmk_cli.errors import UsageError
+
+        raise UsageError("give a scene (FILE...), or a lab (--lab) or ontology (--ontology) to load",
+                         hint="pmk assert scenes/serve-wineglass.yaml; pmk assert --lab my-lab.yaml")
     if min_score is not None and not -1e9 < min_score < 1e9:  # NaN too
         from pmk_cli.errors import UsageError
 
@@ -113,8 +122,8 @@ def assert_(
     from pmk_cli.situation.stored import KEEP
 
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
-    done = assert_files(kb, files, ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
-                        refuse_inconsistent, parents)
+    done = assert_files(kb, files or [], ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
+                        refuse_inconsistent, parents, lab or [])
     if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
         warn(f"created {done.kb} in {os.getcwd()} (a new knowledge base; "
              "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)")
@@ -282,7 +291,7 @@ def _read_text(source: str, literal: bool) -> str:
 @ontology_app.command("check")
 @command
 def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
-    """Counts, owlrl's consistency problems and the IEEE 1872 alignment (exit 1 if inconsistent).
+    """Counts, owlrl's consistency, the IEEE 1872 alignment, unknown pmk: terms (exit 1 if inconsistent or unknown).
 
     Example: pmk ontology check; pmk ontology check -o examples/kitchen.ttl
     """
@@ -293,15 +302,15 @@ def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
 
 @kb_app.command("init")
 @command
-def kb_init(ontology: OntologyOpt = None, kb: KbOpt = None, parents: ParentsOpt = False):
-    """Create a knowledge base with the bundled ontologies (plus --ontology files).
+def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, parents: ParentsOpt = False):
+    """Create a knowledge base: the metaontology, the --lab labs ($PMK_LAB's when none) and --ontology files.
 
-    Example: pmk kb init --kb lab.kb
+    Example: pmk kb init --kb lab.kb --lab ioc-lab
     """
     from pmk_cli.assertion.ontologies import init_kb
     from pmk_cli.results import Result, Table
 
-    done = init_kb(kb, ontology or [], progress, parents)
+    done = init_kb(kb, ontology or [], progress, parents, lab or [])
     data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
     return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])
 

@@ -32,6 +32,9 @@ KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envv
                                               help="Knowledge base: a file [default: ./pmk.kb], or a SPARQL 1.1 server's query "
                                                    "endpoint (http://host:7878/query), shared by every robot that points at it.")]
 ParentsOpt = Annotated[bool, typer.Option("--parents", help="Create the missing directories of a new knowledge base file (as mkdir -p); without it a missing directory is refused, as a typo.")]
+LabOpt = Annotated[Optional[list[str]], typer.Option("--lab", "-l", metavar="LAB|FILE",
+                   help="A lab: a bundled one by name (ioc-lab) or a lab file (YAML or JSON, docs/lab-format.md); "
+                        "the knowledge base remembers it. Repeatable. A new KB without one takes $PMK_LAB's.")]
 IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
 OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
                         help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]
@@ -67,6 +70,9 @@ def command(func):
                 result = func(*args, **kwargs)
             finally:
                 end_progress()
+            from pmk_cli.commits import take_notices
+
+            result.warnings[:0] = [n for n in take_notices() if n not in result.warnings]
             render(result, fmt)
         except PmkError as exc:
             sys.stderr.write(f"pmk: error: {exc}\n")

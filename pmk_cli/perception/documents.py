@@ -2,9 +2,9 @@
 
 libyaml's parser where PyYAML has it (4x faster on a 10,000-object scene), with the safe
 constructors either way: only plain scalars, lists and mappings are built (`!!python/...` is
-refused). Numbers follow YAML 1.2, as users write them: PyYAML's YAML 1.1 resolver reads
-`1e3`, `1.0e3` and `1e-3` as strings (it wants a point and a signed exponent), and a user who
-wrote a number meant a number.
+refused). Numbers and booleans follow YAML 1.2, as users write them: PyYAML's YAML 1.1 resolver reads
+`1e3`, `1.0e3` and `1e-3` as strings (it wants a point and a signed exponent), and `on`, `yes`,
+`off`, `no` as booleans; a user who wrote a number meant a number, and `on:` is a key.
 """
 
 from __future__ import annotations
@@ -16,6 +16,9 @@ import re
 FLOAT_12 = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^[-+]?\.(inf|Inf|INF)$|^\.(nan|NaN|NAN)$")
 
 
+BOOL_12 = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
+
+
 @functools.cache
 def loader(strict: bool = True) -> type:
     """A safe YAML loader class; ``strict`` refuses duplicate keys and non-scalar keys (scene and
@@ -25,6 +28,11 @@ def loader(strict: bool = True) -> type:
     class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
         pass
 
+    # YAML 1.2's booleans are true and false only: YAML 1.1's yes/no/on/off are words (a lab's
+    # region is `on: mainTable`, not True: mainTable)
+    Loader.yaml_implicit_resolvers = {first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+                                      for first, resolvers in Loader.yaml_implicit_resolvers.items()}
+    Loader.add_implicit_resolver("tag:yaml.org,2002:bool", BOOL_12, list("tTfF"))
     Loader.add_implicit_resolver("tag:yaml.org,2002:float", FLOAT_12, list("-+0123456789."))
     if strict:
         def mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> dict[object, object]:

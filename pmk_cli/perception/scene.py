@@ -22,7 +22,7 @@ from pmk_cli.situation.geometry import IDENTITY, Quat, Vec3, quat_from_rpy
 
 DEFAULT_MAX_BYTES = 64 * 1024 * 1024
 ID_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
-_TOP_KEYS = ("pmk", "scene", "frame", "stamp", "objects")
+_TOP_KEYS = ("pmk", "scene", "lab", "frame", "stamp", "objects")
 _OBJECT_KEYS = ("id", "class", "pose", "size", "mass", "filled", "tag")
 _POSE_KEYS = ("position", "orientation", "rpy")
 
@@ -58,6 +58,7 @@ class Scene:
     frame: str
     stamp: float | None
     objects: tuple[SceneObject, ...]
+    lab: str | None = None  # the lab this scene is of: a bundled lab's name or a path relative to the file
 
 
 def read_bytes(path: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
@@ -238,6 +239,9 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
     scene_name = doc.get("scene")
     if scene_name is not None and not isinstance(scene_name, str):
         bad("", "scene", f"must be a string, got {_kind(scene_name)}")
+    lab = doc.get("lab")
+    if lab is not None and (not isinstance(lab, str) or not lab.strip()):
+        bad("", "lab", f"must be a bundled lab's name (ioc-lab) or a lab file's path, got {_kind(lab)}")
     frame = doc.get("frame", "world")
     if not isinstance(frame, str) or not frame:
         bad("", "frame", f"must be a frame id, got {_kind(frame)}")
@@ -258,7 +262,7 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
         if obj is not None:
             out.append(obj)
     return Scene(name, scene_name if isinstance(scene_name, str) else None,
-                 frame if isinstance(frame, str) else "world", stamp, tuple(out))
+                 frame if isinstance(frame, str) else "world", stamp, tuple(out), lab if isinstance(lab, str) else None)
 
 
 def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject | None:

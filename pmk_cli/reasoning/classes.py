@@ -33,7 +33,7 @@ class Classes:
             return None, f"class '{name}' is ambiguous: {', '.join(f[1:-1] for f in found)}; give the full IRI"
         close = difflib.get_close_matches(name, list(self.by_name), n=1)
         return None, f"unknown class '{name}'" + (f" (did you mean '{close[0]}'?)" if close else "") + \
-            "; classes come from the loaded ontologies (add one with --ontology)"
+            "; classes come from the knowledge base's labs and ontologies (describe one in a lab file: --lab, docs/lab-format.md; or --ontology)"
 
 
 class DetectorClasses:

@@ -19,7 +19,8 @@ from pmk_cli.results import Progress
 from pmk_cli.storage import terms as t
 
 Triple = tuple[str, str, str]
-BUNDLED = ("pmk.ttl", "ioc-lab.ttl")
+METAONTOLOGY = ("pmk.ttl",)  # the only ontology every knowledge base holds; labs are chosen (pmk_cli.lab)
+LAB_FORMAT = b"pmk-lab 1"  # bumped when a lab file compiles to other triples: their closures are redone
 # Bumped whenever materialisation or compilation changes, so cached closures are redone.
 ENGINE_VERSION = "2"  # 2: the complete OWL 2 RL tables (equality, keys, chains, checks)
 
@@ -35,9 +36,19 @@ class Source:
     data: bytes
     fmt: str
     bundled: bool = False
+    kind: str = "ontology"  # or "lab": a lab file (YAML or JSON), compiled to ``triples`` by pmk_cli.lab
+    triples: tuple[Triple, ...] | None = None  # given: no RDF parser needed
+    prefixes: dict[str, str] | None = None  # given: not read off the text
+    path: str | None = None  # the file it was read from (None: bundled), whose content is watched
 
     @property
     def sha256(self) -> str:
+        """What the closure is kept by: the file's content (and, for a lab, the compiler's version)."""
+        return hashlib.sha256((LAB_FORMAT + b"\n" if self.kind == "lab" else b"") + self.data).hexdigest()
+
+    @property
+    def file_sha256(self) -> str:
+        """The file's own digest: what a later command compares to notice it changed."""
         return hashlib.sha256(self.data).hexdigest()
 
 
@@ -58,6 +69,8 @@ _XML_PREFIX = re.compile(rb"""\bxmlns:([A-Za-z][\w.-]*)\s*=\s*["']([^"'\s]+)["']
 def prefixes_of(source: Source) -> dict[str, str]:
     """The prefixes a file declares (Turtle's @prefix / PREFIX, RDF/XML's xmlns:), read from its
     text: SPARQL answers show the user's own names (kit:Mug) as the user wrote them."""
+    if source.prefixes is not None:
+        return dict(source.prefixes)
     pattern = _XML_PREFIX if source.fmt == "xml" else _TURTLE_PREFIX
     found: dict[str, str] = {}
     for name, iri in pattern.findall(source.data[:1 << 20]):  # declarations lead the file
@@ -66,7 +79,7 @@ def prefixes_of(source: Source) -> dict[str, str]:
     return found
 
 
-def bundled_sources(names: Iterable[str] = BUNDLED) -> list[Source]:
+def bundled_sources(names: Iterable[str] = METAONTOLOGY) -> list[Source]:
     root = importlib.resources.files("pmk_cli.ontology")
     return [Source(name, (root / name).read_bytes(), "turtle", bundled=True) for name in names]
 
@@ -81,7 +94,7 @@ def read_source(path: str) -> Source:
     except OSError as exc:
         raise OntologyError(f"{path}: cannot read ontology file ({exc.strerror or exc})",
                             hint="check the path given to --ontology") from None
-    return Source(str(file.resolve()), data, guess_format(file.name, data))
+    return Source(str(file.resolve()), data, guess_format(file.name, data), path=str(file.resolve()))
 
 
 def guess_format(name: str, data: bytes) -> str:
@@ -181,7 +194,10 @@ def parse(source: Source):  # -> rdflib.Graph
 def parse_all(sources: list[Source]) -> dict[str, list[Triple]]:
     out: dict[str, list[Triple]] = {}
     for source in sources:
-        out[source.name] = [(to_nt(s), to_nt(p), to_nt(o)) for s, p, o in parse(source)]
+        if source.triples is not None:
+            out[source.name] = list(source.triples)
+        else:
+            out[source.name] = [(to_nt(s), to_nt(p), to_nt(o)) for s, p, o in parse(source)]
     return out
 
 

@@ -1,5 +1,6 @@
 """`pmk ontology check`: what the loaded ontologies hold, whether owlrl finds them consistent,
-and how pmk's classes align to IEEE 1872."""
+how pmk's classes align to IEEE 1872, and which pmk: terms of the user's files pmk's
+metaontology does not define (exit 1 on inconsistency or on such a term)."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from pmk_cli.reasoning import ontology as onto
+from pmk_cli.reasoning.vocabulary import metaontology
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
@@ -56,6 +58,9 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
         if p == t.SUBCLASS and s.startswith(f"<{t.PMK}") and o.startswith(f"<{IEEE}"):
             alignment.append({"class": t.local_name(s), "standard": t.lexical(o), "defined": o in declared})
     notes = sorted((t.local_name(s), str(t.value(o))) for s, p, o in triples if p == STANDARD_CONCEPT)
+    vocab = metaontology()
+    unknown = [{"ontology": name, "term": t.lexical(term), "problem": why} for name, trs in sorted(source.items())
+               if name not in onto.METAONTOLOGY for term in sorted({x for tr in trs for x in tr}) if (why := vocab.unknown(term))]
     data = {
         "ontologies": [{"name": n, "triples": len(trs)} for n, trs in sorted(source.items())],
         "triples": len(triples),
@@ -65,6 +70,7 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
         "problems": errors,
         "alignment": alignment,
         "standard_concepts_without_iri": [{"class": c, "concept": n} for c, n in notes],
+        "unknown_pmk_terms": unknown,
     }
     tables = [
         Table(["ontology", "triples"], [[o["name"], o["triples"]] for o in data["ontologies"]], "ontologies"),
@@ -79,8 +85,10 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
                                                                    if i["followed"] else "no: " + str(i["why"])] for i in imports], "owl:imports"))
     if errors:
         tables.append(Table(["problem"], [[e] for e in errors], "consistency problems (owlrl)"))
+    if unknown:  # a typo in pmk's namespace is one more property to RDF, and a silent wrong answer to pmk
+        tables.append(Table(["ontology", "problem"], [[u["ontology"], u["problem"]] for u in unknown], "pmk: terms the metaontology does not define"))
     warnings = [f"{Path(i['file']).name} imports {i['imports']}, not followed: {i['why']}" for i in imports if not i["followed"]]
-    return Result(data, tables, answer=not errors, warnings=warnings)
+    return Result(data, tables, answer=not errors and not unknown, warnings=warnings)
 
 
 def with_imports(files: Sequence[str]) -> tuple[dict[str, list[tuple[str, str, str]]], list[dict[str, str | None]]]:

@@ -21,11 +21,12 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import IO, Any
 
+from pmk_cli.commits import notice, take_notices
 from pmk_cli.errors import PmkError, UsageError
 from pmk_cli.results import Result
 from pmk_cli.storage import backends
 from pmk_cli.storage.backends import kb_path
-from pmk_cli.storage.reader import KB, Reader
+from pmk_cli.storage.reader import KB, Reader, changed_sources
 
 Args = dict[str, Any]
 
@@ -52,11 +53,13 @@ def _assert(kb: Any, a: Args) -> Result:
     if ("scene" in a) == ("files" in a):
         raise UsageError("assert takes either 'scene' (a scene document) or 'files' (paths)")
     refuse = bool(a.get("refuse_inconsistent", False))
+    labs = _strings(a.get("lab", []), "lab")
     if "files" in a:
-        done = assert_files(kb, _strings(a["files"], "files"), _strings(a.get("ontology", []), "ontology"), refuse_inconsistent=refuse)
+        done = assert_files(kb, _strings(a["files"], "files"), _strings(a.get("ontology", []), "ontology"), refuse_inconsistent=refuse,
+                            labs=labs)
     else:
         done = assert_data(kb, [("<request>", json.dumps(a["scene"]).encode())], _strings(a.get("ontology", []), "ontology"),
-                           refuse_inconsistent=refuse)
+                           refuse_inconsistent=refuse, labs=labs)
     return Result({"asserted": done.asserted, "kb": done.kb, "facts": done.facts}, warnings=done.warnings)
 
 
@@ -116,7 +119,7 @@ QUERIES: dict[str, Query] = {
                           ("task", "object", "to"), ("robot",)),
     "temporal": Query(lambda kb, a: _q("situation.temporal", "query_temporal")(kb, a.get("at"), tuple(_strings(a["allen"], "allen")) if "allen" in a else None),
                       optional=("at", "allen")),
-    "assert": Query(_assert, optional=("scene", "files", "ontology", "refuse_inconsistent"), writes=True),
+    "assert": Query(_assert, optional=("scene", "files", "ontology", "lab", "refuse_inconsistent"), writes=True),
     "retract": Query(_retract, ("ids",), writes=True),
 }
 
@@ -135,6 +138,8 @@ class Server:
                 return self.reader
             self.close()  # another process wrote: drop every cached look-up
         store = backends.open_read(self.path)
+        for name in changed_sources(store):
+            notice(f"{name} changed since the knowledge base loaded it; the next write reads it again and re-reasons")
         self.reader = Reader(store, cache=True)
         self.version = store.version()
         return self.reader
@@ -186,8 +191,9 @@ class Server:
         out: dict[str, Any] = {"id": rid, "result": result.data}
         if result.answer is not None:
             out["answer"] = result.answer
-        if result.warnings:
-            out["warnings"] = result.warnings
+        warnings = [*take_notices(), *result.warnings]
+        if warnings:
+            out["warnings"] = warnings
         return out
 
 

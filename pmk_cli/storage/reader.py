@@ -13,6 +13,7 @@ from contextlib import contextmanager
 from functools import cached_property
 from typing import TypeVar, Union
 
+from pmk_cli.commits import notice
 from pmk_cli.errors import NotFoundError
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
@@ -41,9 +42,35 @@ def opened(kb: KB) -> Iterator[Reader]:
         return
     store = backends.open_read(kb)
     try:
+        for name in changed_sources(store):
+            notice(f"{name} changed since the knowledge base loaded it; the answers are of the version it loaded, "
+                   "and the next write (any pmk assert) reads it again and re-reasons")
         yield Reader(store, cache=True)
     finally:
         store.close()
+
+
+def changed_sources(store: Backend) -> list[str]:
+    """The remembered lab and ontology files whose content on disk is not what the knowledge
+    base loaded (a file that is not on this machine is not reported: a server KB's files may
+    be another robot's)."""
+    import hashlib
+    import os
+
+    out = []
+    for entry in store.meta("ontologies", []) or []:  # type: ignore[union-attr]
+        name, want = str(entry.get("name", "")), entry.get("file_sha256") or (
+            entry.get("sha256") if entry.get("kind", "ontology") == "ontology" else None)
+        if entry.get("bundled") or not want or not os.path.isabs(name):
+            continue
+        try:
+            with open(name, "rb") as f:
+                data = f.read()
+        except OSError:
+            continue
+        if hashlib.sha256(data).hexdigest() != want:
+            out.append(name)
+    return out
 
 
 class Reader:

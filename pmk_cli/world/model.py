@@ -122,7 +122,8 @@ class World:
             terms = self.robot_terms()
             if not terms:
                 raise NotFoundError("the knowledge base has no robot",
-                                    hint="describe one in an ontology file (a pmk:Robot with pmk:hasArm) and pass it with --ontology")
+                                    hint="describe one in a lab file (robots: with its arms, docs/lab-format.md) and assert with "
+                                         "--lab FILE; or name a bundled lab (--lab ioc-lab), or an OWL file (--ontology)")
             if len(terms) > 1:
                 raise UsageError(f"the knowledge base has {len(terms)} robots: {', '.join(t.local_name(r) for r in terms)}",
                                  hint="choose one with --robot")

@@ -1,0 +1,98 @@
+"""Lab files as ontology sources: the bundled labs (`ioc-lab`), a lab named by a path, and the
+check that turns every problem into one refusal. A compiled lab is a Source with its triples
+already made, so no RDF parser runs for it; its closure is kept by the file's content and the
+compiler's version (:data:`pmk_cli.reasoning.ontology.LAB_FORMAT`)."""
+
+from __future__ import annotations
+
+import functools
+import importlib.resources
+from pathlib import Path
+
+from pmk_cli.errors import InputError, Problem
+from pmk_cli.lab.compile import compile_lab
+from pmk_cli.lab.document import load
+from pmk_cli.lab.model import Lab
+from pmk_cli.lab.reading import Reader
+from pmk_cli.reasoning.ontology import Source
+from pmk_cli.reasoning.vocabulary import metaontology
+
+SUFFIXES = (".yaml", ".yml", ".json")
+HINT = "fix the listed keys; the lab format is docs/lab-format.md in pmk's repository"
+
+
+def _folder():
+    return importlib.resources.files("pmk_cli.ontology") / "labs"
+
+
+@functools.cache
+def bundled_labs() -> tuple[str, ...]:
+    """The names of the labs that ship with pmk (`ioc-lab`)."""
+    return tuple(sorted(p.name.rsplit(".", 1)[0] for p in _folder().iterdir() if p.name.endswith(SUFFIXES)))
+
+
+def read(file: str, data: bytes) -> Lab:
+    """The lab of a file's bytes; InputError listing every problem (file, line, key path)."""
+    doc = load(file, data)
+    lab = Reader(doc, metaontology()).read() if not doc.problems else None
+    if doc.problems or lab is None:
+        line = lambda p: int(p.where.split()[1]) if p.where.startswith("line ") else 0  # noqa: E731
+        raise InputError(sorted(doc.problems, key=line), hint=HINT)  # in the file's order
+    return lab
+
+
+def source(name: str, data: bytes, path: str | None = None, bundled: bool = False) -> Source:
+    lab = read(path or name, data)
+    return Source(name, data, "pmk-lab", bundled=bundled, kind="lab", triples=tuple(compile_lab(lab)),
+                  prefixes={lab.prefix: lab.namespace}, path=path)
+
+
+def bundled_lab(name: str) -> Source:
+    if name not in bundled_labs():
+        raise InputError([Problem(name, "", "", f"no bundled lab is called '{name}'; bundled labs: {', '.join(bundled_labs())}")],
+                         hint="name a bundled lab, or give a lab file's path (docs/lab-format.md)")
+    file = next(p for p in _folder().iterdir() if p.name.rsplit(".", 1)[0] == name and p.name.endswith(SUFFIXES))
+    return source(name, file.read_bytes(), bundled=True)
+
+
+def is_lab_file(path: str | Path) -> bool:
+    """A YAML or JSON file that says it is a lab (`pmk-lab:` among its first lines)."""
+    path = Path(path)
+    if path.suffix.lower() not in SUFFIXES:
+        return False
+    try:
+        head = path.read_bytes()[:4096]
+    except OSError:
+        return False
+    return b"pmk-lab" in head
+
+
+def lab_source(ref: str, base: Path | None = None) -> Source:
+    """A lab named by a bundled name (`ioc-lab`) or a path (relative to ``base``: the scene
+    file that named it, else the current directory)."""
+    if ref in bundled_labs() and not Path(ref).suffix:
+        return bundled_lab(ref)
+    path = Path(ref) if base is None or Path(ref).is_absolute() else base / ref
+    if not path.suffix and not path.exists():
+        raise InputError([Problem(ref, "", "", f"no bundled lab is called '{ref}' and there is no such file; "
+                                                f"bundled labs: {', '.join(bundled_labs())}")], hint=HINT)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise InputError([Problem(str(path), "", "", f"cannot read the lab file ({exc.strerror or exc})")], hint=HINT) from None
+    return source(str(path.resolve()), data, path=str(path.resolve()))
+
+
+@functools.cache
+def bundled_classes() -> dict[str, str]:
+    """Class name -> the bundled lab that defines it: what a scene that names a lab's class
+    without naming the lab is told to add."""
+    out: dict[str, str] = {}
+    for name in bundled_labs():
+        try:
+            lab = read(name, next(p for p in _folder().iterdir() if p.name.rsplit(".", 1)[0] == name).read_bytes())
+        except InputError:
+            continue
+        for cls in lab.classes:
+            out.setdefault(cls.name, name)
+    return out
