@@ -140,6 +140,7 @@ furniture:
 regions:
   S1: {on: shelff, min: [0.4, 0.45], max: [0.5, 0.55]}
   T1: {on: workTable, min: [0.4, -0.3], max: [0.3, -0.4]}
+  K1: {on: shelf, min: [1.0, 0.45], max: [1.1, 0.55]}
 objects:
   bottle01: {class: Bottle, regions: [S1, S2], positon: [0, 0, 0]}
 tasks:
@@ -165,6 +166,7 @@ def test_typos_are_refused_with_line_key_path_and_the_close_word(kb, tmp_path):
             "line 18, field 'regions.S1.on': 'shelff' is not a furniture or object of this lab (did you mean 'shelf'?)",
             "field 'regions.T1.max': max [0.3, -0.4] must be above min [0.4, -0.3]",
             "field 'objects.bottle01.regions': 'S2' is not a region of this lab (did you mean 'S1'?)",
+            "line 20, field 'regions.K1': the rectangle x 1..1.1, y 0.45..0.55 is not on the top of shelf (x 0.3..0.6, y 0.4..0.6)",
             "field 'objects.bottle01.positon': unknown key 'positon' (did you mean 'pose'?)",
             "field 'tasks.shelve.steps[1]': unknown class 'PickUpp' (did you mean 'PickUp'?)",
         ]

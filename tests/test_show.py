@@ -130,7 +130,7 @@ def test_png_and_pdf(case, tmp_path):
     data = png.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
-    assert width == 1100 and 400 < height < 1100
+    assert 900 < width < 1400 and 400 < height < 1100  # 10 in at 110 dpi, trimmed to what is drawn
     assert case("show", "--out", str(pdf)).exit_code == 0 and pdf.read_bytes()[:5] == b"%PDF-"
 
 

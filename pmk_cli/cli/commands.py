@@ -233,7 +233,7 @@ def query_spatial(
 @query_app.command("features")
 @command
 def query_features(
-    obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. wineglass01.", autocompletion=names("object"))],
+    obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's wineglass01.", autocompletion=names("object"))],
     iri: IriOpt = False,
     kb: KbOpt = None,
 ):

@@ -11,7 +11,7 @@ from pmk_cli.cli.commands import app, query_app
 from pmk_cli.cli.options import KbOpt, command, names
 
 RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].", autocompletion=names("robot"))]
-ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id, e.g. can01.", autocompletion=names("object"))]
+ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's can01.", autocompletion=names("object"))]
 
 
 class Action(str, Enum):
@@ -133,7 +133,7 @@ class Planner(str, Enum):
 @app.command()
 @command
 def plan(
-    task: Annotated[str, typer.Argument(metavar="TASK", help="The task: serveWine, serveCan, or their class, serve.", autocompletion=names("task"))],
+    task: Annotated[str, typer.Argument(metavar="TASK", help="A task individual or its class (`pmk list tasks`), e.g. the case study's serveWine or serve.", autocompletion=names("task"))],
     obj: ObjArg,
     to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))],
     robot: RobotOpt = None,
@@ -170,7 +170,7 @@ def pddl_domain(kb: KbOpt = None):
 @pddl_app.command("problem")
 @command
 def pddl_problem(
-    task: Annotated[str, typer.Option("--task", help="The task: serve, serveWine, serveCan.")],
+    task: Annotated[str, typer.Option("--task", help="A task individual or its class (`pmk list tasks`), e.g. serve.")],
     obj: Annotated[str, typer.Option("--object", metavar="OBJ", help="The object to move.")],
     to: Annotated[str, typer.Option("--to", metavar="REGION", help="Where it must end.", autocompletion=names("region"))],
     robot: RobotOpt = None,

@@ -96,8 +96,9 @@ def _text(value: object) -> str:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
-    if isinstance(value, Vector):
-        return ", ".join(_number(float(v)) for v in value) or "-"
+    if isinstance(value, Vector):  # one precision for every component: 0.0000, 0.0500, 0.9988
+        two = all(abs(float(v) - round(float(v), 2)) < 1e-9 for v in value)
+        return ", ".join(f"{float(v):.2f}" if two else f"{float(v):.4f}" for v in value) or "-"
     if isinstance(value, float):
         return f"{value:g}"
     if isinstance(value, (list, tuple)):

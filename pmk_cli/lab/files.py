@@ -18,7 +18,7 @@ from pmk_cli.reasoning.ontology import Source
 from pmk_cli.reasoning.vocabulary import metaontology
 
 SUFFIXES = (".yaml", ".yml", ".json")
-HINT = "fix the listed keys; the lab format is docs/lab-format.md in pmk's repository"
+HINT = "fix the listed keys and values; the lab format is docs/lab-format.md in pmk's repository"
 
 
 def _folder():

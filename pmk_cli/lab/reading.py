@@ -15,12 +15,13 @@ from pmk_cli.lab.document import Document, keys, kind, mapping, name, names, num
 from pmk_cli.lab.equipment import Equipment
 from pmk_cli.lab.model import Entry, Lab, LabClass, Part, Pose
 from pmk_cli.reasoning.vocabulary import Vocabulary
-from pmk_cli.situation.geometry import IDENTITY, Quat, quat_from_rpy
+from pmk_cli.situation.geometry import IDENTITY, Quat, aabb, quat_from_rpy
 from pmk_cli.storage import terms as t
 
 TOP = ("pmk-lab", "lab", "label", "comment", "namespace", "prefix", "classes", "robots", "sensors", "furniture", "regions",
        "objects", "tasks")
 COMMON = ("label", "comment")
+PLURALS = {"furniture": "furniture", "process": "processes", "class": "classes"}
 CLASS_KEYS = ("parent", "size", "mass", "content_mass", "material", "friction", "grasp", "push", "detector_label",
               "placement", "payload", "min_aperture", "max_aperture", "max_push_force", *COMMON)
 FURNITURE_KEYS = ("class", "pose", "size", *COMMON)
@@ -126,7 +127,37 @@ class Reader(Equipment):
                     if body is not None:
                         read(path, ident, body)
         self._resolve()
+        self._regions_on_their_surfaces()
         return self.lab
+
+    def _regions_on_their_surfaces(self, eps: float = 0.01) -> None:
+        """A placement region lies on its surface's top: its rectangle within the surface's
+        footprint (when the lab gives the surface a pose and a size, its own or its class's)."""
+        entries = {e.id: e for e in self.lab.entries}  # type: ignore[union-attr]
+        for region in (e for e in entries.values() if e.kind == "region" and "minX" in e.values):
+            surface = entries.get(next(iter(region.links.get("onSurface", [])), ""))
+            if surface is None or surface.pose is None:
+                continue
+            size = surface.values.get("size") or self._class_size(surface.cls)
+            if not size:
+                continue
+            lo, hi = aabb(surface.pose.position, size, surface.pose.orientation)  # type: ignore[arg-type]
+            x0, x1, y0, y1 = (region.values[k] for k in ("minX", "maxX", "minY", "maxY"))
+            if x0 < lo[0] - eps or x1 > hi[0] + eps or y0 < lo[1] - eps or y1 > hi[1] + eps:
+                self.doc.bad(("regions", region.id), f"the rectangle x {x0:g}..{x1:g}, y {y0:g}..{y1:g} is not on the top of "
+                             f"{surface.id} (x {lo[0]:.3g}..{hi[0]:.3g}, y {lo[1]:.3g}..{hi[1]:.3g}): a region lies on its surface")
+
+    def _class_size(self, cls: str) -> tuple[float, ...] | None:
+        local = t.local_name(cls)
+        seen = set()
+        while local in self.lab_classes and local not in seen:
+            seen.add(local)
+            found = self.lab_classes[local].values.get("size")
+            if found:
+                return found  # type: ignore[return-value]
+            parents = [t.local_name(p) for p in self.lab_classes[local].parents]
+            local = next((p for p in parents if p in self.lab_classes), "")
+        return None
 
     def _resolve(self) -> None:
         for path, ident, kinds in self.later:
@@ -140,9 +171,10 @@ class Reader(Equipment):
                     break
             else:
                 wanted = " or ".join(k[6:] + " class" if k.startswith("class:") else k for k in kinds)
+                plural = ", ".join(PLURALS.get(k, k + "s") for k in kinds)
                 choices = [n for n, w in self.defined.items() if any(w == k or (k.startswith("class:") and w == "class") for k in kinds)]
                 self.doc.bad(path, f"'{ident}' is not a {wanted} of this lab{suggest(ident, choices)}" +
-                             (f" (it is a {what})" if what else "") + (f"; its {wanted}s: {', '.join(sorted(choices))}" if choices else ""))
+                             (f" (it is a {what})" if what else "") + (f"; its {plural}: {', '.join(sorted(choices))}" if choices else ""))
 
     def _class_under(self, ident: str, under: str, seen: frozenset = frozenset()) -> bool:
         if ident in seen:

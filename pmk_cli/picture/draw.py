@@ -53,7 +53,8 @@ def render(picture: Picture, view: str, fmt: str, title: str) -> bytes:
         ax.set_title(title)
         out = io.BytesIO()
         metadata = {"Date": None} if fmt in ("svg", "pdf") else {}
-        fig.savefig(out, format=fmt, dpi=110, metadata=metadata)
+        # tight: a long step in the legend column widens the picture rather than being cut off
+        fig.savefig(out, format=fmt, dpi=110, metadata=metadata, bbox_inches="tight", pad_inches=0.15)
     return out.getvalue()
 
 
