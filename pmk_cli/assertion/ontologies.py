@@ -60,8 +60,24 @@ def read_sources(files: Sequence[str] = (), labs: Sequence[str] = (), base: Path
 
 
 def _entry(s: onto.Source) -> dict[str, object]:
-    return {"name": s.name, "sha256": s.sha256, "file_sha256": s.file_sha256, "bundled": s.bundled, "kind": s.kind,
-            "prefixes": onto.prefixes_of(s)}
+    out: dict[str, object] = {"name": s.name, "sha256": s.sha256, "file_sha256": s.file_sha256, "bundled": s.bundled, "kind": s.kind,
+                              "prefixes": onto.prefixes_of(s)}
+    if s.depends:
+        out["depends"] = [list(d) for d in s.depends]
+    return out
+
+
+def _unchanged(entry: dict[str, object]) -> bool:
+    """The remembered file and what it names (a lab's URDFs) are what was loaded, by content."""
+    import hashlib
+
+    for file, want in [(entry["name"], entry.get("file_sha256") or entry["sha256"]), *(entry.get("depends") or [])]:  # type: ignore[misc]
+        try:
+            if hashlib.sha256(Path(str(file)).read_bytes()).hexdigest() != want:
+                return False
+        except OSError:
+            return False
+    return True
 
 
 def plan_ontology(store: Backend | None, given: Sequence[onto.Source] = ()) -> OntologyPlan:
@@ -82,6 +98,8 @@ def plan_ontology(store: Backend | None, given: Sequence[onto.Source] = ()) -> O
         elif not k.get("bundled") and Path(name).is_absolute():
             if not Path(name).is_file():
                 warnings.append(f"{name}, which this knowledge base was given, is gone; it keeps what it had of it")
+                continue
+            if _unchanged(k):  # by content, without compiling it again (a write's common case)
                 continue
             now = lab_source(name) if k.get("kind") == "lab" else onto.read_source(name)
             if now.sha256 != k["sha256"]:

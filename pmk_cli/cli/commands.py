@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.options import IriOpt, KbOpt, LabOpt, OntologyOpt, ParentsOpt, command, names
+from pmk_cli.cli.options import IriOpt, KbOpt, LabOpt, OntologyOpt, PackagePathOpt, ParentsOpt, command, names, use_package_path
 from pmk_cli.cli.render import progress, warn
 
 HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
@@ -78,6 +78,7 @@ def assert_(
     files: Annotated[Optional[list[str]], typer.Argument(metavar="[FILE]...", help="Scene files (YAML or JSON), ROS echo dumps or bags; '-' reads standard input. None: only --lab / --ontology.")] = None,
     lab: LabOpt = None,
     ontology: OntologyOpt = None,
+    package_path: PackagePathOpt = None,
     kb: KbOpt = None,
     fmt: Annotated[InputFormat, typer.Option("--format", help="What the files are [default: detected].")] = InputFormat.auto,
     topic: Annotated[Optional[list[str]], typer.Option("--topic", help="Bags: read only this topic. Repeatable.")] = None,
@@ -109,6 +110,7 @@ def assert_(
     from pmk_cli.perception.detections import Options
     from pmk_cli.results import Result, Table
 
+    use_package_path(package_path)
     if not files and not lab and not ontology:
         from pmk_cli.errors import UsageError
 
@@ -302,7 +304,8 @@ def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
 
 @kb_app.command("init")
 @command
-def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, parents: ParentsOpt = False):
+def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, parents: ParentsOpt = False,
+            package_path: PackagePathOpt = None):
     """Create a knowledge base: the metaontology, the --lab labs ($PMK_LAB's when none) and --ontology files.
 
     Example: pmk kb init --kb lab.kb --lab ioc-lab
@@ -310,6 +313,7 @@ def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, 
     from pmk_cli.assertion.ontologies import init_kb
     from pmk_cli.results import Result, Table
 
+    use_package_path(package_path)
     done = init_kb(kb, ontology or [], progress, parents, lab or [])
     data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
     return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])

@@ -6,7 +6,7 @@ from typing import Annotated
 import typer
 
 from pmk_cli.cli.commands import app
-from pmk_cli.cli.options import KbOpt, command
+from pmk_cli.cli.options import KbOpt, PackagePathOpt, command, use_package_path
 
 lab_app = typer.Typer(help="Labs: a workplace (robots, sensors, furniture, regions, classes, tasks) described in YAML.",
                       no_args_is_help=True)
@@ -16,25 +16,27 @@ FileArg = Annotated[str, typer.Argument(metavar="FILE", help="A lab file (YAML o
 
 @lab_app.command("check")
 @command
-def lab_check(file: FileArg):
+def lab_check(file: FileArg, package_path: PackagePathOpt = None):
     """Check a lab file: every problem at once, with line and key path (exit 2), or what it describes.
 
     Example: pmk lab check my-lab.yaml
     """
     from pmk_cli.lab.answers import check_lab
 
+    use_package_path(package_path)
     return check_lab(file)
 
 
 @lab_app.command("compile")
 @command
-def lab_compile(file: FileArg):
+def lab_compile(file: FileArg, package_path: PackagePathOpt = None):
     """Print the Turtle a lab file compiles to (the ontology's schema and instance layers).
 
     Example: pmk lab compile my-lab.yaml > my-lab.ttl
     """
     from pmk_cli.lab.answers import compile_file
 
+    use_package_path(package_path)
     return compile_file(file)
 
 

@@ -35,6 +35,18 @@ ParentsOpt = Annotated[bool, typer.Option("--parents", help="Create the missing 
 LabOpt = Annotated[Optional[list[str]], typer.Option("--lab", "-l", metavar="LAB|FILE",
                    help="A lab: a bundled one by name (ioc-lab) or a lab file (YAML or JSON, docs/lab-format.md); "
                         "the knowledge base remembers it. Repeatable. A new KB without one takes $PMK_LAB's.")]
+PackagePathOpt = Annotated[Optional[list[str]], typer.Option("--package-path", metavar="DIR",
+                           help="Where a lab's package:// names (URDFs) are found, as ROS_PACKAGE_PATH. Repeatable.")]
+
+
+def use_package_path(dirs: Optional[list[str]]) -> None:
+    """--package-path: before $PMK_PACKAGE_PATH and $ROS_PACKAGE_PATH, for this command."""
+    import os
+
+    if dirs:
+        os.environ["PMK_PACKAGE_PATH"] = os.pathsep.join([*dirs, *filter(None, [os.environ.get("PMK_PACKAGE_PATH")])])
+
+
 IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
 OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
                         help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]

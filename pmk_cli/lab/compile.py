@@ -21,7 +21,7 @@ Triple = tuple[str, str, str]
 TYPE, LABEL, COMMENT = t.TYPE, t.LABEL, f"<{t.RDFS}comment>"
 OWL = {k: f"<{t.OWL}{k}>" for k in ("Ontology", "Class", "Restriction", "onProperty", "hasValue")}
 INTEGERS = {"tagId", "order"}
-TEXTS = {"frameId", "implementation", "detectorLabel"}
+TEXTS = {"frameId", "implementation", "detectorLabel", "reachMap"}
 
 
 def decimal(value: float) -> str:

@@ -5,12 +5,13 @@ shared checks and the other sections)."""
 from __future__ import annotations
 
 from pmk_cli import bounds
+from pmk_cli.lab.described import URDF_KEYS, described_arm
 from pmk_cli.lab.document import keys, kind, mapping, name, names, number, suggest, text, vector
 from pmk_cli.lab.model import Entry, Pose
 from pmk_cli.storage import terms as t
 
 ROBOT_KEYS = ("class", "pose", "arms", "label", "comment")
-ARM_KEYS = ("class", "payload", "reach", "gripper", "carries", "label", "comment")
+ARM_KEYS = ("class", "payload", "reach", "gripper", "carries", "label", "comment", *URDF_KEYS)
 GRIPPER_KEYS = ("id", "class", "kind", "min_aperture", "max_aperture", "max_push_force")
 SENSOR_KEYS = ("kind", "pose", "mount", "frame_id", "range", "observes", "process", "feature", "label", "comment")
 PROCESS_KEYS = ("name", "implementation", "observes", "label", "comment")
@@ -91,14 +92,24 @@ class Equipment:
             if name(doc, where, arm_id) and self.define(where, arm_id, "arm"):
                 body_ = mapping(doc, where, arm_body, "the arm's keys")
                 if body_ is not None:
-                    self.arm(where, arm_id, body_)
+                    self.arm(where, arm_id, body_, entry.pose or Pose((0.0, 0.0, 0.0)))
                     entry.links["hasArm"].append(arm_id)
         self._common(entry, path, body)
 
-    def arm(self, path: tuple, ident: str, body: dict) -> None:
+    def arm(self, path: tuple, ident: str, body: dict, robot_pose: Pose) -> None:
         doc = self.doc
         keys(doc, path, body, ARM_KEYS)
         entry = Entry(ident, self.pmk_class((*path, "class"), body.get("class"), "Arm", "Arm") or t.pmk("Arm"), "arm")
+        described = None
+        if any(k in body for k in ("urdf", "reach_map")):  # its reach from its kinematics
+            if "reach" in body:
+                doc.bad((*path, "reach"), "give reach boxes or a urdf (its reach from its kinematics), not both")
+            described = described_arm(doc, path, body, robot_pose, self.package_path)
+            if described:
+                entry.values["reachMap"] = described.reach_map
+                self.depends += described.depends
+        elif any(k in body for k in ("base_link", "tip_link", "srdf", "group", "resolution")):
+            doc.bad(path, "base_link, tip_link, srdf, group and resolution go with urdf: (the robot's description)")
         if "payload" in body and (payload := number(doc, (*path, "payload"), body["payload"], bounds.MASS)) is not None:
             entry.values["payload"] = payload
         entry.links["reaches"] = []
@@ -124,15 +135,17 @@ class Equipment:
                 entry.links["reaches"].append(area_id)
         if not isinstance(body.get("reach", []), list):
             doc.bad((*path, "reach"), f"must be a list of boxes {{name, min, max}}, got {kind(body.get('reach'))}")
-        if "gripper" in body:
-            gripper = self.gripper((*path, "gripper"), ident, body["gripper"])
+        opening = described.opening if described else None
+        if "gripper" in body or opening:
+            gripper = self.gripper((*path, "gripper"), ident, body.get("gripper", {"kind": "parallel"}), opening)
             if gripper:
                 entry.links["hasGripper"] = [gripper]
         if "carries" in body:
             entry.links["carries"] = [self.refer((*path, "carries"), s, "sensor") for s in names(doc, (*path, "carries"), body["carries"])]
         self._common(entry, path, body)
 
-    def gripper(self, path: tuple, arm: str, value: object) -> str | None:
+    def gripper(self, path: tuple, arm: str, value: object, opening: tuple[float, float] | None = None) -> str | None:
+        """The arm's gripper; ``opening`` (from the URDF's finger joints) where the lab gives none."""
         doc = self.doc
         body = mapping(doc, path, value, "a gripper {kind, max_aperture, max_push_force}")
         if body is None:
@@ -153,6 +166,9 @@ class Equipment:
                                  ("max_push_force", "maxPushForce", bounds.FORCE)):
             if key in body and (v := number(doc, (*path, key), body[key], bound)) is not None:
                 entry.values[prop] = v
+        if opening and "maxAperture" not in entry.values:
+            entry.values.setdefault("minAperture", round(opening[0], 6))
+            entry.values["maxAperture"] = round(opening[1], 6)
         low, high = entry.values.get("minAperture"), entry.values.get("maxAperture")
         if isinstance(low, float) and isinstance(high, float) and low > high:
             doc.bad((*path, "max_aperture"), f"{high:g} m is below min_aperture {low:g} m")

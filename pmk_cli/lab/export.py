@@ -201,6 +201,8 @@ def _robot(src: _Source, v: Reader, r: str, placed: set[str]) -> dict:
             reach.append({"name": t.local_name(area), "min": lo, "max": hi})
         if reach:
             arm["reach"] = reach
+        if src.one(a, t.pmk("reachMap")):  # from a URDF: the map itself, so the lab needs no URDF to answer again
+            arm["reach_map"] = t.value(src.one(a, t.pmk("reachMap")))
         g = src.one(a, t.pmk("hasGripper"))
         if g:
             gripper: dict[str, object] = {"id": t.local_name(g)}

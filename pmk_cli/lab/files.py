@@ -31,20 +31,21 @@ def bundled_labs() -> tuple[str, ...]:
     return tuple(sorted(p.name.rsplit(".", 1)[0] for p in _folder().iterdir() if p.name.endswith(SUFFIXES)))
 
 
-def read(file: str, data: bytes) -> Lab:
-    """The lab of a file's bytes; InputError listing every problem (file, line, key path)."""
+def read(file: str, data: bytes, package_path: tuple[str, ...] = ()) -> Lab:
+    """The lab of a file's bytes; InputError listing every problem (file, line, key path).
+    ``package_path``: where `package://` names in it are looked for (with $ROS_PACKAGE_PATH)."""
     doc = load(file, data)
-    lab = Reader(doc, metaontology()).read() if not doc.problems else None
+    lab = Reader(doc, metaontology(), package_path).read() if not doc.problems else None
     if doc.problems or lab is None:
         line = lambda p: int(p.where.split()[1]) if p.where.startswith("line ") else 0  # noqa: E731
         raise InputError(sorted(doc.problems, key=line), hint=HINT)  # in the file's order
     return lab
 
 
-def source(name: str, data: bytes, path: str | None = None, bundled: bool = False) -> Source:
-    lab = read(path or name, data)
+def source(name: str, data: bytes, path: str | None = None, bundled: bool = False, package_path: tuple[str, ...] = ()) -> Source:
+    lab = read(path or name, data, package_path)
     return Source(name, data, "pmk-lab", bundled=bundled, kind="lab", triples=tuple(compile_lab(lab)),
-                  prefixes={lab.prefix: lab.namespace}, path=path)
+                  prefixes={lab.prefix: lab.namespace}, path=path, depends=tuple(lab.depends))
 
 
 def bundled_lab(name: str) -> Source:
@@ -67,7 +68,7 @@ def is_lab_file(path: str | Path) -> bool:
     return b"pmk-lab" in head
 
 
-def lab_source(ref: str, base: Path | None = None) -> Source:
+def lab_source(ref: str, base: Path | None = None, package_path: tuple[str, ...] = ()) -> Source:
     """A lab named by a bundled name (`ioc-lab`) or a path (relative to ``base``: the scene
     file that named it, else the current directory)."""
     if ref in bundled_labs() and not Path(ref).suffix:
@@ -80,7 +81,7 @@ def lab_source(ref: str, base: Path | None = None) -> Source:
         data = path.read_bytes()
     except OSError as exc:
         raise InputError([Problem(str(path), "", "", f"cannot read the lab file ({exc.strerror or exc})")], hint=HINT) from None
-    return source(str(path.resolve()), data, path=str(path.resolve()))
+    return source(str(path.resolve()), data, path=str(path.resolve()), package_path=package_path)
 
 
 @functools.cache

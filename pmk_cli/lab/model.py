@@ -61,6 +61,7 @@ class Lab:
     classes: list[LabClass] = field(default_factory=list)
     entries: list[Entry] = field(default_factory=list)
     observes: dict[str, list[str]] = field(default_factory=dict)  # feature of interest term -> observable property terms
+    depends: list[tuple[str, str]] = field(default_factory=list)  # (file, sha256): the URDFs and SRDFs it names
 
     def iri(self, ident: str) -> str:
         return t.iri(self.namespace + ident)

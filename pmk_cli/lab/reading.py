@@ -34,8 +34,9 @@ APPROACHES = {"side": "SideApproach", "top": "TopApproach"}
 class Reader(Equipment):
     """The lab as values; ``doc.problems`` says what is wrong."""
 
-    def __init__(self, doc: Document, vocab: Vocabulary) -> None:
-        self.doc, self.vocab = doc, vocab
+    def __init__(self, doc: Document, vocab: Vocabulary, package_path: tuple[str, ...] = ()) -> None:
+        self.doc, self.vocab, self.package_path = doc, vocab, package_path
+        self.depends: list[tuple[str, str]] = []  # (file, sha256) of the URDFs and SRDFs the lab names
         self.lab_classes: dict[str, LabClass] = {}
         self.defined: dict[str, str] = {}  # name -> what it is ("robot", "region"...), unique in the lab
         self.later: list[tuple[tuple, str, tuple[str, ...]]] = []  # (path, name, kinds it may be): resolved at the end
@@ -128,6 +129,7 @@ class Reader(Equipment):
                         read(path, ident, body)
         self._resolve()
         self._regions_on_their_surfaces()
+        self.lab.depends = list(dict.fromkeys(self.depends))  # type: ignore[union-attr]
         return self.lab
 
     def _regions_on_their_surfaces(self, eps: float = 0.01) -> None:
@@ -253,7 +255,7 @@ class Reader(Equipment):
             else:
                 label, given = text(doc, where, region), None
             if label:
-                cls.push.append(Part(self._part_id(where, ident, label, given), label))
+                cls.push.append(Part(self._part_id(where, ident, label, given, push=True), label))
         cls.placement = [self.refer((*path, "placement"), r, "region") for r in names(doc, (*path, "placement"), body["placement"])] \
             if "placement" in body else []
         self.lab_classes[ident] = cls
@@ -272,11 +274,13 @@ class Reader(Equipment):
                                "Arm, ParallelGripper, Camera2D, Task...)")
         return term
 
-    def _part_id(self, path: tuple, owner: str, label: str, given: object) -> str:
+    def _part_id(self, path: tuple, owner: str, label: str, given: object, push: bool = False) -> str:
         if given is not None:
             ident = name(self.doc, (*path, "id"), given)
         else:  # the class's name and the part's words: CupRimWall for "rim wall"
             ident = owner + "".join(w[:1].upper() + w[1:] for w in label.replace("-", " ").split() if w.isalnum())
+            if push and ident in self.defined:  # a push region called as a grasp part of the class: JarBodyPush
+                ident += "Push"
         if ident and self.define((*path, "id") if given is not None else path, ident, "part"):
             return ident
         return ident or owner

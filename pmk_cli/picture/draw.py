@@ -61,12 +61,23 @@ def render(picture: Picture, view: str, fmt: str, title: str) -> bytes:
 def _draw(ax, picture: Picture, view: str) -> None:
     """Every label is drawn with in_layout=False: they sit inside the axes, and the layout's
     measuring of each one's extent was 1 s of a 1,000-object picture's 3.6 s (cProfile)."""
+    from matplotlib.collections import PatchCollection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 
     P = lambda p: project(view, p)  # noqa: E731
     arm_colour = {arm: ARM_COLOURS[k % len(ARM_COLOURS)] for k, arm in enumerate(sorted({a for r in picture.reaches for a in r.arms}))}
     labels = _Labels(ax)
+    for k, (arm, reach_map) in enumerate(picture.maps):
+        colour = arm_colour.get(arm, ARM_COLOURS[(len(arm_colour) + k) % len(ARM_COLOURS)])
+        arm_colour.setdefault(arm, colour)
+        cells = [Polygon([P(c) for c in quad], closed=True) for quad in map_cells(reach_map, view, picture.working_height)]
+        if cells:
+            ax.add_collection(PatchCollection(cells, facecolor=colour, edgecolor="none", alpha=0.12, gid=f"{arm}.reach", zorder=1))
+            cut = f"cut at z = {picture.working_height:.2f} m" if view == "top" else "silhouette"
+            top = max(cells, key=lambda c: c.get_xy()[:, 1].max()).get_xy()
+            labels.add((float(top[:, 0].mean()), float(top[:, 1].max())), f"{arm} reach map ({cut})", f"{arm}.reach",
+                       color="#555555", va="top", ha="center")
     for r in picture.reaches:
         (u0, v0), (u1, v1) = P(r.lo), P(r.hi)
         colour = arm_colour[r.arms[0]] if len(r.arms) == 1 else "#8c8c8c"
@@ -195,6 +206,33 @@ class _Labels:
         self.texts[key] = self.ax.text(*at, text, in_layout=False, fontsize=6, zorder=7, gid=f"{gid}.label", **style)
 
 
+def map_cells(reach_map, view: str, height: float) -> list[tuple]:
+    """A reach map as world rectangles (four corners each) for a view: the voxels cut at
+    ``height`` seen from above; seen from the side or the front, every voxel along the line
+    of sight (its silhouette). Runs of voxels are merged, so a map is tens of shapes, not
+    thousands of squares."""
+    import numpy as np
+
+    grid, r, (ox, oy, oz) = reach_map.grid(), reach_map.resolution, reach_map.origin
+    if view == "top":
+        k = int(np.floor((height - oz) / r))
+        plane = grid[:, :, k] if 0 <= k < grid.shape[2] else np.zeros(grid.shape[:2], bool)
+        corner = lambda a, b: (ox + a * r, oy + b * r, height)  # noqa: E731
+    elif view == "side":
+        plane = grid.any(axis=1)
+        corner = lambda a, b: (ox + a * r, oy, oz + b * r)  # noqa: E731
+    else:
+        plane = grid.any(axis=0)
+        corner = lambda a, b: (ox, oy + a * r, oz + b * r)  # noqa: E731
+    out = []
+    for a in range(plane.shape[0]):
+        row = np.concatenate([[False], plane[a], [False]]).astype(np.int8)
+        edges = np.flatnonzero(np.diff(row))
+        for b0, b1 in zip(edges[::2], edges[1::2]):
+            out.append((corner(a, b0), corner(a + 1, b0), corner(a + 1, b1), corner(a, b1)))
+    return out
+
+
 def _frame(ax, picture: Picture, view: str) -> None:
     """Axes in metres, equal scales, limits around the furniture, regions, areas, objects
     and bases (a sensor's range circle may leave the frame)."""
@@ -202,6 +240,7 @@ def _frame(ax, picture: Picture, view: str) -> None:
     points += [project(view, p) for r in picture.reaches for p in (r.lo, r.hi)]
     points += [project(view, (x, y, p.z)) for p in picture.places for x in p.x for y in p.y]
     points += [project(view, e.position) for e in picture.eyes] + [project(view, b) for _, b in picture.bases]
+    points += [project(view, c) for _a, m in picture.maps for quad in map_cells(m, view, picture.working_height) for c in quad]
     if points:
         us, vs = [p[0] for p in points], [p[1] for p in points]
         pad = 0.05

@@ -84,6 +84,8 @@ class Picture:
     reaches: list[Reach] = field(default_factory=list)
     eyes: list[Eye] = field(default_factory=list)
     bases: list[tuple[str, Vec3]] = field(default_factory=list)  # each robot's base (its pose, else the world origin)
+    maps: list[tuple[str, object]] = field(default_factory=list)  # (arm, its ReachMap): drawn cut at working_height / as a silhouette
+    working_height: float = 0.0  # where the top view cuts the reach maps: the placement regions' surfaces
     arrows: list[Arrow] = field(default_factory=list)
     marks: list[tuple[str, Vec3, str]] = field(default_factory=list)  # (id, where, label): a plan's picks
     plan: dict[str, object] | None = None  # `pmk plan`'s answer, when one was asked for
@@ -96,9 +98,9 @@ class Picture:
         return None if self.plan is None else self.planned
 
     def ids(self) -> list[str]:
-        """Every drawn individual's name."""
+        """Every drawn individual's name (an arm's reach map is `ARM.reach`)."""
         return sorted({*(s.id for s in self.solids), *(p.id for p in self.places), *(r.id for r in self.reaches),
-                       *(e.id for e in self.eyes), *(b for b, _ in self.bases)})
+                       *(e.id for e in self.eyes), *(b for b, _ in self.bases), *(f"{a}.reach" for a, _ in self.maps)})
 
 
 def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None = None, robot: str | None = None) -> Picture:
@@ -112,6 +114,9 @@ def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None =
         picture.places = [Place(r.id, r.surface, (r.min_x, r.max_x), (r.min_y, r.max_y), r.z if r.z is not None else 0.0,
                                 tuple(occupied.get(r.id, []))) for r in world.regions()]
         picture.reaches = _reaches(world, robot)
+        picture.maps = [(arm.id, arm.reach_map) for r in world.robots(robot) for arm in r.arms if arm.reach_map is not None]
+        heights = sorted(p.z for p in picture.places)
+        picture.working_height = heights[len(heights) // 2] if heights else 0.0
         picture.eyes = _eyes(world)
         picture.bases = [(r.id, _base(world, r.term)) for r in world.robots(robot)]
         if obj:

@@ -2,8 +2,10 @@
 robot-reachability-placement(Arm, ?PlacementTargetRgn).
 
 An arm reaches an object when the object's box centre lies in one of the arm's reachability
-areas (pmk:reaches), edges included (ioc-lab.md); it reaches a placement region when the
-region's centre, at the height of its surface's top, does.
+areas (pmk:reaches), edges included (ioc-lab.md), or in its reach map (pmk:reachMap: the
+voxels its kinematics reach, pmk_cli.kinematics.reachmap); it reaches a placement region when
+the region's centre, at the height of its surface's top, does. Both are decided by
+:meth:`Arm.reaches`, the one place.
 """
 
 from __future__ import annotations
@@ -27,6 +29,10 @@ def arm_reaches_object(world: World, arm: Arm, term: str) -> str | None:
         return f"{name} has no pose in the knowledge base: assert it in a scene"
     if arm.reaches(centre):
         return None
+    if arm.reach_map is not None and not arm.areas:
+        m = arm.reach_map
+        return (f"{arm.id} does not reach {name}: its centre {point(centre)} is outside its reach map ({m.source}, "
+                f"{m.resolution * 100:g} cm voxels), {m.distance(centre):.2f} m from the arm's base")
     inside = sorted({a.id for r in world.robots(None) for other in r.arms for a in other.areas if a.contains(centre)})
     where = f"in area {', '.join(inside)}" if inside else "in no reachability area"
     return (f"{arm.id} does not reach {name}: its centre {point(centre)} is {where}; "
@@ -39,7 +45,8 @@ def arm_reaches_region(arm: Arm, region: Region) -> str | None:
         return f"{region.id}'s surface {region.surface or '?'} has no pose and size: its height is unknown"
     if arm.reaches(centre):
         return None
-    return f"{arm.id} does not reach {region.id} (centre {point(centre)})"
+    beyond = f", outside its reach map, {arm.reach_map.distance(centre):.2f} m from its base" if arm.reach_map else ""
+    return f"{arm.id} does not reach {region.id} (centre {point(centre)}{beyond})"
 
 
 def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:

@@ -40,11 +40,14 @@ class Source:
     triples: tuple[Triple, ...] | None = None  # given: no RDF parser needed
     prefixes: dict[str, str] | None = None  # given: not read off the text
     path: str | None = None  # the file it was read from (None: bundled), whose content is watched
+    depends: tuple[tuple[str, str], ...] = ()  # (file, sha256) of what a lab names (URDFs): watched too
 
     @property
     def sha256(self) -> str:
-        """What the closure is kept by: the file's content (and, for a lab, the compiler's version)."""
-        return hashlib.sha256((LAB_FORMAT + b"\n" if self.kind == "lab" else b"") + self.data).hexdigest()
+        """What the closure is kept by: the file's content (and, for a lab, the compiler's
+        version and the robot descriptions it names)."""
+        extra = (LAB_FORMAT + b"\n" + "".join(f"{sha}\n" for _f, sha in self.depends).encode()) if self.kind == "lab" else b""
+        return hashlib.sha256(extra + self.data).hexdigest()
 
     @property
     def file_sha256(self) -> str:

@@ -68,7 +68,14 @@ def changed_sources(store: Backend) -> list[str]:
                 data = f.read()
         except OSError:
             continue
-        if hashlib.sha256(data).hexdigest() != want:
+        changed = hashlib.sha256(data).hexdigest() != want
+        for file, sha in entry.get("depends") or []:  # a lab's robot descriptions
+            try:
+                with open(file, "rb") as f:
+                    changed = changed or hashlib.sha256(f.read()).hexdigest() != sha
+            except OSError:
+                continue
+        if changed:
             out.append(name)
     return out
 

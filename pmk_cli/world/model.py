@@ -11,16 +11,20 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.situation.geometry import Vec3, aabb
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import Reader
 
+if TYPE_CHECKING:
+    from pmk_cli.kinematics.reachmap import ReachMap
+
 ROBOT, ARM = t.pmk("Robot"), t.pmk("Arm")
 PLACEMENT_REGION = t.pmk("PlacementRegion")
 WSUBJECT = t.pmk("WSubject")
+REACH_MAP = "reach map"  # what Arm.reaches names its kinematic reach by
 GRAVITY = 9.81  # m/s^2, for the force that slides an object: friction x mass x g
 T = TypeVar("T")
 
@@ -53,10 +57,15 @@ class Arm:
     payload: float | None
     gripper: Gripper | None
     areas: tuple[Area, ...]
+    reach_map: ReachMap | None = None  # its reach from its kinematics (a URDF), where the lab gives one
 
     def reaches(self, p: Vec3) -> list[str]:
-        """The ids of this arm's areas that contain point p."""
-        return [a.id for a in self.areas if a.contains(p)]
+        """What of this arm's reach contains point p: the ids of its areas, and "reach map" when
+        its kinematic reach map does. The one reach decision every answer uses."""
+        found = [a.id for a in self.areas if a.contains(p)]
+        if self.reach_map is not None and self.reach_map.contains(p):
+            found.append(REACH_MAP)
+        return found
 
 
 @dataclass(frozen=True)
@@ -154,9 +163,13 @@ class World:
     def _arm(self, term: str, robot: str) -> Arm:
         v = self.view
         gripper = v.value(term, t.pmk("hasGripper"))
+        mapped = v.value(term, t.pmk("reachMap"))
+        if mapped:  # imported only for an arm that has one: reads of box-area labs stay as fast
+            from pmk_cli.kinematics.reachmap import ReachMap
         return Arm(t.local_name(term), term, t.local_name(robot), v.number(term, t.pmk("payload")),
                    self._gripper(gripper) if gripper else None,
-                   tuple(a for a in (self._area(x) for x in v.values(term, t.pmk("reaches"))) if a))
+                   tuple(a for a in (self._area(x) for x in v.values(term, t.pmk("reaches"))) if a),
+                   ReachMap.from_json(str(t.value(mapped))) if mapped else None)
 
     def _gripper(self, term: str) -> Gripper:
         v = self.view
