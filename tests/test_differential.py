@@ -162,3 +162,14 @@ def test_inconsistencies_are_found_as_owlrl_finds_them():
         assert found.errors and their_errors, name
         assert all(e.message.split(":")[0] in {"cax-dw", "cls-com", "prp-irp", "prp-asyp", "prp-pdw", "prp-npa",
                                                "cls-maxc1", "eq-diff1"} for e in found.errors), name
+
+
+def test_a_literal_takes_part_as_a_node():
+    """Found by the random test above (2026-12-18): a data property's range types its literal
+    ("1" a C0), whose hasValue and a self-inverse property reach the ontology individual i0;
+    owlrl chains through the literal (generalised RDF) and so must pmk, dropping the literal's
+    own facts at the end."""
+    ontology = (HEAD + "ex:C0 owl:equivalentClass [ owl:onProperty ex:p0 ; owl:someValuesFrom ex:C0 ] .\n"
+                "ex:d1 rdfs:range ex:C0 .\nex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:hasValue ex:i0 ] .\n"
+                "ex:p0 owl:inverseOf ex:p0 .\n")
+    assert engine_differences(ontology, [("kb:a0", "ex:d1", '"1"^^xsd:integer')]) == {}

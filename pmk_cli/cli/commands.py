@@ -16,7 +16,7 @@ HELP = ("pmk: perception and manipulation knowledge for robot manipulation plann
 EPILOG = ("Exit codes: 0 success; 1 a yes/no answer that is no (infeasible --action, ASK false, no plan, an inconsistent "
           "ontology, a damaged KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
           "130 interrupted.\n\n"
-          "Environment: PMK_KB (the knowledge base, as --kb), PMK_LAB (the lab of a new KB: ioc-lab, or a file), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
+          "Environment: PMK_KB (the knowledge base, as --kb), PMK_LAB (the lab of a new KB: ioc-lab, or a file), PMK_PACKAGE_PATH (package:// for URDFs), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
           "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE (a server KB: docs/shared-kb.md), "
           "XDG_CACHE_HOME (the closure cache's parent), NO_COLOR.")
 SETTINGS = {"help_option_names": ["-h", "--help"]}

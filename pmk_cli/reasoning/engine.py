@@ -78,7 +78,8 @@ def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Cont
     # owlrl's post-processing: a blank-node predicate ([ owl:inverseOf sumo:part ] in the IEEE
     # ontology) is generalised RDF, kept while chaining and dropped from the answer; with the
     # IEEE union these were 45% of a scene's inferred rows. So are reflexive sameAs (eq-ref).
-    for triple in [tr for tr in result.triples if t.is_bnode(tr[1]) or (tr[1] == SAME and tr[0] == tr[2])]:
+    # So are facts about a literal ("1" rdf:type ex:C), which took part as a node, as in owlrl.
+    for triple in [tr for tr in result.triples if t.is_bnode(tr[1]) or (tr[1] == SAME and tr[0] == tr[2]) or t.is_literal(tr[0])]:
         del result.triples[triple]
     return result
 

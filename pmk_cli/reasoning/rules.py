@@ -166,16 +166,17 @@ def property_rules(tb: TBox, f: Facts, s: str, p: str, o: str, add: Add, flag: F
     obj = not t.is_literal(o)
     for c in tb.domain.get(p, ()):  # prp-dom
         add((s, TYPE, c))
-    if obj:
-        for c in tb.range.get(p, ()):  # prp-rng
-            add((o, TYPE, c))
+    # a literal takes part as a node (generalised RDF, as in owlrl: "1" rdf:type ex:C can go on
+    # to ex:C's restrictions); entail drops the facts about it at the end
+    for c in tb.range.get(p, ()):  # prp-rng
+        add((o, TYPE, c))
     for q in tb.superprops.get(p, ()):  # prp-spo1, prp-eqp1/2
         add((s, q, o))
+    for q in tb.inverses.get(p, ()):  # prp-inv1/2
+        add((o, q, s))
+    if p in tb.symmetric_set:  # prp-symp
+        add((o, p, s))
     if obj:
-        for q in tb.inverses.get(p, ()):  # prp-inv1/2
-            add((o, q, s))
-        if p in tb.symmetric_set:  # prp-symp
-            add((o, p, s))
         if p in tb.transitive_set:  # prp-trp, both premises
             for z in list(f.objects(o, p)):
                 add((s, p, z))
