@@ -173,3 +173,13 @@ def test_a_literal_takes_part_as_a_node():
                 "ex:d1 rdfs:range ex:C0 .\nex:C0 rdfs:subClassOf [ owl:onProperty ex:p0 ; owl:hasValue ex:i0 ] .\n"
                 "ex:p0 owl:inverseOf ex:p0 .\n")
     assert engine_differences(ontology, [("kb:a0", "ex:d1", '"1"^^xsd:integer')]) == {}
+
+
+def test_two_individuals_meeting_at_a_literal_take_the_complete_path():
+    """Found with 400 examples (2026-12-18), once literals took part as nodes: a0's two values
+    of a functional property are the same literal, so a1's value is a0's other too; the fast
+    path must see that the facts met at a literal and leave it to the complete path."""
+    ontology = HEAD + "ex:d0 a owl:FunctionalProperty .\n"
+    facts = [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:d0", '"1"^^xsd:integer'), ("kb:a0", "ex:d0", '"2.5"^^xsd:double'),
+             ("kb:a1", "ex:d0", '"1"^^xsd:integer')]
+    assert engine_differences(ontology, facts) == {}

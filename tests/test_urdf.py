@@ -26,7 +26,9 @@ ARMS = [("panda_arm", "panda_description/urdf/panda.urdf", "panda_link0", "panda
 
 
 def _lab(tmp_path: Path, arm: str, urdf: str, base: str, tip: str, extra: str = "") -> Path:
-    """A lab of one URDF arm: 9 lines beyond the URDF, the robot at the world's origin."""
+    """A lab of one URDF arm: 10 lines beyond the URDF, the robot at the world's origin (10 cm
+    voxels: the published reach is tested well inside and well outside; the 5 cm maps'
+    accuracy is bench/reach_map.py's)."""
     lab = tmp_path / f"{arm}.yaml"
     lab.write_text(f"""pmk-lab: 1
 lab: {arm}-cell
@@ -38,6 +40,7 @@ robots:
         base_link: {base}
         tip_link: {tip}
         payload: 3.0
+        resolution: 0.1
 {extra}""")
     return lab
 
@@ -84,11 +87,13 @@ robots:
         base_link: left_arm_mount
         tip_link: left_gripper
         payload: 2.2
+        resolution: 0.1
       right:
         urdf: package://example-robot-data/robots/baxter_description/urdf/baxter.urdf
         base_link: right_arm_mount
         tip_link: right_gripper
         payload: 2.2
+        resolution: 0.1
 """)
     run = Run(tmp_path / "b.kb")
     points = {"left_side": (0.3, 1.2, 1.0), "right_side": (0.3, -1.2, 1.0), "front": (0.6, 0.0, 1.0)}  # 0.22 m either side of the centre: the mounts
@@ -169,7 +174,7 @@ def test_a_reach_map_is_built_once_per_urdf_and_chain(tmp_path, monkeypatch):
     data = (ROBOTS / urdf).read_bytes()
     import numpy as np
 
-    assert reachmap.cache_dir() / f"{reachmap.key(data, base, tip, np.eye(4), reachmap.RESOLUTION)}.json" in kept
+    assert reachmap.cache_dir() / f"{reachmap.key(data, base, tip, np.eye(4), 0.1)}.json" in kept
     maps = {json.loads(Run(tmp_path / f"{k}.kb")("query", "sparql", "SELECT ?m WHERE { ?a pmk:reachMap ?m }", "--json").stdout)[0]["m"]
             for k in (1, 2)}
     assert len(maps) == 1  # the same map in both

@@ -29,7 +29,7 @@ from pmk_cli.kinematics.urdf import Description, fixed_transform, forward, limit
 
 RESOLUTION = 0.05  # metres: a voxel's edge
 VERSION = 2  # of the building procedure: kept maps of another version are rebuilt (2: half-size cells on the frontier)
-FIRST, ROUNDS, PER_ROUND = 200_000, 6, 100_000  # uniform samples, frontier rounds, samples per round
+FIRST, ROUNDS, PER_ROUND = 200_000, 6, 100_000  # uniform samples, frontier rounds, samples per round (at 5 cm)
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,10 @@ def build(description: Description, base: str, tip: str, pose, resolution: float
     start = world_start(description, base, pose)
     lo, hi = limits(chain)
     rng = np.random.default_rng(seed)
-    q = rng.uniform(lo, hi, size=(FIRST, len(lo)))
+    # samples per voxel face: a coarser map needs as many per voxel, so fewer in all
+    scale = min(1.0, (RESOLUTION / resolution) ** 2)
+    first, per_round = int(FIRST * scale), int(PER_ROUND * scale)
+    q = rng.uniform(lo, hi, size=(first, len(lo)))
     points = forward(chain, q, start)
     origin = np.floor((points.min(0) - 0.6) / resolution) * resolution  # room for what the frontier rounds find
     extent = np.ceil((points.max(0) + 0.6 - origin) / resolution).astype(int)
@@ -124,7 +127,7 @@ def build(description: Description, base: str, tip: str, pose, resolution: float
         seeds = q[at_frontier]
         if len(seeds) == 0:
             break
-        picked = seeds[rng.integers(0, len(seeds), PER_ROUND)]
+        picked = seeds[rng.integers(0, len(seeds), per_round)]
         fresh = np.clip(picked + rng.normal(0.0, 0.04, picked.shape) * span, lo, hi)
         before = int(grid.sum())
         new_points = forward(chain, fresh, start)

@@ -27,6 +27,7 @@ TYPE = t.TYPE
 class Entailment:
     triples: dict[Triple, str] = field(default_factory=dict)  # inferred triple -> src
     errors: list[Inconsistency] = field(default_factory=list)
+    generalised: list[Triple] = field(default_factory=list)  # facts about a literal: used while chaining, not kept
 
 
 def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Context | None = None) -> Entailment:
@@ -78,8 +79,11 @@ def entail(tbox: TBox, delta: Iterable[tuple[str, str, str, str]], context: Cont
     # owlrl's post-processing: a blank-node predicate ([ owl:inverseOf sumo:part ] in the IEEE
     # ontology) is generalised RDF, kept while chaining and dropped from the answer; with the
     # IEEE union these were 45% of a scene's inferred rows. So are reflexive sameAs (eq-ref).
-    # So are facts about a literal ("1" rdf:type ex:C), which took part as a node, as in owlrl.
+    # So are facts about a literal ("1" rdf:type ex:C), which took part as a node, as in owlrl;
+    # they are kept aside, for the fast path to see that two individuals met at a literal.
     for triple in [tr for tr in result.triples if t.is_bnode(tr[1]) or (tr[1] == SAME and tr[0] == tr[2]) or t.is_literal(tr[0])]:
+        if t.is_literal(triple[0]) and not (triple[1] == SAME and triple[0] == triple[2]):
+            result.generalised.append(triple)
         del result.triples[triple]
     return result
 

@@ -53,6 +53,8 @@ def entail_individuals(tbox: TBox, individuals: dict[str, list[Triple]], context
     for members in shapes.values():
         rep, rep_roles = members[0]
         found = entail(tbox, [(s, p, o, rep) for s, p, o in individuals[rep]], ctx)
+        if found.generalised:  # its facts reached a literal as a node (a functional property's values made the same...)
+            return None
         if not all(_local(tbox, tr, rep_roles, owned) for tr in [*individuals[rep], *found.triples]):
             return None
         if implied is not None:
