@@ -115,7 +115,7 @@ def test_exported_pddl_read_by_unified_planning(run, scene_file):
     domain = run("pddl", "domain").stdout
     problem = run("pddl", "problem", "--task", "serve", "--object", "cup01", "--to", "PR5").stdout
     parsed = PDDLReader().parse_problem_string(domain, problem)
-    assert {a.name for a in parsed.actions} == {"pick", "place", "push"}
+    assert {a.name for a in parsed.actions} == {"pick", "place", "push", "pick-off", "place-on", "put-in"}
     assert planners.fast_downward(domain, problem) is not None
 
 

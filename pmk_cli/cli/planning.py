@@ -133,19 +133,32 @@ class Planner(str, Enum):
 @app.command()
 @command
 def plan(
-    task: Annotated[str, typer.Argument(metavar="TASK", help="A task individual or its class (`pmk list tasks`), e.g. the case study's serveWine or serve.", autocompletion=names("task"))],
-    obj: ObjArg,
-    to: Annotated[str, typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))],
+    task: Annotated[Optional[str], typer.Argument(metavar="[TASK]", help="A task individual or its class (`pmk list tasks`), e.g. the case study's serveWine or serve.", autocompletion=names("task"))] = None,
+    obj: Annotated[Optional[str], typer.Argument(metavar="[OBJ]", help="The object to move.", autocompletion=names("object"))] = None,
+    to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))] = None,
+    goal: Annotated[Optional[str], typer.Option("--goal", metavar="FILE", help="Plan to a goal: a goal file or a target scene (docs/goals.md); '-' reads standard input.")] = None,
+    tolerance: Annotated[Optional[float], typer.Option(help="A target scene's tolerance on each box centre, m [default: 0.03].")] = None,
     robot: RobotOpt = None,
     planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\").")] = Planner.pyperplan,
     kb: KbOpt = None,
 ):
-    """Plan a task from the current situation with a real planner (exit 1: no plan, and why).
+    """Plan from the current situation with a real planner (exit 1: no plan, and why): a task
+    (TASK OBJ --to REGION), or a goal (--goal FILE: relations, regions, positions, or a target scene).
 
-    Each step says which arm, from where to where, and how (grasp part, push).
+    Each step says which arm, from where to where, and how (grasp part, push; a goal's places: the position).
 
-    Example: pmk plan serve wineglass01 --to PR5
+    Example: pmk plan serve wineglass01 --to PR5; pmk plan --goal tidy.yaml
     """
+    from pmk_cli.errors import UsageError
+
+    if goal is not None:
+        if task or obj or to:
+            raise UsageError("--goal FILE plans to the goal alone: leave out TASK, OBJ and --to")
+        from pmk_cli.planning.plan import plan_goal
+
+        return plan_goal(kb, goal, robot, planner.value, tolerance)
+    if not task or not obj or not to:
+        raise UsageError("give TASK OBJ --to REGION, or --goal FILE", hint="pmk plan serve wineglass01 --to PR5; pmk plan --goal goal.yaml")
     from pmk_cli.planning.plan import plan as run
 
     return run(kb, task, obj, to, robot, planner.value)

@@ -26,14 +26,16 @@ from pmk_cli.world.model import Robot, World
 from pmk_cli.world.objects import occupants, target
 
 DOMAIN = "pmk-manipulation"
-VAR_TYPES = {"arm": "arm", "object": "movable", "from": "location", "to": "location", "sensor": "sensor"}
+VAR_TYPES = {"arm": "arm", "object": "movable", "from": "location", "to": "location", "sensor": "sensor",
+             "base": "movable", "under": "location"}  # base: what an object is on or in; under: where the base stands
 # The ontology's conditions say ?object; PDDL's root type is `object`, and strict parsers refuse
 # a variable of that name, so the PDDL text calls it ?obj.
 PDDL_VAR = {"object": "obj"}
 TYPES = "arm sensor location movable - object"
 START = "start-"  # the location where a movable object stands now, when no placement region holds it
 SUBTASK, TASK, MOVABLE = t.pmk("SubTask"), t.pmk("Task"), t.pmk("MovableObject")
-INSIDE, ON = t.pmk("inside"), t.pmk("on")
+INSIDE, ON, BELOW, CONTAINS = t.pmk("inside"), t.pmk("on"), t.pmk("below"), t.pmk("contains")
+CONTAINER = t.pmk("Container")
 TARGET_CLASS = t.pmk("targetClass")
 _LITERAL = re.compile(r"^\(\s*(not\s*\(\s*)?([A-Za-z][\w-]*)((?:\s+\?[A-Za-z][\w-]*)*)\s*\)?\s*\)$")
 
@@ -191,6 +193,33 @@ def _applicable(world: World, task: str, obj_term: str) -> None:
                            "no task individual is for it; plan with its task class (e.g. `pmk plan serve ...`)"))
 
 
+def relevant_movables(world: World, goal_term: str, occupied_by: dict[str, list[str]]) -> list[str]:
+    """The movable objects a plan to move ``goal_term`` may touch: it, and whatever occupies a
+    placement region it or they may go to, again and again. The rest of the knowledge base (a
+    thousand cups on other tables) neither blocks nor helps, and stays out of the problem."""
+    view = world.view
+    by_name = {t.local_name(m): m for _, m in world.store.subjects(t.TYPE, MOVABLE)}
+    todo, seen = [goal_term], {goal_term}
+    while todo:
+        term = todo.pop()
+        for region in view.values(term, t.pmk("hasPlacementRegion")):
+            for other in occupied_by.get(t.local_name(region), []):
+                found = by_name.get(other)
+                if found and found not in seen:
+                    seen.add(found)
+                    todo.append(found)
+    return sorted(seen)
+
+
+def covered(world: World, term: str) -> bool:
+    """Whether a movable object is on it, or inside it when it is a container (then it is not
+    clear: what is on top moves first). Read from its own run of the stored situation."""
+    relations = {BELOW} | ({CONTAINS} if CONTAINER in world.view.types(term) else set())
+    above = {o for _s, _p, o in stored_facts(world.store, relations, subject=term)}
+    return any(MOVABLE in world.view.types(x) and any(o == term for _s, _p, o in stored_facts(world.store, {ON, INSIDE}, subject=x))
+               for x in above)
+
+
 def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None) -> Problem:
     task_node = task_term(world, task)
     task_id = t.local_name(task_node)
@@ -202,7 +231,7 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
     if goal_region not in {g.id for g in regions}:
         raise UsageError(f"'{to}' is not a placement region", hint=f"regions: {', '.join(g.id for g in regions)}")
     occupied_by = occupants(world)
-    movable_terms = sorted({s for _, s in world.store.subjects(t.TYPE, MOVABLE)})
+    movable_terms = relevant_movables(world, goal_term, occupied_by)
     init: list[tuple[str, ...]] = []
     movables, places, unplaced = [], {}, []
     for m in movable_terms:
@@ -216,8 +245,11 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
         loc, shown = where
         movables.append(m)
         init.append(("at", t.local_name(m), loc))
+        if not covered(world, m):
+            init.append(("clear", t.local_name(m)))
         if loc.startswith(START):
             places[loc] = shown
+            init.append(("surface", loc))
     for arm in r.arms:
         init.append(("hand-empty", arm.id))
         for g in regions:
@@ -232,6 +264,7 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
             if can_push(thing, arm).feasible:
                 init.append(("pushable", thing.id, arm.id))
     for g in regions:
+        init.append(("surface", g.id))  # every location of this problem lies on a surface (place, not place-on)
         if not occupied_by.get(g.id):
             init.append(("free", g.id))
         for h in regions:

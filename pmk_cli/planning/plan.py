@@ -18,8 +18,10 @@ from pmk_cli.planning.pddl import (
     operators,
     simulate,
 )
-from pmk_cli.planning.planners import PLANNERS
-from pmk_cli.results import Result, Table
+from pmk_cli.planning.planners import PLANNERS, pyperplan
+
+OPTIMAL_UP_TO = 3  # objects in a goal problem that pyperplan plans optimally (A*); more: greedy with h_FF
+from pmk_cli.results import Result, Table, Vector
 from pmk_cli.storage.reader import KB, opened
 from pmk_cli.world.model import Robot, World, metres
 from pmk_cli.world.objects import target
@@ -186,3 +188,50 @@ def _detail(step: dict[str, object]) -> str | None:
     if step.get("surface"):
         return f"on {step['surface']}"
     return None
+
+
+def plan_goal(path: KB, source: str, robot: str | None = None, planner: str = "pyperplan", tolerance: float | None = None) -> Result:
+    """`pmk plan --goal FILE`: a goal file or a target scene (docs/goals.md), planned from the
+    current situation; the plan replayed on the boxes before it is printed."""
+    from pmk_cli.perception.scene import read_bytes
+    from pmk_cli.planning.goalplan import build, reason_none
+    from pmk_cli.planning.goals import DEFAULT_TOLERANCE, read_goal
+    from pmk_cli.planning.replay import replay
+
+    if planner not in PLANNERS:
+        raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
+    goal = read_goal("<stdin>" if source == "-" else source, read_bytes(source), tolerance or DEFAULT_TOLERANCE)
+    with opened(path) as reader:
+        world = World.of(reader)
+        ops = operators(world)
+        gp = build(world, goal, robot)
+        data: dict[str, object] = {"task": "goal", "goal": [i.text() for i in goal.items], "robot": gp.problem.robot}
+        if gp.reasons:
+            data.update({"planner": planner, "plan": [], "reasons": gp.reasons})
+            return Result(data, [Table(["no plan: why"], [[r] for r in gp.reasons], title="goal")], answer=False)
+        start = time.perf_counter()
+        small = len(gp.problem.objects["movable"]) <= OPTIMAL_UP_TO
+        if planner == "pyperplan":
+            raw = pyperplan(domain_text(ops), gp.problem.text(), optimal=small) if gp.problem.goal else []
+        else:
+            raw = PLANNERS[planner](domain_text(ops), gp.problem.text()) if gp.problem.goal else []
+        seconds = time.perf_counter() - start
+        name = "fast-downward" if planner == "fd" else planner
+        data.update({"planner": name, "seconds": round(seconds, 4)})
+        if raw is None:
+            data.update({"plan": [], "reasons": reason_none(world, gp)})
+            return Result(data, [Table(["no plan: why"], [[r] for r in data["reasons"]], title="goal")], answer=False)  # type: ignore[union-attr]
+        ids = [tuple([s[0], *(gp.problem.names.get(a, a) for a in s[1:])]) for s in raw]
+        wrong = simulate(ops, gp.problem.init, gp.problem.goal, ids)
+        steps, unsound = replay(world, gp, raw)
+        if wrong or unsound:
+            raise InternalError(f"the {name} plan for the goal does not replay: {wrong or unsound[0]}")
+    data["plan"] = [{"action": s.action, "arm": s.arm, "object": s.object, "from": s.frm, "to": s.to,
+                     **({"position": [round(v, 6) for v in s.position]} if s.position else {}),
+                     "pddl": f"({' '.join(r)})"} for s, r in zip(steps, raw)]
+    title = f"goal: {len(goal.items)} item{'s' if len(goal.items) != 1 else ''} ({name}, {metres(seconds)} s)"
+    if not raw:
+        data["note"] = "the goal already holds; nothing to do"
+        return Result(data, [Table(["plan"], [[data["note"]]], title=title)], answer=True)
+    rows = [[k, s.action, s.arm, s.object, s.frm, s.to, Vector(s.position) if s.position else None] for k, s in enumerate(steps, 1)]
+    return Result(data, [Table(["#", "action", "arm", "object", "from", "to", "position"], rows, title=title)], answer=True)

@@ -18,18 +18,21 @@ from pmk_cli.errors import UsageError, install_hint
 Plan = list[tuple[str, ...]]
 
 
-def pyperplan(domain: str, problem: str) -> Plan | None:
+def pyperplan(domain: str, problem: str, optimal: bool = True) -> Plan | None:
+    """``optimal``: A* with h_max (shortest plans; the tasks of a few objects); else greedy
+    best-first search with h_FF (goals of many objects: A* grows exponentially with them, and
+    h_FF's plans were as short on the tests' goals)."""
     from pyperplan import grounding
-    from pyperplan.heuristics.relaxation import hMaxHeuristic
+    from pyperplan.heuristics.relaxation import hFFHeuristic, hMaxHeuristic
     from pyperplan.pddl.parser import Parser
-    from pyperplan.search import astar_search
+    from pyperplan.search import astar_search, greedy_best_first_search
 
     parser = Parser(None)
     parser.domInput = domain
     parsed_domain = parser.parse_domain(read_from_file=False)
     parser.probInput = problem
     task = grounding.ground(parser.parse_problem(parsed_domain, read_from_file=False))
-    solution = astar_search(task, hMaxHeuristic(task))
+    solution = astar_search(task, hMaxHeuristic(task)) if optimal else greedy_best_first_search(task, hFFHeuristic(task))
     if solution is None:
         return None
     return [tuple(op.name.strip("()").split()) for op in solution]

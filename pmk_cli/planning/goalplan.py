@@ -1,0 +1,451 @@
+"""`pmk plan --goal FILE`: from the knowledge base's situation to a goal (docs/goals.md).
+
+The goal becomes a PDDL problem of the ontology's own domain (pick, place, push, place-on,
+pick-off, put-in): every object the goal or the way to it involves, at a location (a placement
+region, where it stands now, its goal slot, a free spot pmk chose on a reachable surface);
+locations whose boxes would overlap are one location, so two objects never share a space; what
+stands on an object moves first (clear), an object goes on another only where that one
+stands. Everything else in the knowledge base stays out of the problem, as an obstacle for
+the free spots. The planner's plan is replayed twice: against the domain (:func:`pddl.simulate`)
+and on the boxes, each step checked by the functions the commands use (reach, grasp,
+payload, push force) and for freedom and support, and the final situation recomputed from the
+placed boxes must satisfy every goal item.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from pmk_cli.errors import NotFoundError, UsageError
+from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.goals import Goal, Item
+from pmk_cli.planning.pddl import MOVABLE, Problem, operators
+from pmk_cli.planning.places import EPS, Extent, free_spots, half_size, pack_inside, resting_support
+from pmk_cli.situation.geometry import Vec3
+from pmk_cli.situation.layout import boxes, frame_pose
+from pmk_cli.situation.relations import Box, relations
+from pmk_cli.storage import terms as t
+from pmk_cli.world.model import Robot, World
+from pmk_cli.world.objects import occupants, target
+
+CONTAINER, FURNITURE = t.pmk("Container"), t.pmk("Furniture")
+SPOTS = 2  # free spots per object that may have to make way
+
+
+@dataclass
+class Location:
+    id: str
+    kind: str  # region, start, goal, spot, stacked, inside
+    poses: dict[str, Vec3] = field(default_factory=dict)  # object -> its box centre there
+    region: str | None = None
+    base: tuple[str, str] | None = None  # (base object, the location it stands at) for stacked / inside
+    surface: str | None = None  # what it rests on (for messages, replay)
+
+
+@dataclass
+class GoalProblem:
+    problem: Problem
+    locations: dict[str, Location]
+    boxes: dict[str, Box]
+    goal: Goal
+    reasons: list[str] = field(default_factory=list)  # why no plan can exist, found before planning
+
+
+def _names(world: World, goal: Goal) -> None:
+    """Every name the goal uses is known, and each is what the item needs; exit 2 otherwise."""
+    for item in goal.items:
+        world.object_term(item.object)
+        if item.kind == "region":
+            term = world.resolve(item.target, "region")  # type: ignore[arg-type]
+            if world.region(term) is None:
+                raise UsageError(f"{item.where}: '{item.target}' is not a placement region", hint="`pmk list regions` lists them")
+        elif item.kind in ("on", "inside"):
+            world.resolve(item.target, "object")  # type: ignore[arg-type]
+    for ident in goal.keep:
+        world.object_term(ident)
+
+
+def scene_items(world: World, goal: Goal, furniture: dict[str, Box]) -> list[Item]:
+    """A target scene's goal: each object's box centre (in the world frame), and the scene's
+    on and inside relations among its objects and the furniture (docs/goals.md)."""
+    sc = goal.scene
+    assert sc is not None
+    pose = frame_pose(world.view, sc.frame)
+    if pose is False:
+        raise UsageError(f"unknown frame '{sc.frame}' in the target scene", hint="use 'world' or a sensor's id")
+    from pmk_cli.situation.geometry import compose
+
+    items, target_boxes = [], []
+    for o, item in zip(sc.objects, goal.items):
+        term = world.object_term(o.id)
+        centre, q = compose(pose, (o.position, o.orientation)) if pose else (o.position, o.orientation)
+        size = o.size or world.view.size(term)
+        if size is None:
+            raise UsageError(f"{item.where}: {o.id} has no size in the knowledge base nor in the target scene")
+        items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, where=item.where))
+        target_boxes.append(Box(o.id, centre, size, q))
+    listed = {b.id for b in target_boxes}
+    for fact in relations(target_boxes + [b for b in furniture.values() if b.id not in listed]):
+        if fact.relation in ("on", "inside") and fact.subject in listed:
+            items.append(Item(fact.relation, fact.subject, fact.object, where="the target scene"))
+    return items
+
+
+def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProblem:
+    robot = world.robot(robot_name)
+    _names(world, goal)
+    everything = {b.id: b for b in boxes(world.store)}
+    movable = {i for i in everything if MOVABLE in world.view.types(world.resolve(i))}
+    furniture = {i: b for i, b in everything.items() if i not in movable}
+    if goal.scene is not None:
+        goal.items = scene_items(world, goal, furniture)
+    missing = sorted({i.object for i in goal.items} - set(everything))
+    if missing:
+        raise NotFoundError(f"{', '.join(missing)} has no pose and size in the knowledge base: the goal cannot place it",
+                            hint="assert a scene that puts it somewhere first")
+    extent = {i: Extent.of(b) for i, b in everything.items()}
+    half = {i: half_size(b) for i, b in everything.items()}
+    containers = {i for i in everything if CONTAINER in world.view.types(world.resolve(i))}
+    regions = {r.id: r for r in world.regions()}
+    occupied = occupants(world)
+    reasons: list[str] = []
+    locations: dict[str, Location] = {}
+    goal_at: dict[str, str] = {}  # object -> its goal location id
+    holds: set[str] = set()
+
+    # ---- goal slots ----------------------------------------------------------------------
+    want: dict[str, list[Item]] = {}
+    for item in goal.items:
+        want.setdefault(item.object, []).append(item)
+    inside_of: dict[str, list[str]] = {}
+    for obj, items in sorted(want.items()):
+        region = next((i.target for i in items if i.kind == "region"), None)
+        position = next((i for i in items if i.kind == "position"), None)
+        on = next((i.target for i in items if i.kind == "on"), None)
+        into = next((i.target for i in items if i.kind == "inside"), None)
+        if _holds(obj, items, everything, regions, occupied):
+            holds.add(obj)
+            continue
+        if into:
+            inside_of.setdefault(into, []).append(obj)
+            continue
+        if region:
+            goal_at[obj] = region
+            locations.setdefault(region, Location(region, "region", region=region, surface=regions[region].surface))
+            continue
+        if position:
+            supports = {i: e for i, e in extent.items() if i != obj}
+            rest = resting_support(position.position, half[obj], supports, position.tolerance, containers)  # type: ignore[arg-type]
+            if rest is None:
+                x, y, z = position.position  # type: ignore[misc]
+                reasons.append(f"{position.describe()}: nothing to rest on there ({obj}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}))")
+                continue
+            support, how, centre = rest
+            on = None if support in furniture else (support if how == "on" else None)
+            loc = Location(f"goal-{obj}", "goal", {obj: centre}, surface=support)
+            if support in movable:
+                loc.kind = "stacked" if how == "on" else "inside"
+                loc.base = (support, "")
+            locations[loc.id] = loc
+            goal_at[obj] = loc.id
+            continue
+        if on and on in furniture:
+            spot = free_spots(extent[on], half[obj], [e for i, e in extent.items() if i not in (on, obj)], everything[obj].center, 1,
+                              lambda p: any(a.reaches(p) for a in robot.arms))
+            if not spot:
+                reasons.append(f"{obj} on {on}: no free spot on {on}'s top that an arm of {robot.id} reaches")
+                continue
+            locations[f"goal-{obj}"] = Location(f"goal-{obj}", "goal", {obj: spot[0]}, surface=on)
+            goal_at[obj] = f"goal-{obj}"
+        elif on:
+            locations[f"goal-{obj}"] = Location(f"goal-{obj}", "stacked", {}, base=(on, ""), surface=on)
+            goal_at[obj] = f"goal-{obj}"
+    for box, objs in sorted(inside_of.items()):
+        where = everything[box]
+        packed = pack_inside(extent[box], [half[o] for o in objs])
+        if packed is None:
+            reasons.append(f"{', '.join(objs)} inside {box}: they do not fit side by side on its floor "
+                           f"({extent[box].hi[0] - extent[box].lo[0]:.2f} x {extent[box].hi[1] - extent[box].lo[1]:.2f} m)")
+            continue
+        del where
+        for obj, centre in zip(objs, packed):
+            locations[f"goal-{obj}"] = Location(f"goal-{obj}", "inside", {obj: centre}, base=(box, ""), surface=box)
+            goal_at[obj] = f"goal-{obj}"
+
+    # ---- who is involved ------------------------------------------------------------------
+    keep = set(goal.keep)
+    relevant = set(goal_at) | {b for loc in locations.values() if loc.base for b in [loc.base[0]]}
+    todo = list(relevant)
+    while todo:
+        obj = todo.pop()
+        on_the_way = {o for r in world.tagged_regions(world.resolve(obj)) for o in occupied.get(r.id, [])}  # hand-overs
+        for other in movable - relevant:
+            if other in on_the_way or _blocks(other, obj, goal_at, locations, regions, extent, half, occupied, everything) or \
+                    _on_top(other, obj, extent, movable):
+                relevant.add(other)
+                todo.append(other)
+    current = _current(world, everything, movable, extent, regions, occupied, relevant, containers)
+    for obj in sorted(relevant):
+        loc = current[obj]
+        locations.setdefault(loc.id, loc)
+        loc.poses.setdefault(obj, everything[obj].center)
+    # stacked / inside goal slots stand where their base ends (its goal) or is (it stays)
+    for loc in list(locations.values()):
+        if loc.base and loc.base[1] == "":
+            base = loc.base[0]
+            under = goal_at.get(base, current[base].id if base in current else "")
+            loc.base = (base, under)
+            base_centre = locations[under].poses.get(base) if under in locations else everything[base].center
+            if loc.kind == "stacked" and not loc.poses:
+                obj = next(o for o, g in goal_at.items() if g == loc.id)
+                top = base_centre[2] + half[base][2]  # type: ignore[index]
+                loc.poses[obj] = (base_centre[0], base_centre[1], top + half[obj][2])  # type: ignore[index]
+            elif base_centre is not None:
+                dx, dy, dz = (base_centre[k] - everything[base].center[k] for k in range(3))
+                loc.poses = {o: (p[0] + dx, p[1] + dy, p[2] + dz) for o, p in loc.poses.items()}
+    # tagged regions as the way there (hand-overs), and free spots for what must make way
+    for obj in sorted(relevant - keep):
+        for region in world.tagged_regions(world.resolve(obj)):
+            locations.setdefault(region.id, Location(region.id, "region", region=region.id, surface=region.surface))
+    taken = [extent[i] for i in everything] + [Extent.at(p, half[o]) for loc in locations.values() for o, p in loc.poses.items()]
+    taken += [Extent((r.min_x, r.min_y, r.z - 0.5), (r.max_x, r.max_y, r.z + 0.5)) for r in regions.values() if r.z is not None]
+    for obj in sorted(relevant - keep - holds):
+        arms = [a for a in robot.arms if can_hold(target(world, obj), a).feasible]
+        if not arms:
+            continue
+        for surface in sorted(furniture, key=lambda s: _distance(extent[s], everything[obj].center))[:3]:
+            others = [e for e in taken if e is not extent[surface]]  # its own top is where the spot rests
+            for k, spot in enumerate(free_spots(extent[surface], half[obj], others, everything[obj].center, SPOTS,
+                                                lambda p: any(a.reaches(p) for a in arms))):
+                loc = Location(f"spot-{obj}-{surface}-{k + 1}", "spot", {obj: spot}, surface=surface)
+                locations[loc.id] = loc
+                taken.append(Extent.at(spot, half[obj]))
+    problem = _problem(world, robot, goal, relevant - keep, keep & relevant, locations, goal_at, current, everything, half,
+                       regions, occupied, holds)
+    return GoalProblem(problem, locations, everything, goal, reasons)
+
+
+def _overlap_xy(a: Extent, b: Extent) -> bool:
+    return all(min(a.hi[k], b.hi[k]) - max(a.lo[k], b.lo[k]) > EPS for k in (0, 1))
+
+
+def _distance(ext: Extent, p: Vec3) -> float:
+    cx, cy = (ext.lo[0] + ext.hi[0]) / 2, (ext.lo[1] + ext.hi[1]) / 2
+    return (cx - p[0]) ** 2 + (cy - p[1]) ** 2
+
+
+def _current(world, everything, movable, extent, regions, occupied, wanted: set[str], containers: set[str]) -> dict[str, Location]:
+    """Where each ``wanted`` movable object (and what it rests on) stands now, as a location:
+    the region it occupies, else one of its own (start-ID), stacked or inside when it rests on
+    or in another movable object."""
+    out = {}
+    by_region = {o: r for r, objs in occupied.items() for o in objs}
+    todo = sorted(wanted)
+    while todo:
+        obj = todo.pop()
+        if obj in out:
+            continue
+        if obj in by_region and by_region[obj] in regions:
+            r = by_region[obj]
+            out[obj] = Location(r, "region", region=r, surface=regions[r].surface)
+            continue
+        near = [i for i, e in extent.items() if i != obj and _overlap_xy(extent[obj], e)]  # one pass over the boxes, then the few
+        below = [i for i in near if abs(extent[obj].lo[2] - extent[i].hi[2]) <= EPS]
+        loc = Location(f"start-{obj}", "start", surface=below[0] if below else None)
+        for other in (i for i in near if i in movable):
+            a, b = extent[obj], extent[other]
+            within = a.footprint_within(b)
+            if within and abs(a.lo[2] - b.hi[2]) <= EPS:
+                loc.kind, loc.base = "stacked", (other, "")
+            elif within and other in containers and min(a.hi[2], b.hi[2]) - max(a.lo[2], b.lo[2]) > EPS:
+                loc.kind, loc.base = "inside", (other, "")
+        out[obj] = loc
+        if loc.base and loc.base[0] not in out:
+            todo.append(loc.base[0])
+    for obj, loc in out.items():  # where a base stands is its own current location
+        if loc.base:
+            loc.base = (loc.base[0], out[loc.base[0]].id)
+    return out
+
+
+def _holds(obj: str, items: list[Item], everything: dict[str, Box], regions, occupied) -> bool:
+    """Every item about ``obj`` holds already (then it is left where it is)."""
+    for item in items:
+        if item.kind == "region":
+            if obj not in occupied.get(item.target, []):
+                return False
+        elif item.kind == "position":
+            if max(abs(a - b) for a, b in zip(everything[obj].center, item.position)) > item.tolerance:  # type: ignore[arg-type]
+                return False
+        else:
+            facts = {(f.subject, f.relation, f.object) for f in relations([everything[obj], everything[item.target]])}
+            if (obj, item.kind, item.target) not in facts:
+                return False
+    return True
+
+
+def _blocks(other, obj, goal_at, locations, regions, extent, half, occupied, everything) -> bool:
+    """Whether ``other`` stands where ``obj`` may go: its goal slot, or a region it may use."""
+    loc = locations.get(goal_at.get(obj, ""))
+    if loc is not None:
+        if loc.region and other in occupied.get(loc.region, []):
+            return True
+        for o, p in loc.poses.items():
+            if Extent.at(p, half[o]).overlaps(extent[other]):
+                return True
+    return False
+
+
+def _on_top(other: str, obj: str, extent, movable) -> bool:
+    a, b = extent[other], extent[obj]
+    return a.footprint_within(b) and (abs(a.lo[2] - b.hi[2]) <= EPS or min(a.hi[2], b.hi[2]) - max(a.lo[2], b.lo[2]) > EPS)
+
+
+def _problem(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], locations: dict[str, Location],
+             goal_at: dict[str, str], current: dict[str, Location], everything, half, regions, occupied, holds) -> Problem:
+    """The PDDL problem: overlapping locations merged into one, so that free means free."""
+    merged = _merge(locations, half, regions)
+    name = {lid: merged[lid] for lid in locations}
+    init: set[tuple[str, ...]] = set()
+    objs = sorted(movers | kept)
+    where = {o: name[current[o].id] for o in objs}
+    for o in objs:
+        init.add(("at", o, where[o]))
+    full = set(where.values())
+    for loc in set(name.values()):
+        if loc not in full and not _blocked_by_others(loc, locations, name, everything, half, objs, regions, occupied):
+            init.add(("free", loc))
+    covered = {loc.base[0] for o in objs for loc in [current[o]] if loc.base}
+    for o in objs:
+        if o not in covered:
+            init.add(("clear", o))
+    for arm in robot.arms:
+        init.add(("hand-empty", arm.id))
+        for lid, loc in locations.items():
+            points = list(loc.poses.values()) or ([regions[loc.region].centre] if loc.region and regions[loc.region].centre else [])
+            if points and all(arm.reaches(p) for p in points):
+                init.add(("reaches", arm.id, name[lid]))
+        for o in sorted(movers):
+            thing = target(world, o)
+            if can_hold(thing, arm).feasible:
+                init.add(("graspable", o, arm.id))
+            if can_push(thing, arm).feasible:
+                init.add(("pushable", o, arm.id))
+    for lid, loc in locations.items():
+        for o in loc.poses:
+            init.add(("tagged", o, name[lid]))
+        if loc.region:
+            for o in movers:
+                if loc.region in {r.id for r in world.tagged_regions(world.resolve(o))} or goal_at.get(o) == lid:
+                    init.add(("tagged", o, name[lid]))
+        if loc.base and loc.base[1] in name:
+            init.add(("stacked" if loc.kind == "stacked" else "within", name[lid], loc.base[0], name[loc.base[1]]))
+        elif not loc.base:
+            init.add(("surface", name[lid]))
+    for a in locations.values():
+        for b in locations.values():
+            if a.region and b.region and a.id != b.id and a.surface and a.surface == b.surface:
+                init.add(("adjacent", name[a.id], name[b.id]))
+    goals = [("at", o, name[g]) for o, g in sorted(goal_at.items()) if o not in holds]
+    ids = sorted(set(name.values()))
+    problem = Problem("goal", robot.id, {"arm": [a.id for a in robot.arms], "movable": objs, "location": ids},
+                      sorted(init), goals or [("hand-empty", robot.arms[0].id)] if robot.arms else goals)
+    problem.names = {i.lower(): i for i in [*problem.objects["arm"], *objs, *ids]}
+    problem.notes = {"merged": name}
+    return problem
+
+
+def _blocked_by_others(loc_name, locations, name, everything, half, objs, regions, occupied) -> bool:
+    """A location an object outside the problem stands in (an obstacle) is never free."""
+    outside = [i for i in everything if i not in objs]
+    for lid, loc in locations.items():
+        if name[lid] != loc_name:
+            continue
+        if loc.region and any(o in outside for o in occupied.get(loc.region, [])):
+            return True
+        for o, p in loc.poses.items():
+            mine = Extent.at(p, half[o])
+            support = loc.surface
+            if any(mine.overlaps(Extent.of(everything[i])) for i in outside if i != support and i != (loc.base or ("", ""))[0]):
+                return True
+    return False
+
+
+def _merge(locations: dict[str, Location], half, regions) -> dict[str, str]:
+    """location id -> the id of the space it shares with every location it overlaps (union-find
+    over the boxes an object would have there; a region by its rectangle on its surface)."""
+    parent = {lid: lid for lid in locations}
+
+    def find(x: str) -> str:
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    def extents(loc: Location, leave_out: str | None) -> list[Extent]:
+        out = [Extent.at(p, half[o]) for o, p in loc.poses.items() if o != leave_out]
+        if loc.region and regions[loc.region].z is not None:
+            r = regions[loc.region]
+            out.append(Extent((r.min_x, r.min_y, r.z), (r.max_x, r.max_y, r.z + 0.05)))
+        return out
+
+    ids = sorted(locations, key=lambda i: (locations[i].kind != "region", i))  # a space is named by its region, when it has one
+    for i, a in enumerate(ids):
+        for b in ids[i + 1:]:
+            # a slot on or in an object does not compete with where that object stands: it is its support
+            la, lb = locations[a], locations[b]
+            xa = extents(la, lb.base[0] if lb.base else None)
+            xb = extents(lb, la.base[0] if la.base else None)
+            if any(x.overlaps(y) for x in xa for y in xb):
+                ra, rb = find(a), find(b)
+                if ra != rb:
+                    parent[max(ra, rb, key=lambda r: (locations[r].kind != "region", r))] = min(
+                        ra, rb, key=lambda r: (locations[r].kind != "region", r))
+    return {lid: find(lid) for lid in locations}
+
+
+def describe_operators(world: World) -> list[str]:
+    return [op.name for op in operators(world)]
+
+
+def reason_none(world: World, gp: GoalProblem) -> list[str]:
+    """Why no plan: what the checks before planning found, else per goal item what is missing."""
+    if gp.reasons:
+        return gp.reasons
+    problem, robot = gp.problem, world.robot(gp.problem.robot)
+    facts = set(problem.init)
+    out = []
+    for item in gp.goal.items:
+        obj = item.object
+        if item.object in gp.goal.keep:
+            continue
+        thing = target(world, obj)
+        holds = [can_hold(thing, a) for a in robot.arms]
+        if not any(h.feasible for h in holds):
+            widths = [g.width for g in thing.grasp if g.width is not None]
+            apertures = [a.gripper.max_aperture for a in robot.arms if a.gripper and a.gripper.max_aperture is not None]
+            if widths and apertures and min(widths) > max(apertures):
+                out.append(f"{item.describe()}: {obj} ({min(widths):.2f} m wide) fits no gripper of {robot.id} (max {max(apertures):.2f} m)")
+            else:
+                out.append(f"{item.describe()}: {obj} can be held by no arm of {robot.id} ({'; '.join(dict.fromkeys(r for h in holds for r in h.reasons))})")
+            continue
+        at = next((f[2] for f in facts if f[0] == "at" and f[1] == obj), None)
+        goal_loc = next((g[2] for g in problem.goal if g[1] == obj), None)
+        if at and not any(f[0] == "reaches" and f[2] == at and ("graspable", obj, f[1]) in facts for f in facts):
+            out.append(f"{item.describe()}: no arm of {robot.id} that can hold {obj} reaches it where it is")
+        elif goal_loc and not any(f[0] == "reaches" and f[2] == goal_loc and ("graspable", obj, f[1]) in facts for f in facts):
+            out.append(f"{item.describe()}: no arm of {robot.id} that can hold {obj} reaches {goal_loc}")
+        elif goal_loc and ("free", goal_loc) not in facts:
+            there = sorted(f[1] for f in facts if f[0] == "at" and f[2] == goal_loc and f[1] != obj)
+            for other in there:
+                if other in gp.goal.keep:
+                    out.append(f"{item.describe()}: the place is taken by {other}, which the goal keeps where it is (keep:)")
+                elif not any(("graspable", other, a.id) in facts or ("pushable", other, a.id) in facts for a in robot.arms):
+                    why = "; ".join(dict.fromkeys(r for a in robot.arms for c in (can_hold(target(world, other), a),
+                                                                                     can_push(target(world, other), a)) for r in c.reasons))
+                    out.append(f"{item.describe()}: the place is taken by {other}, which can be neither picked nor pushed ({why})")
+            if not there:
+                out.append(f"{item.describe()}: the place is taken by an object outside the goal's reach (an obstacle that stays)")
+    if not out:
+        out.append(f"no sequence of {', '.join(describe_operators(world))} reaches every goal item from the current situation")
+    return out
