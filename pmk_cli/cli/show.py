@@ -26,6 +26,7 @@ def show(
                                                autocompletion=names("object"))] = None,
     plan: Annotated[Optional[tuple[str, str]], typer.Option("--plan", metavar="TASK OBJ", help="Draw the plan of TASK for OBJ (with --to), its steps numbered.")] = None,
     to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="With --plan: where the object must end.", autocompletion=names("region"))] = None,
+    goal: Annotated[Optional[str], typer.Option("--goal", metavar="FILE", help="Draw the plan to a goal (a goal file or a target scene, docs/goals.md).")] = None,
     robot: Annotated[Optional[str], typer.Option("--robot", help="Only this robot's arms and plan [default: every robot; the only one for a plan].",
                                                  autocompletion=names("robot"))] = None,
     open_: Annotated[bool, typer.Option("--open", help="Hand the file to the desktop's viewer afterwards, where there is one.")] = False,
@@ -38,14 +39,16 @@ def show(
     Needs the show extra (pip install "pmk-cli[show]", or ".[show]" in a clone). Exit 1 when --plan finds no plan (the
     picture is drawn all the same).
 
-    Example: pmk show --out scene.svg; pmk show --plan serve wineglass01 --to PR5 --out plan.png --open
+    Example: pmk show --out scene.svg; pmk show --plan serve wineglass01 --to PR5 --out plan.png; pmk show --goal tidy.yaml --out goal.png
     """
     from pmk_cli.errors import UsageError
     from pmk_cli.picture.show import show as run
 
     if (plan is None) != (to is None):
         raise UsageError("--plan TASK OBJ and --to REGION go together", hint="pmk show --plan serve wineglass01 --to PR5 --out plan.svg")
-    result = run(kb, out, view.value, obj, (plan[0], plan[1], to) if plan and to else None, robot)
+    if plan and goal:
+        raise UsageError("draw a task's plan (--plan) or a goal's (--goal), not both")
+    result = run(kb, out, view.value, obj, (plan[0], plan[1], to) if plan and to else None, robot, goal)
     if open_:
         result.warnings.extend(_open(out))
     return result

@@ -103,7 +103,8 @@ class Picture:
                        *(e.id for e in self.eyes), *(b for b, _ in self.bases), *(f"{a}.reach" for a, _ in self.maps)})
 
 
-def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None = None, robot: str | None = None) -> Picture:
+def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None = None, robot: str | None = None,
+           goal: str | None = None) -> Picture:
     """The picture of the knowledge base now; with ``obj``, its spatial relations as arrows;
     with ``plan`` (task, object, region), the plan's steps."""
     with opened(path) as reader:
@@ -123,6 +124,8 @@ def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None =
             picture.arrows = _relations(world, world.object_term(obj), picture)
         if plan:
             _steps(world, picture, *plan, robot)
+        elif goal:
+            goal_steps(world, picture, goal, robot)
     return picture
 
 
@@ -180,10 +183,22 @@ def _steps(world: World, picture: Picture, task: str, obj: str, to: str, robot: 
     """The plan `pmk plan` gives, as numbered marks (picks) and arrows (places and pushes)
     from where the object is at that step to the region it ends on."""
     answer = make_plan(world.view, task, obj, to, robot)
+    _draw_plan(picture, answer, f"{task} {obj} to {to}")
+
+
+def goal_steps(world: World, picture: Picture, goal: str, robot: str | None) -> None:
+    """The plan `pmk plan --goal` gives, drawn as a task's is: each place and push an arrow to
+    the position the object ends at."""
+    from pmk_cli.planning.plan import plan_goal
+
+    _draw_plan(picture, plan_goal(world.view, goal, robot), f"the goal {goal}")
+
+
+def _draw_plan(picture: Picture, answer, what: str) -> None:
     picture.plan = answer.data  # type: ignore[assignment]
     picture.planned = answer.answer is not False
     if answer.answer is False:
-        picture.warnings.append(f"no plan for {task} {obj} to {to}: " + "; ".join(answer.data.get("reasons", [])))  # type: ignore[union-attr]
+        picture.warnings.append(f"no plan for {what}: " + "; ".join(answer.data.get("reasons", [])))  # type: ignore[union-attr]
         return
     where = {s.id: s.center for s in picture.solids}
     regions = {p.id: p for p in picture.places}
@@ -191,11 +206,14 @@ def _steps(world: World, picture: Picture, task: str, obj: str, to: str, robot: 
         thing, arm, goal = step["object"], step["arm"], step.get("to")
         if thing not in where:
             continue
-        if step["action"] == "pick" or goal not in regions:
+        if step["action"] in ("pick", "pick-off") or (goal not in regions and "position" not in step):
             picture.marks.append((f"step{k}", where[thing], f"{k} {step['action']} {thing} ({arm})"))
             continue
-        region = regions[goal]
-        end = ((region.x[0] + region.x[1]) / 2, (region.y[0] + region.y[1]) / 2, region.z)
+        if "position" in step:
+            end = tuple(step["position"])
+        else:
+            region = regions[goal]
+            end = ((region.x[0] + region.x[1]) / 2, (region.y[0] + region.y[1]) / 2, region.z)
         label = f"{k} {step['action']} {thing} {step.get('from') or ''} -> {goal} ({arm})".replace("  ", " ")
         picture.arrows.append(Arrow(f"step{k}", where[thing], end, label, "step"))
         where[thing] = end

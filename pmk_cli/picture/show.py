@@ -14,22 +14,22 @@ from pmk_cli.storage.reader import KB, Reader
 
 
 def picture_bytes(path: KB, view: str = "top", fmt: str = "svg", obj: str | None = None,
-                  plan: tuple[str, str, str] | None = None, robot: str | None = None):
+                  plan: tuple[str, str, str] | None = None, robot: str | None = None, goal: str | None = None):
     """(the drawn bytes, the Picture): what `pmk show` writes and `pmk serve` answers with."""
-    picture = gather(path, obj, plan, robot)
+    picture = gather(path, obj, plan, robot, goal)
     name = "knowledge base" if isinstance(path, Reader) else Path(str(kb_path(path))).name
     title = f"{name}: {view} view" + (f", relations of {obj}" if obj else "") + \
-        (f", plan {plan[0]} {plan[1]} to {plan[2]}" if plan else "")
+        (f", plan {plan[0]} {plan[1]} to {plan[2]}" if plan else "") + (f", plan to {Path(goal).name}" if goal else "")
     return render(picture, view, fmt, title), picture
 
 
 def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tuple[str, str, str] | None = None,
-         robot: str | None = None) -> Result:
+         robot: str | None = None, goal: str | None = None) -> Result:
     target = Path(out)
     fmt = target.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
         raise UsageError(f"cannot write '{out}': pmk draws .svg, .png and .pdf files", hint="pmk show --out scene.svg")
-    data, picture = picture_bytes(path, view, fmt, obj, plan, robot)
+    data, picture = picture_bytes(path, view, fmt, obj, plan, robot, goal)
     write_atomically(target, data)
     ids = picture.ids()
     result: dict[str, object] = {"file": str(target), "view": view, "format": fmt, "bytes": len(data), "elements": ids}
