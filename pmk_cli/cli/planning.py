@@ -125,6 +125,11 @@ def query_task(
     return run(kb, task)
 
 
+class Match(str, Enum):
+    identity = "identity"
+    cls = "class"
+
+
 class Planner(str, Enum):
     pyperplan = "pyperplan"
     fd = "fd"
@@ -138,6 +143,7 @@ def plan(
     to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))] = None,
     goal: Annotated[Optional[str], typer.Option("--goal", metavar="FILE", help="Plan to a goal: a goal file or a target scene (docs/goals.md); '-' reads standard input.")] = None,
     tolerance: Annotated[Optional[float], typer.Option(help="A target scene's tolerance on each box centre, m [default: 0.03].")] = None,
+    match: Annotated[Optional[Match], typer.Option(help="class: interchangeable objects (same classes and size, no tagged region) trade goal positions; identity: each name its own object [default: a goal file's match:, else identity; a target scene: class].")] = None,
     robot: RobotOpt = None,
     planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\").")] = Planner.pyperplan,
     kb: KbOpt = None,
@@ -156,7 +162,9 @@ def plan(
             raise UsageError("--goal FILE plans to the goal alone: leave out TASK, OBJ and --to")
         from pmk_cli.planning.plan import plan_goal
 
-        return plan_goal(kb, goal, robot, planner.value, tolerance)
+        return plan_goal(kb, goal, robot, planner.value, tolerance, match.value if match else None)
+    if tolerance is not None or match is not None:
+        raise UsageError("--tolerance and --match are a goal's: use them with --goal FILE")
     if not task or not obj or not to:
         raise UsageError("give TASK OBJ --to REGION, or --goal FILE", hint="pmk plan serve wineglass01 --to PR5; pmk plan --goal goal.yaml")
     from pmk_cli.planning.plan import plan as run
@@ -171,7 +179,7 @@ app.add_typer(pddl_app, name="pddl")
 @pddl_app.command("domain")
 @command
 def pddl_domain(kb: KbOpt = None):
-    """The PDDL domain: one action per operator of the ontology (pick, place, push).
+    """The PDDL domain: one action per operator of the ontology (pick, place, push, place-on, pick-off, put-in...).
 
     Example: pmk pddl domain > domain.pddl
     """
@@ -183,18 +191,33 @@ def pddl_domain(kb: KbOpt = None):
 @pddl_app.command("problem")
 @command
 def pddl_problem(
-    task: Annotated[str, typer.Option("--task", help="A task individual or its class (`pmk list tasks`), e.g. serve.")],
-    obj: Annotated[str, typer.Option("--object", metavar="OBJ", help="The object to move.")],
-    to: Annotated[str, typer.Option("--to", metavar="REGION", help="Where it must end.", autocompletion=names("region"))],
+    task: Annotated[Optional[str], typer.Option("--task", help="A task individual or its class (`pmk list tasks`), e.g. serve.")] = None,
+    obj: Annotated[Optional[str], typer.Option("--object", metavar="OBJ", help="The object to move.")] = None,
+    to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="Where it must end.", autocompletion=names("region"))] = None,
+    goal: Annotated[Optional[str], typer.Option("--goal", metavar="FILE", help="The problem of a goal file or a target scene (docs/goals.md) instead of a task.")] = None,
+    tolerance: Annotated[Optional[float], typer.Option(help="A target scene's tolerance on each box centre, m [default: 0.03].")] = None,
+    match: Annotated[Optional[Match], typer.Option(help="As for `pmk plan --goal`: class or identity.")] = None,
     robot: RobotOpt = None,
     kb: KbOpt = None,
 ):
-    """The PDDL problem of the current situation.
+    """The PDDL problem of the current situation: a task's (--task --object --to) or a goal's (--goal FILE).
 
-    Arms, regions, reach, occupancy, what each arm can grasp or push, tagged regions.
+    Arms, locations, reach, occupancy, what each arm can grasp or push, tagged regions; a goal's
+    --json also says where each location is.
 
-    Example: pmk pddl problem --task serve --object wineglass01 --to PR5 > problem.pddl
+    Example: pmk pddl problem --task serve --object wineglass01 --to PR5 > problem.pddl; pmk pddl problem --goal tidy.yaml
     """
+    from pmk_cli.errors import UsageError
+
+    if goal is not None:
+        if task or obj or to:
+            raise UsageError("--goal FILE is the problem of the goal alone: leave out --task, --object and --to")
+        from pmk_cli.planning.plan import goal_problem
+
+        return goal_problem(kb, goal, robot, tolerance, match.value if match else None)
+    if not task or not obj or not to:
+        raise UsageError("give --task TASK --object OBJ --to REGION, or --goal FILE",
+                         hint="pmk pddl problem --task serve --object wineglass01 --to PR5")
     from pmk_cli.planning.pddl import pddl_problem as run
 
     return run(kb, task, obj, to, robot)

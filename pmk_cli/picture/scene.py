@@ -104,7 +104,7 @@ class Picture:
 
 
 def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None = None, robot: str | None = None,
-           goal: str | None = None) -> Picture:
+           goal: str | bytes | None = None) -> Picture:
     """The picture of the knowledge base now; with ``obj``, its spatial relations as arrows;
     with ``plan`` (task, object, region), the plan's steps."""
     with opened(path) as reader:
@@ -186,12 +186,12 @@ def _steps(world: World, picture: Picture, task: str, obj: str, to: str, robot: 
     _draw_plan(picture, answer, f"{task} {obj} to {to}")
 
 
-def goal_steps(world: World, picture: Picture, goal: str, robot: str | None) -> None:
+def goal_steps(world: World, picture: Picture, goal: str | bytes, robot: str | None) -> None:
     """The plan `pmk plan --goal` gives, drawn as a task's is: each place and push an arrow to
     the position the object ends at."""
     from pmk_cli.planning.plan import plan_goal
 
-    _draw_plan(picture, plan_goal(world.view, goal, robot), f"the goal {goal}")
+    _draw_plan(picture, plan_goal(world.view, goal, robot), f"the goal {goal if isinstance(goal, str) else ''}".rstrip())
 
 
 def _draw_plan(picture: Picture, answer, what: str) -> None:

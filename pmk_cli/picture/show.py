@@ -14,17 +14,17 @@ from pmk_cli.storage.reader import KB, Reader
 
 
 def picture_bytes(path: KB, view: str = "top", fmt: str = "svg", obj: str | None = None,
-                  plan: tuple[str, str, str] | None = None, robot: str | None = None, goal: str | None = None):
+                  plan: tuple[str, str, str] | None = None, robot: str | None = None, goal: str | bytes | None = None):
     """(the drawn bytes, the Picture): what `pmk show` writes and `pmk serve` answers with."""
     picture = gather(path, obj, plan, robot, goal)
     name = "knowledge base" if isinstance(path, Reader) else Path(str(kb_path(path))).name
     title = f"{name}: {view} view" + (f", relations of {obj}" if obj else "") + \
-        (f", plan {plan[0]} {plan[1]} to {plan[2]}" if plan else "") + (f", plan to {Path(goal).name}" if goal else "")
+        (f", plan {plan[0]} {plan[1]} to {plan[2]}" if plan else "") + (f", plan to {Path(goal).name if isinstance(goal, str) else 'the goal'}" if goal else "")
     return render(picture, view, fmt, title), picture
 
 
 def show(path: KB, out: str, view: str = "top", obj: str | None = None, plan: tuple[str, str, str] | None = None,
-         robot: str | None = None, goal: str | None = None) -> Result:
+         robot: str | None = None, goal: str | bytes | None = None) -> Result:
     target = Path(out)
     fmt = target.suffix.lower().lstrip(".")
     if fmt not in FORMATS:

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import Goal, Item
+from pmk_cli.planning.matching import match, renamed
 from pmk_cli.planning.pddl import MOVABLE, Problem, operators
 from pmk_cli.planning.places import EPS, Extent, free_spots, half_size, pack_inside, resting_support
 from pmk_cli.situation.geometry import Vec3
@@ -49,6 +50,8 @@ class GoalProblem:
     boxes: dict[str, Box]
     goal: Goal
     reasons: list[str] = field(default_factory=list)  # why no plan can exist, found before planning
+    read: list[object] = field(default_factory=list)  # the goal's items as read (a target scene's as made from it)
+    matched: dict[str, str] = field(default_factory=dict)  # goal name -> the interchangeable object that takes its place
 
 
 def _names(world: World, goal: Goal) -> None:
@@ -65,9 +68,33 @@ def _names(world: World, goal: Goal) -> None:
         world.object_term(ident)
 
 
-def scene_items(world: World, goal: Goal, furniture: dict[str, Box]) -> list[Item]:
+def snap(items: list[Item], extent: dict[str, Extent], half: dict[str, Vec3], containers: set[str]) \
+        -> tuple[dict[str, tuple[str, str, Vec3]], list[str]]:
+    """Each position item's resting place (support, "on"|"inside", centre), lowest first, so
+    that a position on another goal position rests on that one's box there; and why an item
+    has none. An object with a position goal supports nothing where it stands now."""
+    positions = sorted((i for i in items if i.kind == "position" and i.object in half),
+                       key=lambda i: i.position[2] - half[i.object][2])  # type: ignore[index]
+    supports = {k: e for k, e in extent.items() if k not in {i.object for i in positions}}
+    out, reasons = {}, []
+    for item in positions:
+        rest = resting_support(item.position, half[item.object], supports, item.tolerance, containers)  # type: ignore[arg-type]
+        if rest is None:
+            x, y, z = item.position  # type: ignore[misc]
+            reasons.append(f"{item.describe()}: nothing to rest on there ({item.object}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}))")
+            continue
+        out[item.object] = rest
+        supports[item.object] = Extent.at(rest[2], half[item.object])
+    return out, reasons
+
+
+def scene_items(world: World, goal: Goal, furniture: dict[str, Box], everything: dict[str, Box], extent, half, containers) \
+        -> tuple[list[Item], dict[str, str], list[object]]:
     """A target scene's goal: each object's box centre (in the world frame), and the scene's
-    on and inside relations among its objects and the furniture (docs/goals.md)."""
+    on and inside relations among its objects and the furniture (docs/goals.md); with the
+    interchangeable objects matched to the positions first, so that the relations follow, and
+    the relations read on the boxes at their resting places (where the plan puts them), not
+    on the millimetres a simulator left them floating."""
     sc = goal.scene
     assert sc is not None
     pose = frame_pose(world.view, sc.frame)
@@ -84,11 +111,19 @@ def scene_items(world: World, goal: Goal, furniture: dict[str, Box]) -> list[Ite
             raise UsageError(f"{item.where}: {o.id} has no size in the knowledge base nor in the target scene")
         items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, where=item.where))
         target_boxes.append(Box(o.id, centre, size, q))
+    mapping = match(world, items, everything, goal.keep, scene=True) if goal.match == "class" else {}
+    read = [i.text() for i in items]
+    items = renamed(items, mapping)
+    rest, _ = snap(items, extent, half, containers)  # the reasons come again from build()
+    target_boxes = [Box(i, rest[i][2] if i in rest else b.center, b.size, b.orientation)
+                    for b in target_boxes for i in [mapping.get(b.id, b.id)]]
     listed = {b.id for b in target_boxes}
     for fact in relations(target_boxes + [b for b in furniture.values() if b.id not in listed]):
         if fact.relation in ("on", "inside") and fact.subject in listed:
             items.append(Item(fact.relation, fact.subject, fact.object, where="the target scene"))
-    return items
+    named = {o: n for n, o in mapping.items()}  # the relations as the scene names its objects
+    read += [[named.get(i.object, i.object), i.kind, named.get(i.target, i.target)] for i in items if i.kind in ("on", "inside")]
+    return items, mapping, read
 
 
 def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProblem:
@@ -97,18 +132,23 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
     everything = {b.id: b for b in boxes(world.store)}
     movable = {i for i in everything if MOVABLE in world.view.types(world.resolve(i))}
     furniture = {i: b for i, b in everything.items() if i not in movable}
+    extent = {i: Extent.of(b) for i, b in everything.items()}
+    half = {i: half_size(b) for i, b in everything.items()}
+    containers = {i for i in everything if CONTAINER in world.view.types(world.resolve(i))}
+    mapping: dict[str, str] = {}
+    read = [i.text() for i in goal.items]
     if goal.scene is not None:
-        goal.items = scene_items(world, goal, furniture)
+        goal.items, mapping, read = scene_items(world, goal, furniture, everything, extent, half, containers)
+    elif goal.match == "class":
+        mapping = match(world, goal.items, everything, goal.keep, scene=False)
+        goal.items = renamed(goal.items, mapping)
     missing = sorted({i.object for i in goal.items} - set(everything))
     if missing:
         raise NotFoundError(f"{', '.join(missing)} has no pose and size in the knowledge base: the goal cannot place it",
                             hint="assert a scene that puts it somewhere first")
-    extent = {i: Extent.of(b) for i, b in everything.items()}
-    half = {i: half_size(b) for i, b in everything.items()}
-    containers = {i for i in everything if CONTAINER in world.view.types(world.resolve(i))}
     regions = {r.id: r for r in world.regions()}
     occupied = occupants(world)
-    reasons: list[str] = []
+    rests, reasons = snap(goal.items, extent, half, containers)
     locations: dict[str, Location] = {}
     goal_at: dict[str, str] = {}  # object -> its goal location id
     holds: set[str] = set()
@@ -126,7 +166,7 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
         if _holds(obj, items, everything, regions, occupied):
             holds.add(obj)
             continue
-        if into:
+        if into and not (region or position):  # a position says where inside; a target scene's always does
             inside_of.setdefault(into, []).append(obj)
             continue
         if region:
@@ -134,18 +174,16 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
             locations.setdefault(region, Location(region, "region", region=region, surface=regions[region].surface))
             continue
         if position:
-            supports = {i: e for i, e in extent.items() if i != obj}
-            rest = resting_support(position.position, half[obj], supports, position.tolerance, containers)  # type: ignore[arg-type]
-            if rest is None:
-                x, y, z = position.position  # type: ignore[misc]
-                reasons.append(f"{position.describe()}: nothing to rest on there ({obj}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}))")
-                continue
-            support, how, centre = rest
-            on = None if support in furniture else (support if how == "on" else None)
+            if obj not in rests:
+                continue  # snap() said why
+            support, how, centre = rests[obj]
             loc = Location(f"goal-{obj}", "goal", {obj: centre}, surface=support)
             if support in movable:
                 loc.kind = "stacked" if how == "on" else "inside"
                 loc.base = (support, "")
+                if support in rests:  # on the base's goal box: as from where the base stands now (shifted with it below)
+                    moved = rests[support][2]
+                    loc.poses[obj] = tuple(c - (m - n) for c, m, n in zip(centre, moved, everything[support].center))  # type: ignore[assignment]
             locations[loc.id] = loc
             goal_at[obj] = loc.id
             continue
@@ -171,6 +209,22 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
         for obj, centre in zip(objs, packed):
             locations[f"goal-{obj}"] = Location(f"goal-{obj}", "inside", {obj: centre}, base=(box, ""), surface=box)
             goal_at[obj] = f"goal-{obj}"
+    # a base that stands on (or in) what must go on it (plate1 on plate2, which is on plate1 now)
+    # cannot stay: it gets a goal of its own, a free spot on the nearest surface an arm reaches
+    for obj, lid in sorted(goal_at.items()):
+        base = locations[lid].base[0] if locations[lid].base else None
+        if base is None or base in goal_at or base in holds or not _rests_above(base, obj, extent, movable):
+            continue
+        others = [e for i, e in extent.items() if i != base]
+        for surface in sorted(furniture, key=lambda s: _distance(extent[s], everything[base].center)):
+            spot = free_spots(extent[surface], half[base], [e for e in others if e is not extent[surface]], everything[base].center, 1,
+                              lambda p: any(a.reaches(p) for a in robot.arms))
+            if spot:
+                locations[f"goal-{base}"] = Location(f"goal-{base}", "goal", {base: spot[0]}, surface=surface)
+                goal_at[base] = f"goal-{base}"
+                break
+        else:
+            reasons.append(f"{obj} on {base}: {base} stands on {obj} and there is no free spot an arm of {robot.id} reaches to put it first")
 
     # ---- who is involved ------------------------------------------------------------------
     keep = set(goal.keep)
@@ -222,7 +276,7 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
                 taken.append(Extent.at(spot, half[obj]))
     problem = _problem(world, robot, goal, relevant - keep, keep & relevant, locations, goal_at, current, everything, half,
                        regions, occupied, holds)
-    return GoalProblem(problem, locations, everything, goal, reasons)
+    return GoalProblem(problem, locations, everything, goal, reasons, read, mapping)
 
 
 def _overlap_xy(a: Extent, b: Extent) -> bool:
@@ -293,6 +347,20 @@ def _blocks(other, obj, goal_at, locations, regions, extent, half, occupied, eve
         for o, p in loc.poses.items():
             if Extent.at(p, half[o]).overlaps(extent[other]):
                 return True
+    return False
+
+
+def _rests_above(top: str, bottom: str, extent, movable) -> bool:
+    """``top`` rests on or in ``bottom``, directly or on what does."""
+    seen, todo = set(), [bottom]
+    while todo:
+        below = todo.pop()
+        for other in movable - seen:
+            if other != below and _on_top(other, below, extent, movable):
+                if other == top:
+                    return True
+                seen.add(other)
+                todo.append(other)
     return False
 
 

@@ -14,6 +14,7 @@ from pmk_cli.lab.document import Document, keys, kind, load, name, number, vecto
 from pmk_cli.perception import scene as scenes
 
 RELATIONS = ("on", "inside")
+MATCHES = ("identity", "class")  # each name its own object; or interchangeable objects matched
 DEFAULT_TOLERANCE = 0.03
 TOLERANCE = bounds.Bound("a goal's tolerance", "m", 0.001, 1.0)
 HINT = "fix the listed items; the goal format is docs/goals.md in pmk's repository"
@@ -53,6 +54,7 @@ class Goal:
     items: list[Item] = field(default_factory=list)
     keep: list[str] = field(default_factory=list)
     scene: scenes.Scene | None = None  # a target scene: its items are made from it with the KB (goalplan)
+    match: str = "identity"  # "class": interchangeable objects trade goal positions (planning/matching.py)
 
     def objects(self) -> list[str]:
         return list(dict.fromkeys(i.object for i in self.items))
@@ -63,7 +65,7 @@ def read_goal(file: str, data: bytes, tolerance: float = DEFAULT_TOLERANCE) -> G
     head = data[:4096]
     if b"pmk-goal" not in head:  # a scene: scene-format.md's checks, then its objects are the goal
         sc = scenes.parse_scene(file, data)
-        return Goal(file, scene=sc, items=[Item("position", o.id, position=o.position, tolerance=tolerance, where=f"objects[{o.index}]")
+        return Goal(file, scene=sc, match="class", items=[Item("position", o.id, position=o.position, tolerance=tolerance, where=f"objects[{o.index}]")
                                            for o in sc.objects])
     doc = load(file, data)
     if doc.problems:
@@ -80,7 +82,12 @@ def _read(doc: Document) -> Goal:
     if not isinstance(data, dict):
         doc.bad((), f"a goal file is a mapping with 'pmk-goal: 1' and 'goal', got {kind(data)}")
         return goal
-    keys(doc, (), data, ("pmk-goal", "goal", "keep"))
+    keys(doc, (), data, ("pmk-goal", "goal", "keep", "match"))
+    if "match" in data:
+        if data["match"] in MATCHES:
+            goal.match = data["match"]
+        else:
+            doc.bad(("match",), f"must be one of {', '.join(MATCHES)}, got {kind(data['match'])}")
     if data.get("pmk-goal") != 1 or isinstance(data.get("pmk-goal"), bool):
         doc.bad(("pmk-goal",), f"must be the integer 1, got {kind(data.get('pmk-goal'))}")
     items = data.get("goal")

@@ -134,7 +134,8 @@ class Problem:
         objs = "\n".join(f"    {' '.join(sorted(self.pddl_name(i) for i in ids))} - {typ}" for typ, ids in self.objects.items() if ids)
         init = "\n".join(f"    ({f[0]} {' '.join(self.pddl_name(a) for a in f[1:])})" for f in sorted(self.init))
         goal = " ".join(f"({g[0]} {' '.join(self.pddl_name(a) for a in g[1:])})" for g in self.goal)
-        name = re.sub(r"[^a-z0-9_-]", "-", f"{self.task}-{self.goal[0][1]}-{self.goal[0][2]}".lower())
+        about = self.goal[0][1:3] if self.task != "goal" else (self.robot,)  # a goal problem's items are many
+        name = re.sub(r"[^a-z0-9_-]", "-", "-".join([self.task, *about]).lower())
         return (f"(define (problem {name})\n  (:domain {DOMAIN})\n  (:objects\n{objs})\n  (:init\n{init})\n"
                 f"  (:goal (and {goal})))\n")
 

@@ -11,6 +11,7 @@ import time
 
 from pmk_cli.errors import InternalError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.goals import Goal
 from pmk_cli.planning.pddl import (
     Problem,
     build_problem,
@@ -18,7 +19,7 @@ from pmk_cli.planning.pddl import (
     operators,
     simulate,
 )
-from pmk_cli.planning.planners import PLANNERS, pyperplan
+from pmk_cli.planning.planners import PLANNERS
 
 OPTIMAL_UP_TO = 3  # objects in a goal problem that pyperplan plans optimally (A*); more: greedy with h_FF
 from pmk_cli.results import Result, Table, Vector
@@ -190,31 +191,69 @@ def _detail(step: dict[str, object]) -> str | None:
     return None
 
 
-def plan_goal(path: KB, source: str, robot: str | None = None, planner: str = "pyperplan", tolerance: float | None = None) -> Result:
+def _goal(source: str | bytes, tolerance: float | None, match: str | None) -> Goal:
+    """The goal of a file ('-': standard input), or of a document given as bytes (pmk serve's)."""
+    from pmk_cli.perception.scene import read_bytes
+    from pmk_cli.planning.goals import DEFAULT_TOLERANCE, read_goal
+
+    if isinstance(source, bytes):
+        goal = read_goal("<request>", source, tolerance or DEFAULT_TOLERANCE)
+    else:
+        goal = read_goal("<stdin>" if source == "-" else source, read_bytes(source), tolerance or DEFAULT_TOLERANCE)
+    if match:
+        goal.match = match
+    return goal
+
+
+def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolerance: float | None = None, match: str | None = None) -> Result:
+    """`pmk pddl problem --goal FILE`: the goal's PDDL problem, for the domain `pmk pddl domain`
+    prints; the JSON adds where each location is (the box centre each object would have there)."""
+    from pmk_cli.planning.goalplan import build
+
+    goal = _goal(source, tolerance, match)
+    with opened(path) as reader:
+        gp = build(World.of(reader), goal, robot)
+    if gp.reasons:  # a problem without those items would not be the goal's
+        return Result({"task": "goal", "goal": gp.read, "problem": None, "reasons": gp.reasons},
+                      [Table(["no problem: why"], [[r] for r in gp.reasons], title="goal")], answer=False)
+    problem, merged = gp.problem, gp.problem.notes["merged"]
+    where: dict[str, dict[str, list[float]]] = {}
+    for lid, loc in sorted(gp.locations.items()):
+        for obj, p in loc.poses.items():
+            where.setdefault(merged[lid], {})[obj] = [round(v, 6) for v in p]  # type: ignore[index]
+    text = problem.text()
+    data = {"problem": text, "task": "goal", "goal": gp.read, "robot": problem.robot, "init": [list(f) for f in problem.init],
+            "goal_facts": [list(g) for g in problem.goal], "locations": where, **({"matched": gp.matched} if gp.matched else {})}
+    return Result(data, [], text=text)
+
+
+def plan_goal(path: KB, source: str | bytes, robot: str | None = None, planner: str = "pyperplan", tolerance: float | None = None,
+              match: str | None = None) -> Result:
     """`pmk plan --goal FILE`: a goal file or a target scene (docs/goals.md), planned from the
     current situation; the plan replayed on the boxes before it is printed."""
-    from pmk_cli.perception.scene import read_bytes
     from pmk_cli.planning.goalplan import build, reason_none
-    from pmk_cli.planning.goals import DEFAULT_TOLERANCE, read_goal
     from pmk_cli.planning.replay import replay
 
     if planner not in PLANNERS:
         raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
-    goal = read_goal("<stdin>" if source == "-" else source, read_bytes(source), tolerance or DEFAULT_TOLERANCE)
+    goal = _goal(source, tolerance, match)
     with opened(path) as reader:
         world = World.of(reader)
         ops = operators(world)
         gp = build(world, goal, robot)
-        data: dict[str, object] = {"task": "goal", "goal": [i.text() for i in goal.items], "robot": gp.problem.robot}
+        data: dict[str, object] = {"task": "goal", "goal": gp.read, "robot": gp.problem.robot}
+        if gp.matched:
+            data["matched"] = gp.matched
         if gp.reasons:
             data.update({"planner": planner, "plan": [], "reasons": gp.reasons})
             return Result(data, [Table(["no plan: why"], [[r] for r in gp.reasons], title="goal")], answer=False)
         start = time.perf_counter()
         small = len(gp.problem.objects["movable"]) <= OPTIMAL_UP_TO
-        if planner == "pyperplan":
-            raw = pyperplan(domain_text(ops), gp.problem.text(), optimal=small) if gp.problem.goal else []
+        todo = any(g[0] == "at" for g in gp.problem.goal)  # else every item holds (the goal is hand-empty, true now)
+        if not todo:
+            raw: list[tuple[str, ...]] | None = []
         else:
-            raw = PLANNERS[planner](domain_text(ops), gp.problem.text()) if gp.problem.goal else []
+            raw = PLANNERS[planner](domain_text(ops), gp.problem.text(), optimal=small)  # type: ignore[call-arg]
         seconds = time.perf_counter() - start
         name = "fast-downward" if planner == "fd" else planner
         data.update({"planner": name, "seconds": round(seconds, 4)})
@@ -229,9 +268,11 @@ def plan_goal(path: KB, source: str, robot: str | None = None, planner: str = "p
     data["plan"] = [{"action": s.action, "arm": s.arm, "object": s.object, "from": s.frm, "to": s.to,
                      **({"position": [round(v, 6) for v in s.position]} if s.position else {}),
                      "pddl": f"({' '.join(r)})"} for s, r in zip(steps, raw)]
-    title = f"goal: {len(goal.items)} item{'s' if len(goal.items) != 1 else ''} ({name}, {metres(seconds)} s)"
+    title = f"goal: {len(goal.items)} item{'s' if len(goal.items) != 1 else ''} ({name}, {seconds:.2f} s)"
+    matched = [Table(["goal's name", "object that takes its place"], sorted(gp.matched.items()),
+                     title="interchangeable objects matched (--match identity: each name its own object)")] if gp.matched else []
     if not raw:
         data["note"] = "the goal already holds; nothing to do"
-        return Result(data, [Table(["plan"], [[data["note"]]], title=title)], answer=True)
+        return Result(data, [Table(["plan"], [[data["note"]]], title=title), *matched], answer=True)
     rows = [[k, s.action, s.arm, s.object, s.frm, s.to, Vector(s.position) if s.position else None] for k, s in enumerate(steps, 1)]
-    return Result(data, [Table(["#", "action", "arm", "object", "from", "to", "position"], rows, title=title)], answer=True)
+    return Result(data, [Table(["#", "action", "arm", "object", "from", "to", "position"], rows, title=title), *matched], answer=True)

@@ -11,6 +11,7 @@ actions, lower-case names as PDDL gives them) or None out.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 from pmk_cli.errors import UsageError, install_hint
@@ -38,7 +39,9 @@ def pyperplan(domain: str, problem: str, optimal: bool = True) -> Plan | None:
     return [tuple(op.name.strip("()").split()) for op in solution]
 
 
-def fast_downward(domain: str, problem: str) -> Plan | None:
+def fast_downward(domain: str, problem: str, optimal: bool = True) -> Plan | None:
+    """``optimal``: Fast Downward's optimal configuration; else its satisficing one (LAMA),
+    for goals of many objects, as for pyperplan."""
     try:
         import up_fast_downward  # noqa: F401 - registers the engine
         from unified_planning.engines import PlanGenerationResultStatus as Status
@@ -46,13 +49,17 @@ def fast_downward(domain: str, problem: str) -> Plan | None:
         from unified_planning.shortcuts import OneshotPlanner, get_environment
     except ImportError:
         raise UsageError("Fast Downward is not installed", hint=f"{install_hint('fd')}: unified-planning and up-fast-downward") from None
-    get_environment().credits_stream = None  # no banner on our stdout
-    parsed = PDDLReader().parse_problem_string(domain, problem)
-    with OneshotPlanner(name="fast-downward-opt") as planner:
+    env = get_environment()
+    env.credits_stream = None  # no banner on our stdout
+    env.error_used_name = False  # PDDL lets an object share its type's name (a lab's arm called "arm")
+    with warnings.catch_warnings():  # it warns all the same, once per shared name
+        warnings.simplefilter("ignore", UserWarning)
+        parsed = PDDLReader().parse_problem_string(domain, problem)
+    with OneshotPlanner(name="fast-downward-opt" if optimal else "fast-downward") as planner:
         result = planner.solve(parsed)
     if result.status not in (Status.SOLVED_SATISFICING, Status.SOLVED_OPTIMALLY):
         return None
     return [(a.action.name.lower(), *(str(p).lower() for p in a.actual_parameters)) for a in result.plan.actions]
 
 
-PLANNERS: dict[str, Callable[[str, str], Plan | None]] = {"pyperplan": pyperplan, "fd": fast_downward}
+PLANNERS: dict[str, Callable[..., Plan | None]] = {"pyperplan": pyperplan, "fd": fast_downward}

@@ -75,15 +75,27 @@ def _show(kb: Any, a: Args) -> Result:
     "object", "to"}). Over HTTP, GET /show?view=top&object=can01 answers with the SVG itself."""
     from pmk_cli.picture.show import picture_bytes
 
-    plan = a.get("plan")
+    plan, goal = a.get("plan"), (_goal(a) if "goal" in a else None)
+    if plan is not None and goal is not None:
+        raise UsageError("draw a task's plan ('plan') or a goal's ('goal'), not both")
     if plan is not None and (not isinstance(plan, dict) or not all(isinstance(plan.get(k), str) for k in ("task", "object", "to"))):
         raise UsageError("'plan' is {\"task\": ..., \"object\": ..., \"to\": ...}")
     data, picture = picture_bytes(kb, str(a.get("view", "top")), "svg", a.get("object"),
-                                  (plan["task"], plan["object"], plan["to"]) if plan else None, a.get("robot"))
+                                  (plan["task"], plan["object"], plan["to"]) if plan else None, a.get("robot"), goal)
     out: dict[str, object] = {"svg": data.decode("utf-8"), "elements": picture.ids()}
     if picture.plan is not None:
         out["plan"] = picture.plan.get("plan", [])
     return Result(out, answer=picture.answer, warnings=picture.warnings)
+
+
+def _goal(a: Args) -> str | bytes:
+    """A goal as a path (of a goal file or a target scene) or as the document itself."""
+    goal = a["goal"]
+    if isinstance(goal, str):
+        return goal
+    if isinstance(goal, dict):
+        return json.dumps(goal).encode()
+    raise UsageError("'goal' is a goal file's path or the goal document itself ({\"pmk-goal\": 1, \"goal\": [...]})")
 
 
 def _strings(value: Any, name: str) -> list[str]:
@@ -100,7 +112,7 @@ QUERIES: dict[str, Query] = {
                      optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri")),
     "features": Query(lambda kb, a: _q("world.features", "query_features")(kb, a["object"], bool(a.get("iri"))), ("object",), ("iri",)),
     "sparql": Query(lambda kb, a: _q("storage.sparql", "query_sparql")(kb, a["query"], bool(a.get("iri"))), ("query",), ("iri",)),
-    "show": Query(lambda kb, a: _show(kb, a), optional=("view", "object", "plan", "robot")),
+    "show": Query(lambda kb, a: _show(kb, a), optional=("view", "object", "plan", "goal", "robot")),
     "list": Query(lambda kb, a: _q("world.catalog", "list_kind")(kb, a["kind"]), ("kind",)),
     "feasible": Query(lambda kb, a: _q("planning.feasibility", "feasible")(kb, a["object"], a.get("action"), a.get("robot"), a.get("arm")),
                       ("object",), ("action", "robot", "arm")),
@@ -114,6 +126,11 @@ QUERIES: dict[str, Query] = {
     "task": Query(lambda kb, a: _q("planning.tasks", "query_task")(kb, a["task"]), ("task",)),
     "plan": Query(lambda kb, a: _q("planning.plan", "plan")(kb, a["task"], a["object"], a["to"], a.get("robot"), a.get("planner", "pyperplan")),
                   ("task", "object", "to"), ("robot", "planner")),
+    "plan_goal": Query(lambda kb, a: _q("planning.plan", "plan_goal")(kb, _goal(a), a.get("robot"), a.get("planner", "pyperplan"),
+                                                                   a.get("tolerance"), a.get("match")),
+                       ("goal",), ("robot", "planner", "tolerance", "match")),
+    "pddl_problem_goal": Query(lambda kb, a: _q("planning.plan", "goal_problem")(kb, _goal(a), a.get("robot"), a.get("tolerance"), a.get("match")),
+                               ("goal",), ("robot", "tolerance", "match")),
     "pddl_domain": Query(lambda kb, a: _q("planning.pddl", "pddl_domain")(kb)),
     "pddl_problem": Query(lambda kb, a: _q("planning.pddl", "pddl_problem")(kb, a["task"], a["object"], a["to"], a.get("robot")),
                           ("task", "object", "to"), ("robot",)),

@@ -1,0 +1,72 @@
+"""Interchangeable objects (docs/goals.md, "Which mug goes where"): a goal that puts two
+identical mugs at two positions does not care which mug ends where, and a target scene from
+perception or simulation rarely names them as the knowledge base does. Objects of the same
+classes and size (within SIZE_TOLERANCE per side) that no placement region is tagged for, that
+the goal does not keep and (in a goal file) names in no relation or region item, are matched
+to the group's goal positions by the least total distance: an object already at a goal
+position keeps it, and no object crosses another's way for nothing."""
+
+from __future__ import annotations
+
+from itertools import permutations
+
+from pmk_cli.planning.goals import Item
+from pmk_cli.situation.relations import Box
+from pmk_cli.world.model import World
+
+SIZE_TOLERANCE = 0.005  # m: two boxes of one product measured by perception differ by millimetres
+EXACT_UP_TO = 7  # objects per group matched by trying every assignment (7! = 5,040); greedy above
+
+
+def interchangeable(world: World, objects: list[str], everything: dict[str, Box], fixed: set[str]) -> list[list[str]]:
+    """The groups (two or more objects each) that may trade goal positions."""
+    groups: list[tuple[frozenset[str], tuple[float, ...], list[str]]] = []
+    for obj in objects:
+        term = world.object_term(obj)
+        if obj in fixed or obj not in everything or world.tagged_regions(term):
+            continue
+        classes, size = frozenset(world.view.types(term)), tuple(sorted(everything[obj].size))
+        for g_classes, g_size, members in groups:
+            if g_classes == classes and max(abs(a - b) for a, b in zip(g_size, size)) <= SIZE_TOLERANCE:
+                members.append(obj)
+                break
+        else:
+            groups.append((classes, size, [obj]))
+    return [members for _, _, members in groups if len(members) > 1]
+
+
+def assign(objects: list[str], goals: list[tuple[float, float, float]], at: dict[str, tuple[float, float, float]]) -> list[str]:
+    """Which object takes each goal position: the assignment of least total distance (every one
+    tried up to EXACT_UP_TO objects, else the nearest pair first)."""
+
+    def d(obj: str, p: tuple[float, float, float]) -> float:
+        return sum((a - b) ** 2 for a, b in zip(at[obj], p)) ** 0.5
+
+    if len(objects) <= EXACT_UP_TO:
+        best = min(permutations(objects), key=lambda order: (round(sum(d(o, p) for o, p in zip(order, goals)), 9), order))
+        return list(best)
+    out: list[str | None] = [None] * len(goals)
+    free = set(objects)
+    for _, o, k in sorted((d(o, p), o, k) for o in objects for k, p in enumerate(goals)):
+        if o in free and out[k] is None:
+            out[k], free = o, free - {o}
+    return [o for o in out if o is not None]
+
+
+def match(world: World, items: list[Item], everything: dict[str, Box], keep: list[str], scene: bool) -> dict[str, str]:
+    """goal name -> the object that will stand there, for every name whose object changes."""
+    positions = {i.object: i for i in items if i.kind == "position"}
+    fixed = set(keep) if scene else set(keep) | {n for i in items if i.kind != "position" for n in (i.object, i.target) if n}
+    mapping: dict[str, str] = {}
+    for group in interchangeable(world, sorted(positions), everything, fixed):
+        chosen = assign(group, [positions[o].position for o in group], {o: everything[o].center for o in group})  # type: ignore[misc]
+        mapping.update({name: obj for name, obj in zip(group, chosen) if name != obj})
+    return mapping
+
+
+def renamed(items: list[Item], mapping: dict[str, str]) -> list[Item]:
+    """The goal's items with each matched name replaced by its object."""
+    from dataclasses import replace
+
+    return [replace(i, object=mapping.get(i.object, i.object), target=mapping.get(i.target, i.target) if i.target else i.target)
+            for i in items]

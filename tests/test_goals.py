@@ -1,0 +1,370 @@
+"""Issue 27, goals: `pmk plan --goal FILE` on a lab of the user's own (examples/tidy-lab.yaml)
+and on the case study; every plan replayed here on the boxes with this test's own checks (not
+pmk's replay), the final relations read by `pmk query spatial`'s functions; the reasons when
+there is no plan; names and contradictions refused; only what the goal involves in the
+problem; the PDDL read by the `pddl` package and searched breadth-first by pyperplan."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from conftest import Run
+from pmk_cli.assertion.ontologies import init_kb
+from pmk_cli.assertion.scenes import assert_data
+from pmk_cli.situation.relations import Box, relations
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+# the tidy lab's figures, written here once more so that the replay below is the test's own
+MUG, PLATE, CRATE = (0.08, 0.08, 0.10), (0.20, 0.20, 0.02), (0.30, 0.30, 0.15)
+TABLE_TOP = 0.0
+REACH = ((0.1, -0.8, -0.1), (1.0, 0.8, 0.8))
+EPS = 0.01
+
+
+@pytest.fixture(scope="session")
+def tidy_template(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("tidy") / "tidy.kb"
+    init_kb(str(path), labs=[str(EXAMPLES / "tidy-lab.yaml")])
+    return path
+
+
+@pytest.fixture
+def tidy(tidy_template, tmp_path) -> Run:
+    """A KB of the tidy lab with the example scene asserted."""
+    path = tmp_path / "tidy.kb"
+    shutil.copy(tidy_template, path)
+    run = Run(path)
+    assert run("assert", str(EXAMPLES / "tidy-scene.yaml")).exit_code == 0
+    return run
+
+
+def write(tmp_path: Path, name: str, text: str) -> str:
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def boxes_of(run: Run) -> dict[str, Box]:
+    """Every box, as `pmk query features` would give it: read from the KB's asserted poses."""
+    from pmk_cli.situation.layout import boxes
+    from pmk_cli.storage.reader import opened
+
+    with opened(str(run.kb)) as reader:
+        return {b.id: b for b in boxes(reader.store)}
+
+
+def extent(b: Box):
+    half = [s / 2 for s in b.size]  # the tidy lab's boxes are axis-aligned
+    return [c - h for c, h in zip(b.center, half)], [c + h for c, h in zip(b.center, half)]
+
+
+def overlap(a: Box, b: Box) -> bool:
+    (alo, ahi), (blo, bhi) = extent(a), extent(b)
+    return all(min(ahi[k], bhi[k]) - max(alo[k], blo[k]) > EPS for k in range(3))
+
+
+def replayed(start: dict[str, Box], plan: list[dict], containers=("crate",), fixed=("table",)) -> dict[str, Box]:
+    """The test's own replay: picks of clear objects only, placed boxes within reach, free and
+    resting on a top (or on a container's floor); the boxes at the end."""
+    world = dict(start)
+    held = None
+    for k, step in enumerate(plan, 1):
+        obj = step["object"]
+        box = world[obj]
+        if step["action"] in ("pick", "pick-off"):
+            assert held is None, f"step {k}: the hand is full"
+            lo, hi = extent(box)
+            assert all(REACH[0][i] <= box.center[i] <= REACH[1][i] for i in range(3)), f"step {k}: {obj} out of reach"
+            on_top = [o for o, b in world.items() if o != obj and _rests_on(b, box)]
+            assert not on_top, f"step {k}: {obj} is picked from under {on_top}"
+            held = obj
+            continue
+        assert step["action"] in ("place", "place-on", "put-in", "push"), step
+        assert step["action"] == "push" or held == obj, f"step {k}: {obj} is placed without being held"
+        moved = Box(obj, tuple(step["position"]), box.size, box.orientation)
+        assert all(REACH[0][i] <= moved.center[i] <= REACH[1][i] for i in range(3)), f"step {k}: {obj} placed out of reach"
+        for other, b in world.items():
+            if other != obj and overlap(moved, b):
+                assert other in containers and _inside(moved, b), f"step {k}: {obj} at {moved.center} overlaps {other}"
+        bottom = moved.center[2] - moved.size[2] / 2
+        supports = [o for o, b in world.items() if o != obj and (_rests_on(moved, b) or (o in containers and _inside(moved, b)
+                                                                                         and abs(bottom - extent(b)[0][2]) <= EPS + 1e-9))]
+        assert supports, f"step {k}: {obj} at {moved.center} rests on nothing"
+        world[obj] = moved
+        held = None
+    assert held is None
+    return world
+
+
+def _rests_on(a: Box, b: Box) -> bool:
+    (alo, ahi), (blo, bhi) = extent(a), extent(b)
+    return abs(alo[2] - bhi[2]) <= EPS and all(alo[k] >= blo[k] - EPS and ahi[k] <= bhi[k] + EPS for k in (0, 1))
+
+
+def _inside(a: Box, b: Box) -> bool:
+    (alo, ahi), (blo, bhi) = extent(a), extent(b)
+    return all(alo[k] >= blo[k] - EPS and ahi[k] <= bhi[k] + EPS for k in range(3))
+
+
+def holds(final: dict[str, Box], item) -> bool:
+    facts = {(f.subject, f.relation, f.object) for f in relations(list(final.values()))}
+    if isinstance(item, list):
+        return tuple(item) in facts
+    if "position" in item:
+        return max(abs(a - b) for a, b in zip(final[item["object"]].center, item["position"])) <= item.get("tolerance", 0.03) + 1e-9
+    raise AssertionError(item)
+
+
+# ---- goals as relations ------------------------------------------------------------------------
+
+
+def test_tidy_up_plan_is_valid_and_the_goal_holds(tidy):
+    result = tidy.json("plan", "--goal", str(EXAMPLES / "tidy-goal.yaml"))
+    assert result["goal"] == [["mug1", "inside", "crate"], ["mug2", "inside", "crate"], ["plate2", "on", "plate1"]]
+    final = replayed(boxes_of(tidy), result["plan"])
+    assert all(holds(final, i) for i in result["goal"])
+    assert "mug3" not in {s["object"] for s in result["plan"]}  # kept
+    assert {s["action"] for s in result["plan"]} == {"pick", "place-on", "put-in"}
+    assert all("position" in s for s in result["plan"] if s["action"] != "pick")
+
+
+def test_an_object_on_top_moves_first(tidy, tmp_path):
+    """plate2 on plate1, and the goal moves plate1: plate2 must come off first."""
+    write(tmp_path, "s.yaml", "pmk: 1\nobjects:\n  - {id: plate2, pose: {position: [0.30, 0.20, 0.03]}}\n")
+    assert tidy("assert", str(tmp_path / "s.yaml")).exit_code == 0
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: plate1, position: [0.30, -0.30, 0.01]}\n")
+    result = tidy.json("plan", "--goal", goal)
+    order = [s["object"] for s in result["plan"] if s["action"].startswith("pick")]
+    assert order.index("plate2") < order.index("plate1")
+    final = replayed(boxes_of(tidy), result["plan"])
+    assert holds(final, result["goal"][0])
+
+
+def test_a_swap_uses_a_free_spot_as_buffer(tidy, tmp_path):
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.45, -0.50, 0.05]}\n"
+                                     "  - {object: mug2, position: [0.30, -0.50, 0.05]}\n")
+    result = tidy.json("plan", "--goal", goal)
+    assert len(result["plan"]) == 6  # one of them parked, the other moved, the first put back
+    final = replayed(boxes_of(tidy), result["plan"])
+    assert all(holds(final, i) for i in result["goal"])
+
+
+def test_an_object_in_the_way_is_moved_out_of_it(tidy, tmp_path):
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.60, -0.50, 0.05]}\n")
+    result = tidy.json("plan", "--goal", goal)
+    assert [s["object"] for s in result["plan"]] == ["mug3", "mug3", "mug1", "mug1"]
+    assert holds(replayed(boxes_of(tidy), result["plan"]), result["goal"][0])
+
+
+def test_interchangeable_objects_take_the_nearest_goal_places(tidy):
+    """The example target scene names the mugs as a simulator did: any mug may take any place."""
+    result = tidy.json("plan", "--goal", str(EXAMPLES / "tidy-target.yaml"))
+    assert result["matched"] == {"mug1": "mug2", "mug2": "mug3", "mug3": "mug1"}  # mug1 already stands at mug3's place
+    assert len(result["plan"]) == 6
+    final = replayed(boxes_of(tidy), result["plan"])
+    named = {v: k for k, v in result["matched"].items()}
+    for item in result["goal"]:
+        if isinstance(item, dict):
+            assert holds(final, {**item, "object": result["matched"].get(item["object"], item["object"])})
+        else:
+            assert holds(final, [result["matched"].get(item[0], item[0]), item[1], result["matched"].get(item[2], item[2])]), named
+    exact = tidy.json("plan", "--goal", str(EXAMPLES / "tidy-target.yaml"), "--match", "identity")
+    assert "matched" not in exact and len(exact["plan"]) == 8  # mug1 must make way for mug3 too
+    assert all(holds(replayed(boxes_of(tidy), exact["plan"]), i) for i in exact["goal"])
+
+
+def test_a_goal_that_already_holds_is_an_empty_plan(tidy, tmp_path):
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - [mug1, on, table]\n  - {object: mug3, position: [0.6, -0.5, 0.06]}\n")
+    result = tidy("plan", "--goal", goal)
+    assert result.exit_code == 0 and "the goal already holds; nothing to do" in result.stdout
+    assert tidy.json("plan", "--goal", goal)["plan"] == []
+
+
+# ---- no plan, and refused goals ----------------------------------------------------------------
+
+
+def test_a_kept_object_in_the_way_is_the_reason(tidy, tmp_path):
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.60, -0.50, 0.05]}\nkeep: [mug3]\n")
+    result = tidy("plan", "--goal", goal)
+    assert result.exit_code == 1
+    assert "mug1 at (0.60, -0.50, 0.05) within 0.03 m: the place is taken by mug3, which the goal keeps where it is" in result.stdout
+    assert bfs(tidy("pddl", "domain").stdout, tidy("pddl", "problem", "--goal", goal).stdout) is None  # and there is none
+
+
+def test_too_wide_for_the_gripper_is_the_reason_with_its_figures(tidy, tmp_path):
+    lab = (EXAMPLES / "tidy-lab.yaml").read_text().replace(
+        "  Table: {parent: Furniture}", "  Pot: {parent: MovableObject, size: [0.12, 0.12, 0.12], mass: 1.0, grasp: [{part: body, width: 0.11}]}\n"
+                                        "  Table: {parent: Furniture}")
+    write(tmp_path, "tidy-lab.yaml", lab)
+    write(tmp_path, "s.yaml", "pmk: 1\nlab: tidy-lab.yaml\nobjects:\n  - {id: pot1, class: Pot, pose: {position: [0.75, -0.2, 0.06]}}\n")
+    run = Run(tmp_path / "pot.kb")
+    assert run("assert", str(tmp_path / "s.yaml")).exit_code == 0
+    result = run("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - [pot1, on, table]\n  - {object: pot1, position: [0.4, 0.0, 0.06]}\n"))
+    assert result.exit_code == 1
+    assert "pot1 (0.11 m wide) fits no gripper of ur (max 0.08 m)" in result.stdout
+
+
+@pytest.mark.parametrize("text, message", [
+    ("pmk-goal: 1\ngoal:\n  - [mugg1, inside, crate]\n", "unknown object 'mugg1'"),
+    ("pmk-goal: 1\ngoal:\n  - {object: mug1, region: PR5}\n", "PR5"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\n  - [crate, inside, mug1]\n", "cannot each be on or inside the other"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, inside, mug1]\n", "mug1 cannot be inside itself"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\nkeep: [mug1]\n", "must not be moved, and the goal says where it must end"),
+    ("pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2]}\n", "goal[0].position"),
+    ("pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2, 0.05], tolerance: 5}\n", "tolerance"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, under, crate]\n", "a relation is [object, on|inside, what]"),
+    ("pmk-goal: 1\ngoal: []\nmatch: any\n", "match"),
+    ("pmk-goal: 2\ngoal:\n  - [mug1, inside, crate]\n", "must be the integer 1"),
+])
+def test_unknown_names_and_contradictions_exit_2(tidy, tmp_path, text, message):
+    before = Path(tidy.kb).read_bytes()
+    result = tidy("plan", "--goal", write(tmp_path, "g.yaml", text))
+    assert result.exit_code == 2, result.output
+    assert message in result.output and "Traceback" not in result.output
+    assert Path(tidy.kb).read_bytes() == before
+
+
+def test_a_position_with_nothing_under_it_is_the_reason(tidy, tmp_path):
+    result = tidy("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2, 0.4]}\n"))
+    assert result.exit_code == 1 and "nothing to rest on there" in result.stdout
+
+
+# ---- the case study: the task is one goal --------------------------------------------------------
+
+
+def test_a_region_goal_plans_as_the_task(run, scene_file, tmp_path):
+    run("assert", scene_file("serve-wineglass"))
+    task = run.json("plan", "serve", "wineglass01", "--to", "PR5")
+    goal = run.json("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: wineglass01, region: PR5}\n"))
+    keys = ("action", "arm", "object", "from", "to")
+    assert [tuple(s[k] for k in keys) for s in goal["plan"]] == [tuple(s[k] for k in keys) for s in task["plan"]]
+
+
+def test_objects_the_goal_does_not_involve_stay_out_of_the_problem(run, scene_file, tmp_path):
+    run("assert", scene_file("serve-wineglass"))
+    extra = {"pmk": 1, "objects": [{"id": f"o{i}", "class": "Cup", "pose": {"position": [3.0 + 0.15 * (i % 20), -2.0 + 0.15 * (i // 20), 0.05]}}
+                                   for i in range(200)]}
+    assert run("assert", write(tmp_path, "extra.json", json.dumps(extra))).exit_code == 0
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: wineglass01, region: PR5}\n")
+    problem = run.json("pddl", "problem", "--goal", goal)
+    movable = [line for line in problem["problem"].splitlines() if line.strip().endswith("- movable")][0]
+    assert set(movable.split()[:-2]) == {"wineglass01", "can01"}  # the glass, and the can in PR3 on its way
+    task = run.json("pddl", "problem", "--task", "serve", "--object", "wineglass01", "--to", "PR5")
+    assert not any(f[1].startswith("o") and f[1][1:].isdigit() for f in task["init"] if len(f) > 1)
+
+
+# ---- pictures, PDDL, the server --------------------------------------------------------------------
+
+
+def test_show_draws_the_goal_plan(tidy, tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "goal.svg"
+    result = tidy.json("show", "--goal", str(EXAMPLES / "tidy-goal.yaml"), "--out", str(out))
+    assert out.stat().st_size > 1000 and len(result["plan"]) == 6
+    svg = out.read_text()
+    assert "6 put-in mug2" in svg or "6 put-in" in svg
+
+
+def test_the_goal_problem_reads_with_the_pddl_package_and_pyperplan_solves_it(tidy, tmp_path):
+    from pddl import parse_domain, parse_problem
+
+    domain = tidy("pddl", "domain").stdout
+    problem = tidy("pddl", "problem", "--goal", str(EXAMPLES / "tidy-goal.yaml")).stdout
+    d, p = write(tmp_path, "d.pddl", domain), write(tmp_path, "p.pddl", problem)
+    assert {a.name for a in parse_domain(d).actions} >= {"pick", "place", "place-on", "pick-off", "put-in"}
+    parsed = parse_problem(p)
+    assert len(parsed.goal.operands) == 3
+    assert bfs(domain, problem) is not None
+    data = tidy.json("pddl", "problem", "--goal", str(EXAMPLES / "tidy-goal.yaml"))
+    assert data["locations"]["goal-mug1"]["mug1"][2] == pytest.approx(0.06)
+
+
+def test_serve_answers_goal_plans(tidy):
+    requests = [{"id": 1, "query": "plan_goal", "args": {"goal": {"pmk-goal": 1, "goal": [["mug1", "inside", "crate"]]}}},
+                {"id": 2, "query": "plan_goal", "args": {"goal": str(EXAMPLES / "tidy-goal.yaml")}},
+                {"id": 3, "query": "pddl_problem_goal", "args": {"goal": str(EXAMPLES / "tidy-goal.yaml")}},
+                {"id": 4, "query": "plan_goal", "args": {"goal": {"pmk-goal": 1, "goal": [["nothing", "inside", "crate"]]}}}]
+    result = tidy("serve", input="\n".join(json.dumps(r) for r in requests) + "\n")
+    replies = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [s["action"] for s in replies[0]["result"]["plan"]] == ["pick", "put-in"]
+    assert replies[1]["result"]["plan"] == tidy.json("plan", "--goal", str(EXAMPLES / "tidy-goal.yaml"))["plan"]
+    assert replies[2]["result"]["problem"].startswith("(define (problem goal-ur)")
+    assert replies[3]["error"]["code"] == 2 and "nothing" in replies[3]["error"]["message"]
+
+
+def bfs(domain: str, problem: str):
+    """The test's own search: pyperplan's breadth-first search, complete and blind."""
+    from pyperplan import grounding
+    from pyperplan.pddl.parser import Parser
+    from pyperplan.search import breadth_first_search
+
+    parser = Parser(None)
+    parser.domInput, parser.probInput = domain, problem
+    task = grounding.ground(parser.parse_problem(parser.parse_domain(read_from_file=False), read_from_file=False))
+    return breadth_first_search(task)
+
+
+# ---- random scenes and goals -----------------------------------------------------------------------
+
+CELLS = [(x, y) for x in (0.30, 0.45, 0.60, 0.75) for y in (-0.50, -0.35, -0.20)]
+PLATE_CELLS = [(0.25, 0.15), (0.25, 0.45)]
+
+
+@st.composite
+def situations(draw):
+    mugs = draw(st.integers(1, 3))
+    cells = draw(st.permutations(CELLS))
+    scene = [{"id": f"mug{k}", "class": "Mug", "pose": {"position": [*cells[k], 0.05]}} for k in range(mugs)]
+    scene.append({"id": "crate", "class": "Crate", "pose": {"position": [0.6, 0.4, 0.075]}})
+    stacked = draw(st.booleans())
+    scene.append({"id": "plate1", "class": "Plate", "pose": {"position": [*PLATE_CELLS[0], 0.01]}})
+    scene.append({"id": "plate2", "class": "Plate", "pose": {"position": [*PLATE_CELLS[0 if stacked else 1], 0.03 if stacked else 0.01]}})
+    goal: list = []
+    free = [c for c in CELLS if c not in cells[:mugs]]
+    for k in range(mugs):
+        choice = draw(st.sampled_from(["none", "crate", "cell", "cell-taken"]))
+        if choice == "crate":
+            goal.append([f"mug{k}", "inside", "crate"])
+        elif choice == "cell" and free:
+            goal.append({"object": f"mug{k}", "position": [*free.pop(draw(st.integers(0, len(free) - 1))), 0.05]})
+        elif choice == "cell-taken" and mugs > 1:  # where another mug stands now (it must make way, unless kept)
+            other = draw(st.sampled_from([j for j in range(mugs) if j != k]))
+            goal.append({"object": f"mug{k}", "position": [*cells[other], 0.05]})
+    plates = draw(st.sampled_from(["none", "stack", "unstack", "flip"]))
+    if plates == "stack":
+        goal.append(["plate2", "on", "plate1"])
+    elif plates == "unstack":
+        goal.append({"object": "plate2", "position": [*PLATE_CELLS[1], 0.01]})
+    elif plates == "flip":
+        goal.append(["plate1", "on", "plate2"])
+    if not goal:
+        goal.append(["mug0", "on", "table"])
+    named = {n for i in goal for n in ([i[0], i[2]] if isinstance(i, list) else [i["object"]])}
+    keep = draw(st.lists(st.sampled_from([o["id"] for o in scene if o["id"] not in named] or ["table"]), unique=True, max_size=2))
+    return scene, {"pmk-goal": 1, "goal": goal, **({"keep": keep} if keep and keep != ["table"] else {})}
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(situations())
+def test_random_goals_plans_are_valid_and_none_is_missed(tidy_template, tmp_path_factory, situation):
+    scene, goal = situation
+    path = tmp_path_factory.mktemp("random") / "r.kb"
+    shutil.copy(tidy_template, path)
+    assert_data(str(path), [("scene.json", json.dumps({"pmk": 1, "objects": scene}).encode())])
+    run = Run(path)
+    goal_file = write(path.parent, "goal.json", json.dumps(goal))
+    result = run("plan", "--goal", goal_file, "--json")
+    assert result.exit_code in (0, 1), result.output
+    data = json.loads(result.stdout)
+    event(f"exit {result.exit_code}")  # pytest --hypothesis-show-statistics: how many of each
+    if result.exit_code == 0:
+        final = replayed(boxes_of(run), data["plan"])
+        assert all(holds(final, i) for i in data["goal"]), (goal, data["plan"])
+        return
+    problem = run("pddl", "problem", "--goal", goal_file)
+    if problem.exit_code == 0:  # pmk's problem has no plan: the test's blind search must find none either
+        assert bfs(run("pddl", "domain").stdout, problem.stdout) is None, (goal, data["reasons"])
