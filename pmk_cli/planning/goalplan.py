@@ -21,7 +21,7 @@ from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import Goal, Item
 from pmk_cli.planning.matching import match, renamed
 from pmk_cli.planning.pddl import MOVABLE, Problem, operators
-from pmk_cli.planning.places import EPS, Extent, free_spots, half_size, pack_inside, resting_support
+from pmk_cli.planning.places import EPS, Extent, free_spots, pack_inside, resting_support
 from pmk_cli.situation.geometry import Vec3
 from pmk_cli.situation.layout import boxes, frame_pose
 from pmk_cli.situation.relations import Box, relations
@@ -52,6 +52,7 @@ class GoalProblem:
     reasons: list[str] = field(default_factory=list)  # why no plan can exist, found before planning
     read: list[object] = field(default_factory=list)  # the goal's items as read (a target scene's as made from it)
     matched: dict[str, str] = field(default_factory=dict)  # goal name -> the interchangeable object that takes its place
+    extents: dict[str, Extent] = field(default_factory=dict)  # every box's, now
 
 
 def _names(world: World, goal: Goal) -> None:
@@ -130,11 +131,12 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
     robot = world.robot(robot_name)
     _names(world, goal)
     everything = {b.id: b for b in boxes(world.store)}
-    movable = {i for i in everything if MOVABLE in world.view.types(world.resolve(i))}
+    members = {cls: {s for _, s in world.store.subjects(t.TYPE, cls)} for cls in (MOVABLE, CONTAINER)}  # one query each, not one per box
+    movable = {i for i in everything if world.resolve(i) in members[MOVABLE]}
     furniture = {i: b for i, b in everything.items() if i not in movable}
     extent = {i: Extent.of(b) for i, b in everything.items()}
-    half = {i: half_size(b) for i, b in everything.items()}
-    containers = {i for i in everything if CONTAINER in world.view.types(world.resolve(i))}
+    half: dict[str, Vec3] = {i: tuple((h - lo) / 2 for lo, h in zip(e.lo, e.hi)) for i, e in extent.items()}  # type: ignore[misc]
+    containers = {i for i in everything if world.resolve(i) in members[CONTAINER]}
     mapping: dict[str, str] = {}
     read = [i.text() for i in goal.items]
     if goal.scene is not None:
@@ -275,8 +277,8 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
                 locations[loc.id] = loc
                 taken.append(Extent.at(spot, half[obj]))
     problem = _problem(world, robot, goal, relevant - keep, keep & relevant, locations, goal_at, current, everything, half,
-                       regions, occupied, holds)
-    return GoalProblem(problem, locations, everything, goal, reasons, read, mapping)
+                       regions, occupied, holds, extent)
+    return GoalProblem(problem, locations, everything, goal, reasons, read, mapping, extent)
 
 
 def _overlap_xy(a: Extent, b: Extent) -> bool:
@@ -370,7 +372,7 @@ def _on_top(other: str, obj: str, extent, movable) -> bool:
 
 
 def _problem(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], locations: dict[str, Location],
-             goal_at: dict[str, str], current: dict[str, Location], everything, half, regions, occupied, holds) -> Problem:
+             goal_at: dict[str, str], current: dict[str, Location], everything, half, regions, occupied, holds, extent) -> Problem:
     """The PDDL problem: overlapping locations merged into one, so that free means free."""
     merged = _merge(locations, half, regions)
     name = {lid: merged[lid] for lid in locations}
@@ -381,7 +383,7 @@ def _problem(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], 
         init.add(("at", o, where[o]))
     full = set(where.values())
     for loc in set(name.values()):
-        if loc not in full and not _blocked_by_others(loc, locations, name, everything, half, objs, regions, occupied):
+        if loc not in full and not _blocked_by_others(loc, locations, name, everything, half, objs, regions, occupied, extent):
             init.add(("free", loc))
     covered = {loc.base[0] for o in objs for loc in [current[o]] if loc.base}
     for o in objs:
@@ -423,7 +425,7 @@ def _problem(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], 
     return problem
 
 
-def _blocked_by_others(loc_name, locations, name, everything, half, objs, regions, occupied) -> bool:
+def _blocked_by_others(loc_name, locations, name, everything, half, objs, regions, occupied, extent) -> bool:
     """A location an object outside the problem stands in (an obstacle) is never free."""
     outside = [i for i in everything if i not in objs]
     for lid, loc in locations.items():
@@ -434,7 +436,7 @@ def _blocked_by_others(loc_name, locations, name, everything, half, objs, region
         for o, p in loc.poses.items():
             mine = Extent.at(p, half[o])
             support = loc.surface
-            if any(mine.overlaps(Extent.of(everything[i])) for i in outside if i != support and i != (loc.base or ("", ""))[0]):
+            if any(mine.overlaps(extent[i]) for i in outside if i != support and i != (loc.base or ("", ""))[0]):
                 return True
     return False
 

@@ -40,6 +40,7 @@ def replay(world: World, gp: GoalProblem, raw: list[tuple[str, ...]]) -> tuple[l
     ops = {op.name: op.params for op in operators(world)}
     regions = {r.id: r for r in world.regions()}
     boxes = dict(gp.boxes)
+    extents = dict(gp.extents)  # the boxes' corners, computed once: the slow part beside many objects
     shown = _shown_places(gp)
     where_now = {f[1]: f[2] for f in gp.problem.init if f[0] == "at"}
     wrong: list[str] = []
@@ -64,12 +65,12 @@ def replay(world: World, gp: GoalProblem, raw: list[tuple[str, ...]]) -> tuple[l
             moved = replace(boxes[obj], center=centre)
             mine = Extent.of(moved)
             support = loc.surface if not loc.base else loc.base[0]
-            for other, box in boxes.items():
-                if other not in (obj, support) and mine.overlaps(Extent.of(box)):
+            for other, ext in extents.items():
+                if other not in (obj, support) and mine.overlaps(ext):
                     wrong.append(f"step {k}: {obj} at {_point(centre)} would overlap {other}")
-            if support in boxes and not _supported(mine, Extent.of(boxes[support]), loc.kind):
+            if support in boxes and not _supported(mine, extents[support], loc.kind):
                 wrong.append(f"step {k}: {obj} at {_point(centre)} is not resting on or in {support}")
-            boxes[obj] = moved
+            boxes[obj], extents[obj] = moved, mine
             steps.append(Step(step[0], arm.id, obj, shown.get(where_now.get(obj, ""), where_now.get(obj)), shown.get(space, space),
                               centre, loc))
             where_now[obj] = space
@@ -120,7 +121,7 @@ def _unmet(gp: GoalProblem, boxes, regions) -> list[str]:
             if (obj, "on", r.surface) not in facts or not (min(e.hi[0], r.max_x) - max(e.lo[0], r.min_x) > EPS and
                                                             min(e.hi[1], r.max_y) - max(e.lo[1], r.min_y) > EPS):
                 out.append(f"the goal item {item.describe()} does not hold at the end")
-        elif item.position and max(abs(a - b) for a, b in zip(boxes[obj].center, item.position)) > item.tolerance + EPS:
+        elif item.position and max(abs(a - b) for a, b in zip(boxes[obj].center, item.position)) > item.tolerance + 1e-9:  # snap() keeps a resting place within it
             out.append(f"the goal item {item.describe()} does not hold at the end ({obj} at {_point(boxes[obj].center)})")
     return out
 
