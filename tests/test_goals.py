@@ -266,7 +266,7 @@ def test_show_draws_the_goal_plan(tidy, tmp_path):
     result = tidy.json("show", "--goal", str(EXAMPLES / "tidy-goal.yaml"), "--out", str(out))
     assert out.stat().st_size > 1000 and len(result["plan"]) == 6
     svg = out.read_text()
-    assert "6 put-in mug2" in svg or "6 put-in" in svg
+    assert 'id="step6.label"' in svg and 'id="step7.label"' not in svg  # a label per step: the 6th is the last
 
 
 def test_the_goal_problem_reads_with_the_pddl_package_and_pyperplan_solves_it(tidy, tmp_path):

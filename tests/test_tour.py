@@ -71,6 +71,15 @@ def test_your_own_lab_line_by_line(repo):
     assert "panda" in robots and "yumi" not in robots
 
 
+def test_goals_line_by_line(repo):
+    """The README's goals section, on the example tidy lab."""
+    for line in lines(blocks("## Goals")[0]):
+        done = shell(line, repo)
+        assert done.returncode == 0, f"{line}\n{done.stderr}"
+        assert "Traceback" not in done.stderr, line
+    assert "(:goal (and (at mug1" in (repo / "goal.pddl").read_text()
+
+
 def test_every_file_the_readme_names_is_there():
     named = set(re.findall(r"(?<![\w/.-])((?:examples|scenes|docs|bench|tests)/[\w./-]+\.\w+)", README))
     missing = sorted(n for n in named if not (ROOT / n).exists())

@@ -63,6 +63,12 @@ _OUTPUT = [
 ]
 
 
+def missing(ctx: typer.Context, message: str) -> Exception:
+    """A usage error found inside a command (arguments that go together), shown as click's own
+    are: `pmk: error: missing argument 'OBJ'` and the command's usage as the hint."""
+    return sys.modules[typer.BadParameter.__module__].UsageError(message, ctx=ctx)
+
+
 def command(func):
     """Wrap a command that returns a core Result: add --json/--ndjson/--csv/--tsv, render the result,
     exit 1 for a "no", and turn every pmk error into its message and exit code."""
@@ -94,6 +100,8 @@ def command(func):
         except typer.BadParameter as exc:  # a parameter check inside a command: usage, not a bug
             sys.stderr.write(f"pmk: error: {exc.format_message()}\n")
             raise typer.Exit(2) from None
+        except sys.modules[typer.BadParameter.__module__].UsageError:  # missing(): the CLI's usage error, with the usage
+            raise
         except KeyboardInterrupt:  # main() says what the knowledge base holds
             raise typer.Exit(130) from None
         except Exception as exc:  # the environment's (a full disk), else a bug: one line, never a traceback

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.commands import app, query_app
-from pmk_cli.cli.options import KbOpt, command, names
+from pmk_cli.cli.options import KbOpt, command, missing, names
 
 RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].", autocompletion=names("robot"))]
 ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's can01.", autocompletion=names("object"))]
@@ -138,6 +138,7 @@ class Planner(str, Enum):
 @app.command()
 @command
 def plan(
+    ctx: typer.Context,
     task: Annotated[Optional[str], typer.Argument(metavar="[TASK]", help="A task individual or its class (`pmk list tasks`), e.g. the case study's serveWine or serve.", autocompletion=names("task"))] = None,
     obj: Annotated[Optional[str], typer.Argument(metavar="[OBJ]", help="The object to move.", autocompletion=names("object"))] = None,
     to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="The placement region the object must end on.", autocompletion=names("region"))] = None,
@@ -164,9 +165,10 @@ def plan(
 
         return plan_goal(kb, goal, robot, planner.value, tolerance, match.value if match else None)
     if tolerance is not None or match is not None:
-        raise UsageError("--tolerance and --match are a goal's: use them with --goal FILE")
+        raise UsageError("--tolerance and --match are a goal's: use them with --goal FILE", hint="pmk plan --goal target.yaml --match class")
     if not task or not obj or not to:
-        raise UsageError("give TASK OBJ --to REGION, or --goal FILE", hint="pmk plan serve wineglass01 --to PR5; pmk plan --goal goal.yaml")
+        raise missing(ctx, "missing argument 'TASK'" if not task else "missing argument 'OBJ'" if not obj else
+                      "missing option '--to' (or plan to a goal: --goal FILE)")
     from pmk_cli.planning.plan import plan as run
 
     return run(kb, task, obj, to, robot, planner.value)
@@ -191,6 +193,7 @@ def pddl_domain(kb: KbOpt = None):
 @pddl_app.command("problem")
 @command
 def pddl_problem(
+    ctx: typer.Context,
     task: Annotated[Optional[str], typer.Option("--task", help="A task individual or its class (`pmk list tasks`), e.g. serve.")] = None,
     obj: Annotated[Optional[str], typer.Option("--object", metavar="OBJ", help="The object to move.")] = None,
     to: Annotated[Optional[str], typer.Option("--to", metavar="REGION", help="Where it must end.", autocompletion=names("region"))] = None,
@@ -216,8 +219,7 @@ def pddl_problem(
 
         return goal_problem(kb, goal, robot, tolerance, match.value if match else None)
     if not task or not obj or not to:
-        raise UsageError("give --task TASK --object OBJ --to REGION, or --goal FILE",
-                         hint="pmk pddl problem --task serve --object wineglass01 --to PR5")
+        raise missing(ctx, f"missing option '{'--task' if not task else '--object' if not obj else '--to'}' (or a goal's problem: --goal FILE)")
     from pmk_cli.planning.pddl import pddl_problem as run
 
     return run(kb, task, obj, to, robot)

@@ -11,7 +11,7 @@ import time
 
 from pmk_cli.errors import InternalError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
-from pmk_cli.planning.goals import Goal
+from pmk_cli.planning.goals.reading import Goal
 from pmk_cli.planning.pddl import (
     Problem,
     build_problem,
@@ -194,7 +194,7 @@ def _detail(step: dict[str, object]) -> str | None:
 def _goal(source: str | bytes, tolerance: float | None, match: str | None) -> Goal:
     """The goal of a file ('-': standard input), or of a document given as bytes (pmk serve's)."""
     from pmk_cli.perception.scene import read_bytes
-    from pmk_cli.planning.goals import DEFAULT_TOLERANCE, read_goal
+    from pmk_cli.planning.goals.reading import DEFAULT_TOLERANCE, read_goal
 
     if isinstance(source, bytes):
         goal = read_goal("<request>", source, tolerance or DEFAULT_TOLERANCE)
@@ -208,7 +208,7 @@ def _goal(source: str | bytes, tolerance: float | None, match: str | None) -> Go
 def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolerance: float | None = None, match: str | None = None) -> Result:
     """`pmk pddl problem --goal FILE`: the goal's PDDL problem, for the domain `pmk pddl domain`
     prints; the JSON adds where each location is (the box centre each object would have there)."""
-    from pmk_cli.planning.goalplan import build
+    from pmk_cli.planning.goals.build import build
 
     goal = _goal(source, tolerance, match)
     with opened(path) as reader:
@@ -231,8 +231,9 @@ def plan_goal(path: KB, source: str | bytes, robot: str | None = None, planner: 
               match: str | None = None) -> Result:
     """`pmk plan --goal FILE`: a goal file or a target scene (docs/goals.md), planned from the
     current situation; the plan replayed on the boxes before it is printed."""
-    from pmk_cli.planning.goalplan import build, reason_none
-    from pmk_cli.planning.replay import replay
+    from pmk_cli.planning.goals.build import build
+    from pmk_cli.planning.goals.replay import replay
+    from pmk_cli.planning.goals.why import reason_none
 
     if planner not in PLANNERS:
         raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")

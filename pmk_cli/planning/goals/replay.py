@@ -11,9 +11,9 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 from pmk_cli.planning.feasibility import can_hold, can_push
-from pmk_cli.planning.goalplan import GoalProblem, Location
+from pmk_cli.planning.goals.build import GoalProblem, Location
+from pmk_cli.planning.goals.places import EPS, Extent, half_size
 from pmk_cli.planning.pddl import operators
-from pmk_cli.planning.places import EPS, Extent, half_size
 from pmk_cli.situation.geometry import Vec3
 from pmk_cli.situation.relations import relations
 from pmk_cli.world.model import World

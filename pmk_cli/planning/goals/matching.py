@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from itertools import permutations
 
-from pmk_cli.planning.goals import Item
+from pmk_cli.planning.goals.reading import Item
 from pmk_cli.situation.relations import Box
 from pmk_cli.world.model import World
 

@@ -9,7 +9,8 @@ stands. Everything else in the knowledge base stays out of the problem, as an ob
 the free spots. The planner's plan is replayed twice: against the domain (:func:`pddl.simulate`)
 and on the boxes, each step checked by the functions the commands use (reach, grasp,
 payload, push force) and for freedom and support, and the final situation recomputed from the
-placed boxes must satisfy every goal item.
+placed boxes must satisfy every goal item (:mod:`replay`). The problem's facts are stated by
+:mod:`encode`; why there is no plan, by :mod:`why`.
 """
 
 from __future__ import annotations
@@ -17,30 +18,21 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from pmk_cli.errors import NotFoundError, UsageError
-from pmk_cli.planning.feasibility import can_hold, can_push
-from pmk_cli.planning.goals import Goal, Item
-from pmk_cli.planning.matching import match, renamed
-from pmk_cli.planning.pddl import MOVABLE, Problem, operators
-from pmk_cli.planning.places import EPS, Extent, free_spots, pack_inside, resting_support
+from pmk_cli.planning.feasibility import can_hold
+from pmk_cli.planning.goals.encode import Location, encode
+from pmk_cli.planning.goals.matching import match, renamed
+from pmk_cli.planning.goals.places import EPS, Extent, free_spots, pack_inside, resting_support
+from pmk_cli.planning.goals.reading import Goal, Item
+from pmk_cli.planning.pddl import MOVABLE, Problem
 from pmk_cli.situation.geometry import Vec3
 from pmk_cli.situation.layout import boxes, frame_pose
 from pmk_cli.situation.relations import Box, relations
 from pmk_cli.storage import terms as t
-from pmk_cli.world.model import Robot, World
+from pmk_cli.world.model import World
 from pmk_cli.world.objects import occupants, target
 
 CONTAINER, FURNITURE = t.pmk("Container"), t.pmk("Furniture")
 SPOTS = 2  # free spots per object that may have to make way
-
-
-@dataclass
-class Location:
-    id: str
-    kind: str  # region, start, goal, spot, stacked, inside
-    poses: dict[str, Vec3] = field(default_factory=dict)  # object -> its box centre there
-    region: str | None = None
-    base: tuple[str, str] | None = None  # (base object, the location it stands at) for stacked / inside
-    surface: str | None = None  # what it rests on (for messages, replay)
 
 
 @dataclass
@@ -276,7 +268,7 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
                 loc = Location(f"spot-{obj}-{surface}-{k + 1}", "spot", {obj: spot}, surface=surface)
                 locations[loc.id] = loc
                 taken.append(Extent.at(spot, half[obj]))
-    problem = _problem(world, robot, goal, relevant - keep, keep & relevant, locations, goal_at, current, everything, half,
+    problem = encode(world, robot, goal, relevant - keep, keep & relevant, locations, goal_at, current, everything, half,
                        regions, occupied, holds, extent)
     return GoalProblem(problem, locations, everything, goal, reasons, read, mapping, extent)
 
@@ -369,153 +361,3 @@ def _rests_above(top: str, bottom: str, extent, movable) -> bool:
 def _on_top(other: str, obj: str, extent, movable) -> bool:
     a, b = extent[other], extent[obj]
     return a.footprint_within(b) and (abs(a.lo[2] - b.hi[2]) <= EPS or min(a.hi[2], b.hi[2]) - max(a.lo[2], b.lo[2]) > EPS)
-
-
-def _problem(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], locations: dict[str, Location],
-             goal_at: dict[str, str], current: dict[str, Location], everything, half, regions, occupied, holds, extent) -> Problem:
-    """The PDDL problem: overlapping locations merged into one, so that free means free."""
-    merged = _merge(locations, half, regions)
-    name = {lid: merged[lid] for lid in locations}
-    init: set[tuple[str, ...]] = set()
-    objs = sorted(movers | kept)
-    where = {o: name[current[o].id] for o in objs}
-    for o in objs:
-        init.add(("at", o, where[o]))
-    full = set(where.values())
-    for loc in set(name.values()):
-        if loc not in full and not _blocked_by_others(loc, locations, name, everything, half, objs, regions, occupied, extent):
-            init.add(("free", loc))
-    covered = {loc.base[0] for o in objs for loc in [current[o]] if loc.base}
-    for o in objs:
-        if o not in covered:
-            init.add(("clear", o))
-    for arm in robot.arms:
-        init.add(("hand-empty", arm.id))
-        for lid, loc in locations.items():
-            points = list(loc.poses.values()) or ([regions[loc.region].centre] if loc.region and regions[loc.region].centre else [])
-            if points and all(arm.reaches(p) for p in points):
-                init.add(("reaches", arm.id, name[lid]))
-        for o in sorted(movers):
-            thing = target(world, o)
-            if can_hold(thing, arm).feasible:
-                init.add(("graspable", o, arm.id))
-            if can_push(thing, arm).feasible:
-                init.add(("pushable", o, arm.id))
-    for lid, loc in locations.items():
-        for o in loc.poses:
-            init.add(("tagged", o, name[lid]))
-        if loc.region:
-            for o in movers:
-                if loc.region in {r.id for r in world.tagged_regions(world.resolve(o))} or goal_at.get(o) == lid:
-                    init.add(("tagged", o, name[lid]))
-        if loc.base and loc.base[1] in name:
-            init.add(("stacked" if loc.kind == "stacked" else "within", name[lid], loc.base[0], name[loc.base[1]]))
-        elif not loc.base:
-            init.add(("surface", name[lid]))
-    for a in locations.values():
-        for b in locations.values():
-            if a.region and b.region and a.id != b.id and a.surface and a.surface == b.surface:
-                init.add(("adjacent", name[a.id], name[b.id]))
-    goals = [("at", o, name[g]) for o, g in sorted(goal_at.items()) if o not in holds]
-    ids = sorted(set(name.values()))
-    problem = Problem("goal", robot.id, {"arm": [a.id for a in robot.arms], "movable": objs, "location": ids},
-                      sorted(init), goals or [("hand-empty", robot.arms[0].id)] if robot.arms else goals)
-    problem.names = {i.lower(): i for i in [*problem.objects["arm"], *objs, *ids]}
-    problem.notes = {"merged": name}
-    return problem
-
-
-def _blocked_by_others(loc_name, locations, name, everything, half, objs, regions, occupied, extent) -> bool:
-    """A location an object outside the problem stands in (an obstacle) is never free."""
-    outside = [i for i in everything if i not in objs]
-    for lid, loc in locations.items():
-        if name[lid] != loc_name:
-            continue
-        if loc.region and any(o in outside for o in occupied.get(loc.region, [])):
-            return True
-        for o, p in loc.poses.items():
-            mine = Extent.at(p, half[o])
-            support = loc.surface
-            if any(mine.overlaps(extent[i]) for i in outside if i != support and i != (loc.base or ("", ""))[0]):
-                return True
-    return False
-
-
-def _merge(locations: dict[str, Location], half, regions) -> dict[str, str]:
-    """location id -> the id of the space it shares with every location it overlaps (union-find
-    over the boxes an object would have there; a region by its rectangle on its surface)."""
-    parent = {lid: lid for lid in locations}
-
-    def find(x: str) -> str:
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    def extents(loc: Location, leave_out: str | None) -> list[Extent]:
-        out = [Extent.at(p, half[o]) for o, p in loc.poses.items() if o != leave_out]
-        if loc.region and regions[loc.region].z is not None:
-            r = regions[loc.region]
-            out.append(Extent((r.min_x, r.min_y, r.z), (r.max_x, r.max_y, r.z + 0.05)))
-        return out
-
-    ids = sorted(locations, key=lambda i: (locations[i].kind != "region", i))  # a space is named by its region, when it has one
-    for i, a in enumerate(ids):
-        for b in ids[i + 1:]:
-            # a slot on or in an object does not compete with where that object stands: it is its support
-            la, lb = locations[a], locations[b]
-            xa = extents(la, lb.base[0] if lb.base else None)
-            xb = extents(lb, la.base[0] if la.base else None)
-            if any(x.overlaps(y) for x in xa for y in xb):
-                ra, rb = find(a), find(b)
-                if ra != rb:
-                    parent[max(ra, rb, key=lambda r: (locations[r].kind != "region", r))] = min(
-                        ra, rb, key=lambda r: (locations[r].kind != "region", r))
-    return {lid: find(lid) for lid in locations}
-
-
-def describe_operators(world: World) -> list[str]:
-    return [op.name for op in operators(world)]
-
-
-def reason_none(world: World, gp: GoalProblem) -> list[str]:
-    """Why no plan: what the checks before planning found, else per goal item what is missing."""
-    if gp.reasons:
-        return gp.reasons
-    problem, robot = gp.problem, world.robot(gp.problem.robot)
-    facts = set(problem.init)
-    out = []
-    for item in gp.goal.items:
-        obj = item.object
-        if item.object in gp.goal.keep:
-            continue
-        thing = target(world, obj)
-        holds = [can_hold(thing, a) for a in robot.arms]
-        if not any(h.feasible for h in holds):
-            widths = [g.width for g in thing.grasp if g.width is not None]
-            apertures = [a.gripper.max_aperture for a in robot.arms if a.gripper and a.gripper.max_aperture is not None]
-            if widths and apertures and min(widths) > max(apertures):
-                out.append(f"{item.describe()}: {obj} ({min(widths):.2f} m wide) fits no gripper of {robot.id} (max {max(apertures):.2f} m)")
-            else:
-                out.append(f"{item.describe()}: {obj} can be held by no arm of {robot.id} ({'; '.join(dict.fromkeys(r for h in holds for r in h.reasons))})")
-            continue
-        at = next((f[2] for f in facts if f[0] == "at" and f[1] == obj), None)
-        goal_loc = next((g[2] for g in problem.goal if g[1] == obj), None)
-        if at and not any(f[0] == "reaches" and f[2] == at and ("graspable", obj, f[1]) in facts for f in facts):
-            out.append(f"{item.describe()}: no arm of {robot.id} that can hold {obj} reaches it where it is")
-        elif goal_loc and not any(f[0] == "reaches" and f[2] == goal_loc and ("graspable", obj, f[1]) in facts for f in facts):
-            out.append(f"{item.describe()}: no arm of {robot.id} that can hold {obj} reaches {goal_loc}")
-        elif goal_loc and ("free", goal_loc) not in facts:
-            there = sorted(f[1] for f in facts if f[0] == "at" and f[2] == goal_loc and f[1] != obj)
-            for other in there:
-                if other in gp.goal.keep:
-                    out.append(f"{item.describe()}: the place is taken by {other}, which the goal keeps where it is (keep:)")
-                elif not any(("graspable", other, a.id) in facts or ("pushable", other, a.id) in facts for a in robot.arms):
-                    why = "; ".join(dict.fromkeys(r for a in robot.arms for c in (can_hold(target(world, other), a),
-                                                                                     can_push(target(world, other), a)) for r in c.reasons))
-                    out.append(f"{item.describe()}: the place is taken by {other}, which can be neither picked nor pushed ({why})")
-            if not there:
-                out.append(f"{item.describe()}: the place is taken by an object outside the goal's reach (an obstacle that stays)")
-    if not out:
-        out.append(f"no sequence of {', '.join(describe_operators(world))} reaches every goal item from the current situation")
-    return out

@@ -2,7 +2,7 @@
 goal file (`pmk-goal: 1`) or a scene file used as a target scene. Everything that can be
 checked without the knowledge base is checked here, every problem at once, with the line and
 the key path as for lab files; names and contradictions that need the knowledge base are
-checked by :mod:`pmk_cli.planning.goalplan`."""
+checked by :mod:`pmk_cli.planning.goals.build`."""
 
 from __future__ import annotations
 

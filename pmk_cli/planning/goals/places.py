@@ -1,6 +1,6 @@
 """Where objects can be put, as boxes: resting places on a surface's or an object's top or
 inside a container, free spots on reachable surfaces (to clear the way, or as a buffer for a
-swap), and which of them overlap. The goal planner's geometry (:mod:`goalplan`); every test is
+swap), and which of them overlap. The goal planner's geometry (:mod:`build`); every test is
 on the axis-aligned boxes relations.md uses, with its tolerance."""
 
 from __future__ import annotations
