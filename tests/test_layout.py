@@ -123,3 +123,13 @@ def test_every_package_says_what_it_holds_and_may_import():
         assert doc, f"{path} has no docstring"
         if path.parent != ROOT and path.parent.parent == ROOT:
             assert "Imports:" in doc, f"{path}: say what the package may import"
+
+
+def test_every_package_is_installed():
+    """pyproject.toml lists the packages: one left out works in an editable install and is
+    missing from a real one (`pip install .`, as CI and users do)."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT.parent / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(ROOT.parent).parts) for p in ROOT.rglob("__init__.py") if "__pycache__" not in p.parts}
+    assert not found - listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
