@@ -177,6 +177,32 @@ def test_interchangeable_objects_take_the_nearest_goal_places(tidy):
     assert all(holds(replayed(boxes_of(tidy), exact["plan"]), i) for i in exact["goal"])
 
 
+def test_a_simulators_names_are_matched_by_class(tidy, tmp_path):
+    scene = (EXAMPLES / "tidy-target.yaml").read_text().replace("id: mug1,", "id: sim_mug_a, class: Mug,").replace(
+        "id: mug2,", "id: sim_mug_b, class: Mug,")
+    result = tidy.json("plan", "--goal", write(tmp_path, "sim.yaml", scene))
+    assert result["matched"] == {"sim_mug_a": "mug2", "sim_mug_b": "mug3", "mug3": "mug1"}
+    assert {i["object"] for i in result["goal"] if isinstance(i, dict)} >= {"sim_mug_a", "sim_mug_b"}  # as the scene names them
+    assert len(result["plan"]) == 6
+    four = scene.replace("  - {id: plate1", "  - {id: sim_mug_c, class: Mug, pose: {position: [0.9, 0.6, 0.05]}}\n  - {id: plate1")
+    refused = tidy("plan", "--goal", write(tmp_path, "four.yaml", four))
+    assert refused.exit_code == 2 and "the target scene has 3 Mug objects the knowledge base does not name" in refused.output
+    unknown = tidy("plan", "--goal", write(tmp_path, "u.yaml", "pmk: 1\nobjects:\n  - {id: thing, pose: {position: [0.3, 0.2, 0.05]}}\n"))
+    assert unknown.exit_code == 2 and "needs `class:`" in unknown.output
+
+
+def test_the_same_plan_in_every_process(tidy):
+    """Planners ground in set order, which follows Python's string hash seed."""
+    import os
+    import subprocess
+
+    from conftest import PMK
+
+    out = {subprocess.run([PMK, "plan", "--goal", str(EXAMPLES / "tidy-goal.yaml"), "--kb", str(tidy.kb)], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONHASHSEED": seed}).stdout for seed in ("0", "1", "2")}
+    assert len(out) == 1 and "put-in" in out.pop()
+
+
 def test_a_goal_that_already_holds_is_an_empty_plan(tidy, tmp_path):
     goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - [mug1, on, table]\n  - {object: mug3, position: [0.6, -0.5, 0.06]}\n")
     result = tidy("plan", "--goal", goal)
@@ -211,12 +237,15 @@ def test_too_wide_for_the_gripper_is_the_reason_with_its_figures(tidy, tmp_path)
 @pytest.mark.parametrize("text, message", [
     ("pmk-goal: 1\ngoal:\n  - [mugg1, inside, crate]\n", "unknown object 'mugg1'"),
     ("pmk-goal: 1\ngoal:\n  - {object: mug1, region: PR5}\n", "PR5"),
-    ("pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\n  - [crate, inside, mug1]\n", "cannot each be on or inside the other"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\n  - [crate, inside, mug1]\n",
+     "line 4, field 'goal[1]': mug1 and crate cannot each be on or inside the other (goal[0] and goal[1])"),
     ("pmk-goal: 1\ngoal:\n  - [mug1, inside, mug1]\n", "mug1 cannot be inside itself"),
     ("pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\nkeep: [mug1]\n", "must not be moved, and the goal says where it must end"),
-    ("pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2]}\n", "goal[0].position"),
+    ("pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2]}\n", "field 'goal[0].position': must be a list of 3 numbers, got a list of 2"),
     ("pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.3, 0.2, 0.05], tolerance: 5}\n", "tolerance"),
-    ("pmk-goal: 1\ngoal:\n  - [mug1, under, crate]\n", "a relation is [object, on|inside, what]"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, under, crate]\n", "'under' is not a relation a goal takes: on or inside"),
+    ("pmk-goal: 1\ngoal:\n  - [mug1, inside]\n", "a relation is [object, on|inside, what], got a list of 2"),
+    ("pmk-goal: 1\ngoal:\n  - [mugg1, inside, crate]\n  - {object: mug2, region: table}\nkeep: [mug9]\n", "3 problems found"),
     ("pmk-goal: 1\ngoal: []\nmatch: any\n", "match"),
     ("pmk-goal: 2\ngoal:\n  - [mug1, inside, crate]\n", "must be the integer 1"),
 ])

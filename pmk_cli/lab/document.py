@@ -163,7 +163,7 @@ def number(doc: Document, path: Path_, value: object, bound: Bound) -> float | N
 
 def vector(doc: Document, path: Path_, value: object, n: int, bound: Bound) -> tuple[float, ...] | None:
     if not isinstance(value, list) or len(value) != n:
-        doc.bad(path, f"must be a list of {n} numbers, got {kind(value)}")
+        doc.bad(path, f"must be a list of {n} numbers, got {f'a list of {len(value)}' if isinstance(value, list) else kind(value)}")
         return None
     out = [number(doc, (*path, k), v, bound) for k, v in enumerate(value)]
     return None if any(v is None for v in out) else tuple(out)  # type: ignore[arg-type]

@@ -33,10 +33,29 @@ def pyperplan(domain: str, problem: str, optimal: bool = True) -> Plan | None:
     parsed_domain = parser.parse_domain(read_from_file=False)
     parser.probInput = problem
     task = grounding.ground(parser.parse_problem(parsed_domain, read_from_file=False))
+    _seedless(task)
     solution = astar_search(task, hMaxHeuristic(task)) if optimal else greedy_best_first_search(task, hFFHeuristic(task))
     if solution is None:
         return None
     return [tuple(op.name.strip("()").split()) for op in solution]
+
+
+def _seedless(task) -> None:
+    """The same plan in every process (CI diffs; `pmk show` drawing what `pmk plan` printed).
+    Grounding yields operators, and the heuristics walk facts, in set order, which follows
+    Python's per-process string hash seed: ties then break differently from run to run. Facts
+    renamed to integers (whose hash is their value) and operators sorted make every order fixed."""
+    from pyperplan.task import Operator
+
+    number = {f: k for k, f in enumerate(sorted(task.facts))}
+
+    def renamed(facts):
+        return frozenset(number[f] for f in facts)
+
+    task.facts = renamed(task.facts)
+    task.initial_state, task.goals = renamed(task.initial_state), renamed(task.goals)
+    task.operators = [Operator(op.name, renamed(op.preconditions), renamed(op.add_effects), renamed(op.del_effects))
+                      for op in sorted(task.operators, key=lambda op: op.name)]
 
 
 def fast_downward(domain: str, problem: str, optimal: bool = True) -> Plan | None:

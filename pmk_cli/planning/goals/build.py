@@ -17,10 +17,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from pmk_cli.errors import NotFoundError, UsageError
+from pmk_cli.errors import InputError, NotFoundError, PmkError, UsageError
+from pmk_cli.errors import Problem as Trouble
 from pmk_cli.planning.feasibility import can_hold
 from pmk_cli.planning.goals.encode import Location, encode
-from pmk_cli.planning.goals.matching import match, renamed
+from pmk_cli.planning.goals.matching import Stranger, match, renamed, stand_ins
 from pmk_cli.planning.goals.places import EPS, Extent, free_spots, pack_inside, resting_support
 from pmk_cli.planning.goals.reading import Goal, Item
 from pmk_cli.planning.pddl import MOVABLE, Problem
@@ -47,18 +48,31 @@ class GoalProblem:
     extents: dict[str, Extent] = field(default_factory=dict)  # every box's, now
 
 
-def _names(world: World, goal: Goal) -> None:
-    """Every name the goal uses is known, and each is what the item needs; exit 2 otherwise."""
-    for item in goal.items:
-        world.object_term(item.object)
+def _names(world: World, goal: Goal, items: list[Item]) -> None:
+    """Every name the goal uses is known, and each is what the item needs; every problem at
+    once, with its line, exit 2 otherwise."""
+    problems: list[Trouble] = []
+
+    def check(item: Item | None, where: str, line: int | None, ask) -> None:
+        try:
+            ask()
+        except PmkError as exc:
+            problems.append(Trouble(goal.file, f"line {line}" if line else "", where, exc.message + (f" ({exc.hint})" if exc.hint else "")))
+
+    def region(item: Item) -> None:
+        if world.region(world.resolve(item.target, "region")) is None:  # type: ignore[arg-type]
+            raise UsageError(f"'{item.target}' is not a placement region", hint="`pmk list regions` lists them")
+
+    for item in items:
+        check(item, item.where, item.line, lambda: world.object_term(item.object))
         if item.kind == "region":
-            term = world.resolve(item.target, "region")  # type: ignore[arg-type]
-            if world.region(term) is None:
-                raise UsageError(f"{item.where}: '{item.target}' is not a placement region", hint="`pmk list regions` lists them")
+            check(item, item.where, item.line, lambda: region(item))
         elif item.kind in ("on", "inside"):
-            world.resolve(item.target, "object")  # type: ignore[arg-type]
-    for ident in goal.keep:
-        world.object_term(ident)
+            check(item, item.where, item.line, lambda: world.resolve(item.target, "object"))  # type: ignore[arg-type]
+    for k, ident in enumerate(goal.keep):
+        check(None, f"keep[{k}]", (goal.keep_lines + [None] * len(goal.keep))[k], lambda: world.object_term(ident))
+    if problems:
+        raise InputError(problems, hint="names are the knowledge base's: `pmk list objects`, `pmk list regions`")
 
 
 def snap(items: list[Item], extent: dict[str, Extent], half: dict[str, Vec3], containers: set[str]) \
@@ -74,7 +88,10 @@ def snap(items: list[Item], extent: dict[str, Extent], half: dict[str, Vec3], co
         rest = resting_support(item.position, half[item.object], supports, item.tolerance, containers)  # type: ignore[arg-type]
         if rest is None:
             x, y, z = item.position  # type: ignore[misc]
-            reasons.append(f"{item.describe()}: nothing to rest on there ({item.object}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}))")
+            near = resting_support(item.position, half[item.object], supports, 10.0, containers)  # type: ignore[arg-type]
+            where = f"; the nearest resting place is on {near[0]} at z = {near[2][2]:.3f}, beyond the tolerance of {item.tolerance:g} m" \
+                if near else "; nothing is under it"
+            reasons.append(f"{item.describe()}: nothing to rest on there ({item.object}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}){where})")
             continue
         out[item.object] = rest
         supports[item.object] = Extent.at(rest[2], half[item.object])
@@ -95,21 +112,36 @@ def scene_items(world: World, goal: Goal, furniture: dict[str, Box], everything:
         raise UsageError(f"unknown frame '{sc.frame}' in the target scene", hint="use 'world' or a sensor's id")
     from pmk_cli.situation.geometry import compose
 
-    items, target_boxes = [], []
+    items, target_boxes, names, strangers, problems = [], [], [], [], []
     for o, item in zip(sc.objects, goal.items):
-        term = world.object_term(o.id)
         centre, q = compose(pose, (o.position, o.orientation)) if pose else (o.position, o.orientation)
-        size = o.size or world.view.size(term)
-        if size is None:
-            raise UsageError(f"{item.where}: {o.id} has no size in the knowledge base nor in the target scene")
+        try:
+            term = world.object_term(o.id)
+        except NotFoundError as exc:
+            if goal.match == "class" and o.cls:  # a simulator's name: one of the KB's objects of its class stands in
+                strangers.append(Stranger(o.id, o.cls, centre, q, o.size, item.where))
+                continue
+            problems.append(Trouble(goal.file, item.where, "id", f"{exc.message}; a name the KB does not know needs `class:` "
+                                                                   "to be matched to one of its objects (with --match class)"))
+            continue
         items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, where=item.where))
-        target_boxes.append(Box(o.id, centre, size, q))
+        target_boxes.append(Box(o.id, centre, o.size or world.view.size(term), q))  # type: ignore[arg-type]
+        names.append(o.id)
+    stand, troubles = stand_ins(world, strangers, set(names), everything, goal.keep)
+    for s in (s for s in strangers if s.name in stand):
+        items.append(Item("position", stand[s.name], position=s.centre, tolerance=goal.items[0].tolerance, where=s.where))
+        target_boxes.append(Box(stand[s.name], s.centre, s.size or everything[stand[s.name]].size, s.orientation))
+        names.append(s.name)
+    problems += [Trouble(goal.file, where, "class", message) for where, message in troubles]
+    if problems:
+        raise InputError(problems, hint="the target scene's objects are the knowledge base's (`pmk list objects`), or of its classes")
     mapping = match(world, items, everything, goal.keep, scene=True) if goal.match == "class" else {}
-    read = [i.text() for i in items]
+    read = [{**i.text(), "object": n} for i, n in zip(items, names)]  # type: ignore[dict-item]
     items = renamed(items, mapping)
+    mapping = {n: i.object for n, i in zip(names, items) if n != i.object}  # the scene's name -> the object at its place
     rest, _ = snap(items, extent, half, containers)  # the reasons come again from build()
-    target_boxes = [Box(i, rest[i][2] if i in rest else b.center, b.size, b.orientation)
-                    for b in target_boxes for i in [mapping.get(b.id, b.id)]]
+    target_boxes = [Box(i.object, rest[i.object][2] if i.object in rest else b.center, b.size, b.orientation)
+                    for i, b in zip(items, target_boxes)]  # one per position item, in its order
     listed = {b.id for b in target_boxes}
     for fact in relations(target_boxes + [b for b in furniture.values() if b.id not in listed]):
         if fact.relation in ("on", "inside") and fact.subject in listed:
@@ -121,7 +153,7 @@ def scene_items(world: World, goal: Goal, furniture: dict[str, Box], everything:
 
 def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProblem:
     robot = world.robot(robot_name)
-    _names(world, goal)
+    _names(world, goal, [] if goal.scene is not None else goal.items)  # a target scene's own: scene_items()
     everything = {b.id: b for b in boxes(world.store)}
     members = {cls: {s for _, s in world.store.subjects(t.TYPE, cls)} for cls in (MOVABLE, CONTAINER)}  # one query each, not one per box
     movable = {i for i in everything if world.resolve(i) in members[MOVABLE]}
@@ -193,13 +225,13 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
             locations[f"goal-{obj}"] = Location(f"goal-{obj}", "stacked", {}, base=(on, ""), surface=on)
             goal_at[obj] = f"goal-{obj}"
     for box, objs in sorted(inside_of.items()):
-        where = everything[box]
         packed = pack_inside(extent[box], [half[o] for o in objs])
         if packed is None:
+            sizes = ", ".join(f"{o} {2 * half[o][0]:.2f} x {2 * half[o][1]:.2f} m" for o in objs)
             reasons.append(f"{', '.join(objs)} inside {box}: they do not fit side by side on its floor "
-                           f"({extent[box].hi[0] - extent[box].lo[0]:.2f} x {extent[box].hi[1] - extent[box].lo[1]:.2f} m)")
+                           f"({extent[box].hi[0] - extent[box].lo[0]:.2f} x {extent[box].hi[1] - extent[box].lo[1]:.2f} m; {sizes}, "
+                           f"with 0.01 m around each)")
             continue
-        del where
         for obj, centre in zip(objs, packed):
             locations[f"goal-{obj}"] = Location(f"goal-{obj}", "inside", {obj: centre}, base=(box, ""), surface=box)
             goal_at[obj] = f"goal-{obj}"

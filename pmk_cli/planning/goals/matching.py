@@ -8,10 +8,13 @@ position keeps it, and no object crosses another's way for nothing."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from itertools import permutations
 
 from pmk_cli.planning.goals.reading import Item
+from pmk_cli.situation.geometry import Quat, Vec3
 from pmk_cli.situation.relations import Box
+from pmk_cli.storage import terms as t
 from pmk_cli.world.model import World
 
 SIZE_TOLERANCE = 0.005  # m: two boxes of one product measured by perception differ by millimetres
@@ -35,15 +38,54 @@ def interchangeable(world: World, objects: list[str], everything: dict[str, Box]
     return [members for _, _, members in groups if len(members) > 1]
 
 
+@dataclass(frozen=True)
+class Stranger:
+    """An object of a target scene under a name the knowledge base does not know (a
+    simulator's `mug_3`), with its class: one of the KB's objects of that class takes its place."""
+
+    name: str
+    cls: str
+    centre: Vec3
+    orientation: Quat
+    size: Vec3 | None
+    where: str
+
+
+def stand_ins(world: World, strangers: list[Stranger], listed: set[str], everything: dict[str, Box], keep: list[str]) \
+        -> tuple[dict[str, str], list[tuple[str, str]]]:
+    """The scene's name -> the KB object that stands in for it: for each class, among the KB's
+    objects of that class (or a subclass) that the scene does not list by name, that the goal
+    does not keep and that no placement region is tagged for, the assignment of least total
+    distance; and (where, message) for the classes that have too few."""
+    out: dict[str, str] = {}
+    problems: list[tuple[str, str]] = []
+    by_class: dict[str, list[Stranger]] = {}
+    for s in strangers:
+        by_class.setdefault(s.cls, []).append(s)
+    for cls, group in sorted(by_class.items()):
+        candidates = sorted(i for i in everything if i not in listed and i not in keep and i not in out.values()
+                            and cls.lower() in {t.local_name(c).lower() for c in world.view.types(world.resolve(i))}
+                            and not world.tagged_regions(world.resolve(i)))
+        if len(candidates) < len(group):
+            problems.append((group[0].where, f"the target scene has {len(group)} {cls} object{'s' if len(group) > 1 else ''} "
+                                             f"the knowledge base does not name ({', '.join(s.name for s in group)}), and the KB "
+                                             f"{len(candidates)} that may take their places{': ' + ', '.join(candidates) if candidates else ''}"))
+            continue
+        chosen = assign(candidates, [s.centre for s in group], {i: everything[i].center for i in candidates})
+        out.update({s.name: obj for s, obj in zip(group, chosen)})
+    return out, problems
+
+
 def assign(objects: list[str], goals: list[tuple[float, float, float]], at: dict[str, tuple[float, float, float]]) -> list[str]:
-    """Which object takes each goal position: the assignment of least total distance (every one
-    tried up to EXACT_UP_TO objects, else the nearest pair first)."""
+    """Which object takes each goal position (as many objects as positions, or more): the
+    assignment of least total distance (every one tried up to EXACT_UP_TO objects, else the
+    nearest pair first)."""
 
     def d(obj: str, p: tuple[float, float, float]) -> float:
         return sum((a - b) ** 2 for a, b in zip(at[obj], p)) ** 0.5
 
     if len(objects) <= EXACT_UP_TO:
-        best = min(permutations(objects), key=lambda order: (round(sum(d(o, p) for o, p in zip(order, goals)), 9), order))
+        best = min(permutations(objects, len(goals)), key=lambda order: (round(sum(d(o, p) for o, p in zip(order, goals)), 9), order))
         return list(best)
     out: list[str | None] = [None] * len(goals)
     free = set(objects)

@@ -30,6 +30,7 @@ class Item:
     position: tuple[float, float, float] | None = None  # world frame (a scene goal's, after its frame)
     tolerance: float = DEFAULT_TOLERANCE
     where: str = ""  # goal[2], for messages
+    line: int | None = None  # of the item in the goal file
 
     def text(self) -> object:
         """As the user wrote it (the JSON's "goal")."""
@@ -54,7 +55,8 @@ class Goal:
     items: list[Item] = field(default_factory=list)
     keep: list[str] = field(default_factory=list)
     scene: scenes.Scene | None = None  # a target scene: its items are made from it with the KB (goalplan)
-    match: str = "identity"  # "class": interchangeable objects trade goal positions (planning/matching.py)
+    match: str = "identity"  # "class": interchangeable objects trade goal positions (matching.py)
+    keep_lines: list[int | None] = field(default_factory=list)
 
     def objects(self) -> list[str]:
         return list(dict.fromkeys(i.object for i in self.items))
@@ -97,16 +99,20 @@ def _read(doc: Document) -> Goal:
     for k, item in enumerate(items):
         path = ("goal", k)
         where = f"goal[{k}]"
+        line = doc.line(path)
         if isinstance(item, list):
-            if len(item) != 3 or item[1] not in RELATIONS:
-                doc.bad(path, f"a relation is [object, on|inside, what], got {kind(item)}")
+            if len(item) != 3:
+                doc.bad(path, f"a relation is [object, on|inside, what], got a list of {len(item)}")
+                continue
+            if item[1] not in RELATIONS:
+                doc.bad((*path, 1), f"'{item[1]}' is not a relation a goal takes: on or inside (a region: {{object, region}})")
                 continue
             a, b = name(doc, (*path, 0), item[0]), name(doc, (*path, 2), item[2])
             if a and b:
                 if a == b:
                     doc.bad(path, f"{a} cannot be {item[1]} itself")
                 else:
-                    goal.items.append(Item(str(item[1]), a, b, where=where))
+                    goal.items.append(Item(str(item[1]), a, b, where=where, line=line))
         elif isinstance(item, dict):
             keys(doc, path, item, ("object", "region", "position", "tolerance"))
             obj = name(doc, (*path, "object"), item.get("object")) if "object" in item else None
@@ -118,21 +124,28 @@ def _read(doc: Document) -> Goal:
             if "region" in item:
                 region = name(doc, (*path, "region"), item["region"])
                 if obj and region:
-                    goal.items.append(Item("region", obj, region, where=where))
+                    goal.items.append(Item("region", obj, region, where=where, line=line))
             else:
                 position = vector(doc, (*path, "position"), item["position"], 3, bounds.POSITION)
                 tol = number(doc, (*path, "tolerance"), item["tolerance"], TOLERANCE) if "tolerance" in item else DEFAULT_TOLERANCE
                 if obj and position and tol is not None:
-                    goal.items.append(Item("position", obj, position=position, tolerance=tol, where=where))  # type: ignore[arg-type]
+                    goal.items.append(Item("position", obj, position=position, tolerance=tol, where=where, line=line))  # type: ignore[arg-type]
         else:
             doc.bad(path, f"an item is [object, on|inside, what] or {{object, region}} or {{object, position}}, got {kind(item)}")
     keep = data.get("keep", [])
     for k, ident in enumerate(keep if isinstance(keep, list) else [keep]):
-        found = name(doc, ("keep", k) if isinstance(keep, list) else ("keep",), ident)
+        path = ("keep", k) if isinstance(keep, list) else ("keep",)
+        found = name(doc, path, ident)
         if found:
             goal.keep.append(found)
+            goal.keep_lines.append(doc.line(path))
     _contradictions(doc, goal)
     return goal
+
+
+def _path(item: Item) -> tuple[object, ...]:
+    """The key path of an item ("goal[3]" -> ("goal", 3)), for its line."""
+    return ("goal", int(item.where[5:-1])) if item.where.startswith("goal[") else ("goal",)
 
 
 def _contradictions(doc: Document, goal: Goal) -> None:
@@ -144,18 +157,19 @@ def _contradictions(doc: Document, goal: Goal) -> None:
         places = [i for i in items if i.kind in ("region", "position")] + [i for i in items if i.kind in RELATIONS]
         supports = {i.target for i in items if i.kind in RELATIONS}
         regions = {i.target for i in items if i.kind == "region"}
-        positions = [i.position for i in items if i.kind == "position"]
         if len(regions) > 1 or len(supports) > 1 and all(i.kind == "inside" for i in items if i.kind in RELATIONS) and len(
                 [i for i in items if i.kind == "inside"]) > 1:
-            doc.bad(("goal",), f"{obj} cannot end in two places: {', '.join(i.describe() for i in places)}")
-        for a in positions:
-            for b in positions:
-                if a is not b and a and b and max(abs(x - y) for x, y in zip(a, b)) > 2 * DEFAULT_TOLERANCE:
-                    doc.bad(("goal",), f"{obj} cannot end at two positions: {a} and {b}")
-    inside = {(i.object, i.target) for i in goal.items if i.kind in RELATIONS}
-    for a, b in inside:
-        if (b, a) in inside:
-            doc.bad(("goal",), f"{a} and {b} cannot each be on or inside the other")
+            doc.bad(_path(places[-1]), f"{obj} cannot end in two places: {', '.join(i.describe() for i in places)}")
+        points = [i for i in items if i.kind == "position"]
+        for k, a in enumerate(points):
+            for b in points[k + 1:]:
+                if max(abs(x - y) for x, y in zip(a.position, b.position)) > 2 * DEFAULT_TOLERANCE:  # type: ignore[arg-type]
+                    doc.bad(_path(b), f"{obj} cannot end at two positions: {list(a.position)} ({a.where}) and {list(b.position)}")  # type: ignore[arg-type]
+    relations = [i for i in goal.items if i.kind in RELATIONS]
+    for k, a in enumerate(relations):
+        for b in relations[k + 1:]:
+            if (a.object, a.target) == (b.target, b.object):
+                doc.bad(_path(b), f"{a.object} and {b.object} cannot each be on or inside the other ({a.where} and {b.where})")
     for k, ident in enumerate(goal.keep):
         if ident in by_object:
             doc.bad(("keep", k), f"{ident} must not be moved, and the goal says where it must end: "
