@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.bounds import Bound, check
 from pmk_cli.errors import Problem
+from pmk_cli.perception.documents import kind
 from pmk_cli.perception.scene import ID_RE
 
 Path_ = tuple[object, ...]
@@ -100,20 +101,6 @@ def _walk(node, path: Path_, lines: dict[Path_, int]) -> None:
 
 
 # ---- checks every section shares -------------------------------------------------------------
-def kind(value: object) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, str):
-        return f"'{value}'"
-    return repr(value)
-
-
 def suggest(word: str, choices: list[str]) -> str:
     close = difflib.get_close_matches(word, choices, n=1, cutoff=0.5)  # 0.5: S2 -> S1, positon -> pose
     return f" (did you mean '{close[0]}'?)" if close else ""

@@ -20,6 +20,8 @@ from pmk_cli.storage.reader import KB, Reader, opened
 
 ON, HAS_VALUE = f"<{t.OWL}onProperty>", f"<{t.OWL}hasValue>"
 COMMENT = f"<{t.RDFS}comment>"
+SECTIONS = (("robots", "Robot"), ("sensors", "Sensor"), ("regions", "PlacementRegion"), ("tasks", "Task"),
+            ("furniture", "Furniture"), ("objects", "WSubject"))  # a lab file's section of each kind of individual
 CLASS_FIGURES = {"mass": "mass", "contentMass": "content_mass", "friction": "friction", "payload": "payload",
                  "minAperture": "min_aperture", "maxAperture": "max_aperture", "maxPushForce": "max_push_force"}
 
@@ -104,18 +106,9 @@ def _document(reader: Reader) -> tuple[dict, list[str]]:
     for s in subjects:
         if s in classes or s == env or s.startswith(f"<{t.PMK}") or s in parts or not src.all(s, t.TYPE):
             continue
-        if is_a(s, "Robot"):
-            kinds["robots"].append(s)
-        elif is_a(s, "Sensor"):
-            kinds["sensors"].append(s)
-        elif is_a(s, "PlacementRegion"):
-            kinds["regions"].append(s)
-        elif is_a(s, "Task"):
-            kinds["tasks"].append(s)
-        elif is_a(s, "Furniture"):
-            kinds["furniture"].append(s)
-        elif is_a(s, "WSubject"):
-            kinds["objects"].append(s)
+        section = next((key for key, cls in SECTIONS if is_a(s, cls)), None)  # the first that fits: a robot is a WSubject too
+        if section:
+            kinds[section].append(s)
     out["robots"] = {t.local_name(r): _robot(src, v, r, placed) for r in kinds["robots"]}
     out["sensors"] = {t.local_name(s): _sensor(src, s) for s in kinds["sensors"]}
     out["furniture"] = {t.local_name(f): _thing(src, f) for f in kinds["furniture"]}

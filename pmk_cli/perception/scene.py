@@ -18,6 +18,7 @@ from pathlib import Path
 
 from pmk_cli.bounds import ANGLE, MASS, POSITION, SIZE, STAMP, TAG, Bound, check
 from pmk_cli.errors import InputError, Problem
+from pmk_cli.perception.documents import kind
 from pmk_cli.situation.geometry import IDENTITY, Quat, Vec3, quat_from_rpy
 
 DEFAULT_MAX_BYTES = 64 * 1024 * 1024
@@ -160,7 +161,7 @@ def _number_problem(value: object, bound: Bound | None = None) -> str | None:
         except ValueError:
             return f"'{value}' is a string, not a number"
     if not _is_number(value):
-        return f"{_kind(value)} is not a number"
+        return f"{kind(value)} is not a number"
     if bound is not None and not (isinstance(value, (int, float)) and value <= 0 and bound.low_open):
         return check(value, bound)  # type: ignore[arg-type]
     if not math.isfinite(value):  # type: ignore[arg-type]
@@ -168,21 +169,9 @@ def _number_problem(value: object, bound: Bound | None = None) -> str | None:
     return None
 
 
-def _kind(value: object) -> str:
-    if value is None:
-        return "null"
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return "a list"
-    if isinstance(value, str):
-        return f"'{value}'"
-    return repr(value)
-
-
 def _vector(value: object, n: int, bound: Bound | None, positive: bool = False) -> tuple[tuple[float, ...] | None, str | None]:
     if not isinstance(value, list) or len(value) != n:
-        return None, f"must be a list of {n} numbers, got {_kind(value)}"
+        return None, f"must be a list of {n} numbers, got {kind(value)}"
     for item in value:
         why = _number_problem(item)
         if why:
@@ -227,7 +216,7 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
         problems.append(Problem(name, where, field, message))
 
     if not isinstance(doc, dict):
-        bad("", "", f"the document must be a mapping with 'pmk' and 'objects', got {_kind(doc)}")
+        bad("", "", f"the document must be a mapping with 'pmk' and 'objects', got {kind(doc)}")
         return None
     for message in _unknown_keys(doc, _TOP_KEYS):
         bad("", "", message)
@@ -235,16 +224,16 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
     if "pmk" not in doc:
         bad("", "pmk", "missing: the format version, write 'pmk: 1'")
     elif type(version) is not int or version != 1:
-        bad("", "pmk", f"must be the integer 1, got {_kind(version)}")
+        bad("", "pmk", f"must be the integer 1, got {kind(version)}")
     scene_name = doc.get("scene")
     if scene_name is not None and not isinstance(scene_name, str):
-        bad("", "scene", f"must be a string, got {_kind(scene_name)}")
+        bad("", "scene", f"must be a string, got {kind(scene_name)}")
     lab = doc.get("lab")
     if lab is not None and (not isinstance(lab, str) or not lab.strip()):
-        bad("", "lab", f"must be a bundled lab's name (ioc-lab) or a lab file's path, got {_kind(lab)}")
+        bad("", "lab", f"must be a bundled lab's name (ioc-lab) or a lab file's path, got {kind(lab)}")
     frame = doc.get("frame", "world")
     if not isinstance(frame, str) or not frame:
-        bad("", "frame", f"must be a frame id, got {_kind(frame)}")
+        bad("", "frame", f"must be a frame id, got {kind(frame)}")
     stamp, why = _stamp(doc.get("stamp"))
     if why:
         bad("", "stamp", why)
@@ -253,7 +242,7 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
         bad("", "objects", "missing: list the detected objects (it may be an empty list)")
         return None
     if not isinstance(objects, list):
-        bad("", "objects", f"must be a list, got {_kind(objects)}")
+        bad("", "objects", f"must be a list, got {kind(objects)}")
         return None
     out: list[SceneObject] = []
     seen: dict[str, int] = {}
@@ -268,13 +257,13 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
 def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject | None:
     where = f"objects[{index}]"
     if not isinstance(item, dict):
-        bad(where, "", f"must be a mapping with id and pose, got {_kind(item)}")
+        bad(where, "", f"must be a mapping with id and pose, got {kind(item)}")
         return None
     ident = item.get("id")
     if "id" not in item:
         bad(where, "id", "missing")
     elif not isinstance(ident, str) or not ID_RE.match(ident):
-        bad(where, "id", f"{_kind(ident)} is not an id: letters, digits, '_', '.', '-', not starting with a digit")
+        bad(where, "id", f"{kind(ident)} is not an id: letters, digits, '_', '.', '-', not starting with a digit")
     else:
         where = f"object '{ident}'"
         if ident in seen:
@@ -284,13 +273,13 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
         bad(where, "", message)
     cls = item.get("class")
     if cls is not None and (not isinstance(cls, str) or not cls):
-        bad(where, "class", f"must be a class name, got {_kind(cls)}")
+        bad(where, "class", f"must be a class name, got {kind(cls)}")
     position, orientation = None, IDENTITY
     pose = item.get("pose")
     if "pose" not in item:
         bad(where, "pose", "missing: give pose.position [x, y, z] in metres")
     elif not isinstance(pose, dict):
-        bad(where, "pose", f"must be a mapping with 'position', got {_kind(pose)}")
+        bad(where, "pose", f"must be a mapping with 'position', got {kind(pose)}")
     else:
         for message in _unknown_keys(pose, _POSE_KEYS):
             bad(where, "pose", message)
@@ -335,10 +324,10 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
             mass = float(item["mass"])
     filled = item.get("filled")
     if filled is not None and not isinstance(filled, bool):
-        bad(where, "filled", f"must be true or false, got {_kind(filled)}")
+        bad(where, "filled", f"must be true or false, got {kind(filled)}")
     tag = item.get("tag")
     if tag is not None and (type(tag) is not int or tag < 0):
-        bad(where, "tag", f"must be a non-negative integer, got {_kind(tag)}")
+        bad(where, "tag", f"must be a non-negative integer, got {kind(tag)}")
     elif tag is not None and check(tag, TAG):
         bad(where, "tag", check(tag, TAG))
         tag = None
