@@ -32,7 +32,7 @@ from pmk_cli.storage import terms as t
 from pmk_cli.world.model import World
 from pmk_cli.world.objects import occupants, target
 
-CONTAINER, FURNITURE = t.pmk("Container"), t.pmk("Furniture")
+CONTAINER = t.pmk("Container")
 SPOTS = 2  # free spots per object that may have to make way
 
 
@@ -260,8 +260,8 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
         obj = todo.pop()
         on_the_way = {o for r in world.tagged_regions(world.resolve(obj)) for o in occupied.get(r.id, [])}  # hand-overs
         for other in movable - relevant:
-            if other in on_the_way or _blocks(other, obj, goal_at, locations, regions, extent, half, occupied, everything) or \
-                    _on_top(other, obj, extent, movable):
+            if other in on_the_way or _blocks(other, obj, goal_at, locations, extent, half, occupied) or \
+                    _on_top(other, obj, extent):
                 relevant.add(other)
                 todo.append(other)
     current = _current(world, everything, movable, extent, regions, occupied, relevant, containers)
@@ -364,7 +364,7 @@ def _holds(obj: str, items: list[Item], everything: dict[str, Box], regions, occ
     return True
 
 
-def _blocks(other, obj, goal_at, locations, regions, extent, half, occupied, everything) -> bool:
+def _blocks(other, obj, goal_at, locations, extent, half, occupied) -> bool:
     """Whether ``other`` stands where ``obj`` may go: its goal slot, or a region it may use."""
     loc = locations.get(goal_at.get(obj, ""))
     if loc is not None:
@@ -382,7 +382,7 @@ def _rests_above(top: str, bottom: str, extent, movable) -> bool:
     while todo:
         below = todo.pop()
         for other in movable - seen:
-            if other != below and _on_top(other, below, extent, movable):
+            if other != below and _on_top(other, below, extent):
                 if other == top:
                     return True
                 seen.add(other)
@@ -390,6 +390,6 @@ def _rests_above(top: str, bottom: str, extent, movable) -> bool:
     return False
 
 
-def _on_top(other: str, obj: str, extent, movable) -> bool:
+def _on_top(other: str, obj: str, extent) -> bool:
     a, b = extent[other], extent[obj]
     return a.footprint_within(b) and (abs(a.lo[2] - b.hi[2]) <= EPS or min(a.hi[2], b.hi[2]) - max(a.lo[2], b.lo[2]) > EPS)
