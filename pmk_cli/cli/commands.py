@@ -93,6 +93,8 @@ def assert_(
                                                     "owlrl: owlrl's full closure of the whole KB (the slow reference).")] = Reasoner.incremental,
     parents: ParentsOpt = False,
     refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the assert makes the KB inconsistent (disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
+    follow: Annotated[Optional[str], typer.Option("--follow", metavar="FILE|-", help="A stream: scenes or echo documents separated by '---' lines, or one JSON object per line; one write per document until the stream ends or Ctrl-C. A refused document is reported and skipped (exit 1 at the end).")] = None,
+    rate: Annotated[Optional[float], typer.Option("--rate", metavar="HZ", help="With --follow: at most HZ writes per second; the documents that arrive meanwhile are written together.")] = None,
 ):
     """Assert what perception saw: scene files, ROS message dumps or bags; all or nothing.
 
@@ -101,6 +103,9 @@ def assert_(
 
     The scene's `lab:` (or --lab) says which lab it is of; a new knowledge base holds the
     metaontology and the labs it is given, nothing else.
+
+    --follow FILE|- writes a stream of documents, one write per document, each all or
+    nothing, every reader seeing the last one (rostopic echo /tags | pmk assert --follow -).
 
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert --lab my-lab.yaml scene.yaml
     """
@@ -111,6 +116,9 @@ def assert_(
     from pmk_cli.results import Result, Table
 
     use_package_path(package_path)
+    if follow is not None or rate is not None:
+        return _follow(follow, files, kb, lab, ontology, fmt.value, reasoner.value, max_distance, refuse_inconsistent, parents, rate,
+                       Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose)))
     if not files and not lab and not ontology:
         from pmk_cli.errors import UsageError
 
@@ -149,6 +157,40 @@ def _distance_option(text: str) -> float:
     if check(value, RANGE):
         raise UsageError(f"--max-distance: {check(value, RANGE)}")
     return value
+
+
+def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str], lab: Optional[list[str]], ontology: Optional[list[str]],
+            fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts) -> "Result":
+    """assert --follow: the stream's writes, a line on stderr per write at a terminal, the tally as the answer."""
+    from pmk_cli.assertion.follow import follow_stream
+    from pmk_cli.errors import UsageError
+    from pmk_cli.results import Result, Table
+    from pmk_cli.situation.stored import KEEP
+
+    if stream is None:
+        raise UsageError("--rate goes with --follow", hint="pmk assert --follow - --rate 10 < detections.yaml")
+    if files:
+        raise UsageError("give the stream (--follow FILE|-) or files to assert, not both",
+                         hint="assert the files first, then follow: pmk assert scene.yaml && tail -f log.yaml | pmk assert --follow -")
+    limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
+
+    def report(written) -> None:
+        if written.error:
+            warn(f"document {', '.join(map(str, written.documents))}: {written.error}; nothing written, following on")
+        else:
+            progress(f"document {written.documents[-1]}: {len(written.asserted)} asserted, {written.facts:,} spatial facts")
+            for w in written.warnings:
+                warn(w)
+
+    done = follow_stream(stream, kb, report, rate=rate, ontology=ontology or [], labs=lab or [], fmt=fmt, engine=reasoner,
+                         perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents)
+    data = {"documents": done.documents, "writes": done.writes, "refused": done.refused_list, "kb": done.kb,
+            "interrupted": done.interrupted}
+    if done.interrupted:
+        warn(f"stopped by Ctrl-C after {done.writes} write{'s' if done.writes != 1 else ''}"
+             + (f"; the write in progress was {done.in_flight}" if done.in_flight else "") + f"; {done.kb} holds every write above")
+    table = Table(["documents", "writes", "refused", "kb"], [[done.documents, done.writes, len(done.refused_list), done.kb]])
+    return Result(data, [table], answer=False if done.refused_list else None)
 
 
 def _pose_option(text: Optional[str]):

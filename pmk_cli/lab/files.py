@@ -48,7 +48,10 @@ def source(name: str, data: bytes, path: str | None = None, bundled: bool = Fals
                   prefixes={lab.prefix: lab.namespace}, path=path, depends=tuple(lab.depends))
 
 
+@functools.cache
 def bundled_lab(name: str) -> Source:
+    """A bundled lab, compiled once per process: it cannot change while pmk runs, and every
+    write of a stream (`assert --follow`, `pmk serve`) checks the KB's labs."""
     if name not in bundled_labs():
         raise InputError([Problem(name, "", "", f"no bundled lab is called '{name}'; bundled labs: {', '.join(bundled_labs())}")],
                          hint="name a bundled lab, or give a lab file's path (docs/lab-format.md)")

@@ -1,0 +1,136 @@
+"""pmk's own state on a server, cut into parts: the rows of one table that share a key (a
+bucket of sources, one meta key, one situation chunk...), each a compressed JSON literal in
+pieces whose IRIs end with a digest of their text. A piece never changes: a part that changed
+gets new pieces, so a copy of the state (:mod:`replica`) knows by the IRIs alone which parts
+it must fetch, and a write re-sends only the parts it changed.
+
+The key of a row is computed by one function, :func:`key_of`, registered in SQLite as
+``pmk_part(table, column...)``: triggers record the keys every write touches (:func:`track`),
+and a replica deletes a changed part's rows by it.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import sqlite3
+import urllib.parse
+import zlib
+from collections.abc import Iterable
+
+PART = "https://w3id.org/pmk/store/part/"
+PIECE = 256 * 1024  # characters of one literal (Virtuoso refuses requests over 10 MB)
+
+# table -> (its columns, the columns its part key is computed from)
+TABLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "quads": (("g", "s", "p", "o", "src"), ("src",)),
+    "names": (("name", "iri", "src"), ("src",)),
+    "meta": (("key", "value"), ("key",)),
+    "situation": (("g", "chunk", "first", "terms", "triples"), ("g", "chunk")),
+    "episodes": (("id", "s", "p", "o", "start", '"end"'), ("id",)),
+}
+
+
+def key_of(table: str, *values: object) -> str:
+    """The part a row of ``table`` belongs to, from its key columns' values."""
+    if table == "quads":
+        return f"quads/{zlib.crc32(str(values[0]).encode()) % 128}"
+    if table == "names":
+        return f"names/{zlib.crc32(str(values[0]).encode()) % 32}"
+    if table == "meta":
+        return f"meta/{urllib.parse.quote(str(values[0]), safe='')}"
+    if table == "situation":
+        return f"situation/{values[0]}.{values[1]}"
+    return f"episodes/{int(values[0]) // 1024}"  # type: ignore[call-overload]
+
+
+def register(conn: sqlite3.Connection) -> None:
+    conn.create_function("pmk_part", -1, key_of, deterministic=True)
+
+
+def track(conn: sqlite3.Connection) -> None:
+    """Record in ``temp.dirty`` the key of every row a statement inserts, deletes or updates."""
+    register(conn)
+    statements = ["CREATE TEMP TABLE IF NOT EXISTS dirty (key TEXT PRIMARY KEY)"]
+    for table, (_columns, keys) in TABLES.items():
+        for event, rows in (("INSERT", ("NEW",)), ("DELETE", ("OLD",)), ("UPDATE", ("OLD", "NEW"))):
+            body = " ".join(f"INSERT OR IGNORE INTO dirty VALUES (pmk_part('{table}', {', '.join(f'{r}.{k}' for k in keys)}));"
+                            for r in rows)
+            statements.append(f"CREATE TEMP TRIGGER IF NOT EXISTS dirty_{table}_{event.lower()} AFTER {event} ON main.{table} "
+                              f"BEGIN {body} END")
+    conn.executescript(";\n".join(statements) + ";")
+
+
+def dirty(conn: sqlite3.Connection) -> set[str]:
+    return {k for (k,) in conn.execute("SELECT key FROM dirty")}
+
+
+def clean(conn: sqlite3.Connection) -> None:
+    conn.execute("DELETE FROM dirty")
+
+
+def encoded(conn: sqlite3.Connection, keys: Iterable[str], schema: str = "main") -> dict[str, str]:
+    """The encoded data of the parts ``keys`` as ``conn`` holds them now (a key with no rows
+    is absent: the part is gone)."""
+    wanted = set(keys)
+    grouped: dict[str, list] = {}
+    for table, (columns, key_columns) in TABLES.items():
+        mine = [k for k in wanted if k.startswith(f"{table}/")]
+        if not mine:
+            continue
+        marks = ",".join("?" * len(mine))
+        select = (f"SELECT {', '.join(columns)}, pmk_part('{table}', {', '.join(key_columns)}) AS part "
+                  f"FROM {schema}.{table} WHERE part IN ({marks})")
+        for row in conn.execute(select, mine):
+            grouped.setdefault(row[-1], []).append(row[:-1])
+    return {k: encode(sorted(rows, key=_order)) for k, rows in grouped.items()}
+
+
+def all_keys(conn: sqlite3.Connection) -> set[str]:
+    found: set[str] = set()
+    for table, (_columns, key_columns) in TABLES.items():
+        found |= {k for (k,) in conn.execute(f"SELECT DISTINCT pmk_part('{table}', {', '.join(key_columns)}) FROM {table}")}
+    return found
+
+
+def replace(conn: sqlite3.Connection, parts: dict[str, str | None], schema: str = "main") -> None:
+    """Put each part's rows in place of what ``conn`` held under its key (None: the part is gone)."""
+    for table, (columns, key_columns) in TABLES.items():
+        mine = [k for k in parts if k.startswith(f"{table}/")]
+        if not mine:
+            continue
+        conn.execute(f"DELETE FROM {schema}.{table} WHERE pmk_part('{table}', {', '.join(key_columns)}) IN "
+                     f"({','.join('?' * len(mine))})", mine)
+        marks = ",".join("?" * len(columns))
+        for key in mine:
+            data = parts[key]
+            if data:
+                conn.executemany(f"INSERT INTO {schema}.{table} ({', '.join(columns)}) VALUES ({marks})", decode(data))
+
+
+def _order(row: tuple) -> tuple:
+    return tuple("" if v is None else v for v in row)
+
+
+def encode(rows: list[tuple]) -> str:
+    plain = [[{"b": base64.b64encode(v).decode()} if isinstance(v, bytes) else v for v in row] for row in rows]
+    return base64.b64encode(zlib.compress(json.dumps(plain, separators=(",", ":")).encode(), 1)).decode()
+
+
+def decode(data: str) -> list[tuple]:
+    rows = json.loads(zlib.decompress(base64.b64decode(data)))
+    return [tuple(base64.b64decode(v["b"]) if isinstance(v, dict) else v for v in row) for row in rows]
+
+
+def pieces(key: str, data: str) -> list[tuple[str, str]]:
+    """(IRI, text) of each piece of a part: ``PART<key>/<i>.<n>/<digest>``."""
+    n = max(1, -(-len(data) // PIECE))
+    cut = [data[i * PIECE:(i + 1) * PIECE] for i in range(n)]
+    return [(f"{PART}{key}/{i}.{n}/{hashlib.sha1(piece.encode()).hexdigest()[:16]}", piece) for i, piece in enumerate(cut)]
+
+
+def key_of_piece(iri: str) -> tuple[str, int]:
+    """The part a piece's IRI belongs to, and the piece's place in it."""
+    key, index, _digest = iri[len(PART):].rsplit("/", 2)
+    return key, int(index.split(".")[0])
