@@ -60,6 +60,8 @@ def _check(target: object, store) -> Result:
                 problems.append(f"the packed {g.name.lower()} part refers to term {max(flat)} of {len(terms)}")
             if len(flat) % 3:
                 problems.append(f"the packed {g.name.lower()} part is truncated")
+        if hasattr(store, "outside"):  # a server KB: what plain clients wrote beside pmk
+            problems += store.outside()
     finally:
         store.close()
     data = {"kb": str(target), "ok": not problems, "problems": problems, "asserted": len(asserted), "triples": counts}

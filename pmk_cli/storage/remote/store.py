@@ -27,6 +27,7 @@ drops what a crashed one staged.
 
 from __future__ import annotations
 
+import os
 import sqlite3
 import time
 from collections.abc import Iterator
@@ -47,7 +48,7 @@ STAGED_P = "https://w3id.org/pmk/staged/"  # a staged triple's predicate: this +
 GENID = "https://w3id.org/pmk/.well-known/genid/"
 KB_NODE, GENERATION, DATA, STAGED, LEASE = (f"<{STORE}{x}>" for x in ("kb", "generation", "data", "staging", "lease"))
 SETTLE_S = 15.0  # how long a write whose commit was cut off keeps asking the server what happened
-INLINE = 20000  # triples a commit request may carry itself; a server that refuses more is remembered
+INLINE = int(os.environ.get("PMK_KB_INLINE", "20000"))  # triples a commit request may carry itself; a refusal lowers it
 _inline_limit: dict[str, int] = {}  # server URL -> the limit learned from a refusal
 
 
@@ -174,6 +175,36 @@ class RemoteStore(SQLiteStore):
 
     def integrity(self) -> str:
         return "ok"  # the copy was checked against the listing and the generation triple
+
+    def outside(self) -> list[str]:
+        """What other clients wrote into pmk's public graphs with plain SPARQL Update, which no
+        pmk command reasons over: each graph's count on the server against the count of what
+        pmk wrote there, and the subjects pmk never wrote (`pmk kb check`)."""
+        from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads
+        from pmk_cli.storage.protocol import GRAPH_IRI
+
+        expected: dict[str, set[tuple[str, str, str]]] = {}
+        for quads in (row_quads, situation_quads):
+            for batch in quads(self):
+                for g, s, p, o in batch:
+                    expected.setdefault(g, set()).add((_skolem(s), p, _skolem(o)))
+        public = sorted({*GRAPH_IRI.values(), *DEFAULT})
+        values = " ".join(f"<{g}>" for g in public)
+        counts = {r["g"]: int(r["n"]) for r in self.endpoint.rows(
+            f"SELECT ?g (COUNT(*) AS ?n) WHERE {{ VALUES ?g {{ {values} }} GRAPH ?g {{ ?s ?p ?o }} }} GROUP BY ?g")}
+        found = []
+        for g in public:
+            have, wrote = counts.get(g, 0), len(expected.get(g, ()))
+            if have <= wrote:
+                continue
+            known = {x for s, _p, o in expected.get(g, ()) for x in (s, o)}
+            strangers = sorted(r["s"] for r in self.endpoint.rows(f"SELECT DISTINCT ?s WHERE {{ GRAPH <{g}> {{ ?s ?p ?o }} FILTER(isIRI(?s)) }}")
+                               if f"<{r['s']}>" not in known)
+            about = f" (about {', '.join(strangers[:5])}{', ...' if len(strangers) > 5 else ''})" if strangers else ""
+            found.append(f"{g} holds {have - wrote} facts pmk did not write{about}: another client's SPARQL Update, "
+                         "which no pmk command reasons over; assert them as a scene or an ontology file "
+                         "(docs/shared-kb.md, \"Other writers\")")
+        return found
 
     # ---- writing -------------------------------------------------------------------------
     @contextmanager
