@@ -1,12 +1,14 @@
 """Shared fixtures: one owlrl materialisation per test session, copied for each test."""
 
 import json
+import os
 import shutil
 import sys
 from importlib.resources import files
 from pathlib import Path
 
 import pytest
+from servers import oxigraph, virtuoso
 from typer.testing import CliRunner
 
 from pmk_cli.assertion.ontologies import init_kb
@@ -81,3 +83,25 @@ def run(kb) -> Run:
 
 def golden(name: str):
     return json.loads((GOLDEN / name).read_text())
+
+
+# A real SPARQL server of each kind (tests/servers.py), one per test module that asks for it.
+STARTERS = {"oxigraph": oxigraph, "virtuoso": virtuoso}
+
+
+@pytest.fixture(scope="module", params=sorted(STARTERS))
+def server(request, tmp_path_factory):
+    try:
+        srv = STARTERS[request.param](tmp_path_factory.mktemp(request.param))
+    except FileNotFoundError as exc:
+        if os.environ.get("PMK_REQUIRE_SERVERS"):  # CI installs both: a missing one is a failure there
+            raise
+        pytest.skip(f"{request.param} is not installed: {exc}")
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture
+def url(server) -> str:
+    server.clear()
+    return server.url

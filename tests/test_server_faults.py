@@ -14,7 +14,6 @@ import time
 from pathlib import Path
 
 import pytest
-from test_server_kb import server, url  # noqa: F401 - the fixtures: one server of each kind per module
 
 from conftest import Run
 from pmk_cli.errors import KBError

@@ -10,8 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-from servers import WRITER, oxigraph, virtuoso
+from servers import WRITER
 from typer.testing import CliRunner
 
 from conftest import Run
@@ -19,27 +18,6 @@ from pmk_cli.cli import app
 from pmk_cli.errors import KBError
 from pmk_cli.storage.remote import http
 from pmk_cli.storage.remote.http import Endpoint
-
-STARTERS = {"oxigraph": oxigraph, "virtuoso": virtuoso}
-
-
-@pytest.fixture(scope="module", params=sorted(STARTERS))
-def server(request, tmp_path_factory):
-    try:
-        srv = STARTERS[request.param](tmp_path_factory.mktemp(request.param))
-    except FileNotFoundError as exc:
-        if os.environ.get("PMK_REQUIRE_SERVERS"):  # CI installs both: a missing one is a failure there
-            raise
-        pytest.skip(f"{request.param} is not installed: {exc}")
-    yield srv
-    srv.stop()
-
-
-@pytest.fixture
-def url(server) -> str:
-    server.clear()
-    return server.url
-
 
 # The answer checks: every read family, in JSON, on the case study's scene.
 READS = [

@@ -160,7 +160,7 @@ def _distance_option(text: str) -> float:
 
 
 def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str], lab: Optional[list[str]], ontology: Optional[list[str]],
-            fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts) -> "Result":
+            fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts):
     """assert --follow: the stream's writes, a line on stderr per write at a terminal, the tally as the answer."""
     from pmk_cli.assertion.follow import follow_stream
     from pmk_cli.errors import UsageError
