@@ -9,7 +9,7 @@ server's, loaded once and renewed when the backend's version changes).
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import AbstractContextManager, contextmanager, nullcontext
 from functools import cached_property
 from typing import TypeVar, Union
 
@@ -33,13 +33,14 @@ T = TypeVar("T")
 KB = Union[str, None, "Reader"]  # what every read family takes: a location (None: the default) or an open Reader
 
 
-@contextmanager
-def opened(kb: KB) -> Iterator[Reader]:
+def opened(kb: KB) -> AbstractContextManager[Reader]:
     """A cached Reader of the knowledge base at ``kb`` (read-only), closed afterwards; an open
-    Reader is used as it is."""
-    if isinstance(kb, Reader):
-        yield kb
-        return
+    Reader is used as it is (without a generator's frame: the server's every answer passes here)."""
+    return nullcontext(kb) if isinstance(kb, Reader) else _opened(kb)
+
+
+@contextmanager
+def _opened(kb: str | None) -> Iterator[Reader]:
     store = backends.open_read(kb)
     try:
         for name in changed_sources(store):
@@ -82,9 +83,11 @@ def changed_sources(store: Backend) -> list[str]:
 
 class Reader:
     """Look-ups over one open backend. With ``cache``, every (s, p) look-up is remembered, and
-    :meth:`memo` keeps what the families build from them (the world model, a SPARQL index):
-    for readers of a knowledge base that does not change under them (one command; the server,
-    which makes a new Reader after each write)."""
+    so are the values built from them that every answer re-reads (a name's term, an
+    individual's types, pose and size); :meth:`memo` keeps what the families build (the world
+    model, a SPARQL index). For readers of a knowledge base that does not change under them
+    (one command; the server, which makes a new Reader after each write, its own or another
+    process's, seen by the backend's version)."""
 
     def __init__(self, store: Backend, cache: bool = False) -> None:
         self.store = store
@@ -96,6 +99,17 @@ class Reader:
             self._memo[key] = make()
         return self._memo[key]  # type: ignore[return-value]
 
+    def _kept(self, key: tuple[str, ...], make: Callable[[], T]) -> T:
+        """make(), remembered when this Reader caches; made afresh otherwise (the write path's
+        Reader reads what it is writing). A server answers a reach or a feasibility question
+        from these in microseconds instead of a few dozen look-ups with precedence."""
+        if self._rows is None:
+            return make()
+        memo = self._memo
+        if key not in memo:
+            memo[key] = make()
+        return memo[key]  # type: ignore[return-value]
+
     @cached_property
     def single_valued(self) -> set[str]:
         return set(self.store.meta("single_valued", []))
@@ -105,6 +119,9 @@ class Reader:
         """The IRI term of an individual named by its local name (or a full IRI). A name in
         another letter case is taken when it names one individual; a miss suggests the close
         names of individuals of that kind ("did you mean PR5?")."""
+        return self._kept(("resolve", name), lambda: self._resolve(name, what))  # a miss raises: not kept
+
+    def _resolve(self, name: str, what: str) -> str:
         if name.startswith(("http://", "https://", "urn:")):
             term = t.iri(name)
             if self.store.objects(term, t.TYPE):
@@ -163,11 +180,14 @@ class Reader:
         term = self.value(s, p)
         return None if term is None else t.number(term)
 
-    def types(self, s: str) -> set[str]:
+    def types(self, s: str) -> frozenset[str]:
         """Every type of s: the stored ones and their superclasses (implied types of scene
-        individuals are not stored)."""
+        individuals are not stored). Frozen: a cached Reader hands every caller the same set."""
+        return self._kept(("types", s), lambda: self._types(s))
+
+    def _types(self, s: str) -> frozenset[str]:
         direct = {o for _, o in self.rows(s, t.TYPE)}
-        return direct | self.store.supers(direct) if direct else direct
+        return frozenset(direct | self.store.supers(direct) if direct else direct)
 
     def asserted_types(self, s: str) -> list[str]:
         rows = self.rows(s, t.TYPE)
@@ -178,6 +198,10 @@ class Reader:
         return []
 
     def pose(self, s: str, prop: str = HAS_POSE) -> tuple[tuple[float, float, float], tuple[float, float, float, float]] | None:
+        """(position, quaternion) of s's pose node (a missing rotation: the identity)."""
+        return self._kept(("pose", s, prop), lambda: self._pose(s, prop))
+
+    def _pose(self, s: str, prop: str) -> tuple[tuple[float, float, float], tuple[float, float, float, float]] | None:
         node = self.value(s, prop)
         if node is None:
             return None
@@ -188,6 +212,9 @@ class Reader:
         return (nums[0], nums[1], nums[2]), q  # type: ignore[return-value]
 
     def size(self, s: str) -> tuple[float, float, float] | None:
+        return self._kept(("size", s), lambda: self._size(s))
+
+    def _size(self, s: str) -> tuple[float, float, float] | None:
         node = self.value(s, HAS_SIZE)
         if node is None:
             return None
