@@ -162,6 +162,13 @@ Check = Callable[[World, Target, Arm], ArmCheck]
 CHECKS: dict[str, Check] = {"pick": check_pick, "push": check_push, "place": check_place}
 
 
+def checked(world: World, action: str, obj: Target, arm: Arm) -> ArmCheck:
+    """CHECKS[action] of one arm, kept while the knowledge base is open: a server is asked the
+    same object again and again, and the check (its reasons and figures as text) is most of an
+    answer's work. Shared, so read only."""
+    return world.memo(("feasibility", action, obj.term, arm.term), lambda: CHECKS[action](world, obj, arm))
+
+
 def _merge(checks: list[ArmCheck]) -> list[str]:
     """The reasons of the arms for which it is not feasible: a reason every arm has, once (the
     object's, or a limit all the arms share); the others prefixed with their arm."""
@@ -197,7 +204,7 @@ def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = 
         thing = target(world, obj)
         actions = []
         for name in [action] if action else list(CHECKS):
-            checks = [CHECKS[name](world, thing, a) for a in arms]
+            checks = [checked(world, name, thing, a) for a in arms]
             actions.append({"action": name, "feasible": any(c.feasible for c in checks),
                             "arms": sorted(c.arm for c in checks if c.feasible), "reasons": _merge(checks),
                             "figures": _figures(checks), "checks": [c.as_json() for c in checks]})

@@ -22,7 +22,12 @@ def point(p) -> str:
 
 
 def arm_reaches_object(world: World, arm: Arm, term: str) -> str | None:
-    """None when the arm reaches the object, else why not (with the figures)."""
+    """None when the arm reaches the object, else why not (with the figures). Kept while the
+    knowledge base is open: reach and every feasibility check ask it of the same arm and object."""
+    return world.memo(("arm reaches object", arm.term, term), lambda: _arm_reaches_object(world, arm, term))
+
+
+def _arm_reaches_object(world: World, arm: Arm, term: str) -> str | None:
     centre = world.centre(term)
     name = t.local_name(term)
     if centre is None:

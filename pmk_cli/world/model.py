@@ -9,6 +9,7 @@ every arm of that class).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, TypeVar
@@ -38,7 +39,8 @@ class Area:
     hi: Vec3
 
     def contains(self, p: Vec3) -> bool:
-        return all(self.lo[k] <= p[k] <= self.hi[k] for k in range(3))
+        lo, hi = self.lo, self.hi  # spelt out, not all(...) over a generator: every reach answer asks it of every area
+        return lo[0] <= p[0] <= hi[0] and lo[1] <= p[1] <= hi[1] and lo[2] <= p[2] <= hi[2]
 
 
 @dataclass(frozen=True)
@@ -238,7 +240,7 @@ class World:
 
 def metres(x: float) -> str:
     """A length as people write it: 0.10, 0.05, 0.006, -0.35 (two decimals unless it has more)."""
-    if x != x or x in (float("inf"), float("-inf")):
+    if not math.isfinite(x):  # nan, inf, -inf
         return str(x)
     return f"{x:.2f}" if abs(x - round(x, 2)) < 1e-9 else f"{x:g}"
 
