@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import cache
 from typing import IO, Any
 
 from pmk_cli.commits import notice, take_notices
@@ -29,6 +30,8 @@ from pmk_cli.storage.backends import kb_path
 from pmk_cli.storage.reader import KB, Reader, changed_sources
 
 Args = dict[str, Any]
+# One encoder for every answer line (json.dumps with options builds a new one per call).
+_encode = json.JSONEncoder(ensure_ascii=False, separators=(",", ":")).encode
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,7 @@ class Query:
     writes: bool = False
 
 
+@cache  # found once: a request's own work is a few microseconds, an import_module look-up is not free
 def _q(module: str, name: str) -> Callable[..., Result]:
     """The core function, imported when first asked for: a server that only answers reach
     never imports pyoxigraph or the planners."""
@@ -236,7 +240,7 @@ def serve_lines(path: str | None, lines: Iterable[str], out: IO[str]) -> int:
         for line in lines:
             if not line.strip():
                 continue
-            out.write(json.dumps(server.handle(line), ensure_ascii=False, separators=(",", ":")) + "\n")
+            out.write(_encode(server.handle(line)) + "\n")
             out.flush()
             count += 1
     finally:
@@ -257,7 +261,7 @@ def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None 
             body = self.rfile.read(length).decode("utf-8", errors="replace")
             lines = [line for line in body.splitlines() if line.strip()] or [""]
             answers = [server.handle(line) for line in lines]
-            data = "".join(json.dumps(a, ensure_ascii=False, separators=(",", ":")) + "\n" for a in answers).encode()
+            data = "".join(_encode(a) + "\n" for a in answers).encode()
             self.send_response(http_status(answers))
             self.send_header("Content-Type", "application/x-ndjson")
             self.send_header("Content-Length", str(len(data)))
