@@ -63,6 +63,34 @@ def test_a_write_by_another_process_is_seen(kb, scene_file, run):
     server.close()
 
 
+def test_kept_answers_follow_a_moved_object(kb, run, scene_file, tmp_path):
+    """The server keeps what answers re-read (poses, types, the arms' checks) while the KB is
+    unchanged: a move by another process, then one through the server, is seen by the next
+    request all the same."""
+    run("assert", scene_file("serve-wineglass"))
+    server = Server(str(kb))
+
+    def ask(query: str, **args) -> dict:
+        return server.handle(json.dumps({"id": 1, "query": query, "args": args}))
+
+    def glass_at(x: float, y: float, z: float) -> dict:
+        return {"pmk": 1, "objects": [{"id": "wineglass01", "class": "Wineglass", "pose": {"position": [x, y, z]}}]}
+
+    for _ in range(2):  # the second answers from what the first kept
+        assert ask("reach", object="wineglass01")["result"] == {"object": "wineglass01", "arms": ["yumi_right_arm"], "position": [0.4, -0.35, 0.11]}
+        assert ask("feasible", object="wineglass01", action="pick", arm="yumi_left_arm")["answer"] is False
+    moved = tmp_path / "moved.json"  # to the left arm's side of the table, clear of PR5 and PR6
+    moved.write_text(json.dumps(glass_at(0.40, 0.35, 0.10)))
+    subprocess.run([sys.executable, "-m", "pmk_cli", "assert", str(moved), "--kb", str(kb)], check=True, capture_output=True,
+                   timeout=120, cwd=tmp_path)
+    assert ask("reach", object="wineglass01")["result"] == {"object": "wineglass01", "arms": ["yumi_left_arm"], "position": [0.4, 0.35, 0.1]}
+    assert ask("feasible", object="wineglass01", action="pick", arm="yumi_left_arm")["answer"] is True
+    assert "result" in ask("assert", scene=glass_at(0.40, -0.35, 0.11))  # back, through the server
+    assert ask("reach", object="wineglass01")["result"]["arms"] == ["yumi_right_arm"]
+    assert ask("feasible", object="wineglass01", action="pick", arm="yumi_left_arm")["answer"] is False
+    server.close()
+
+
 def test_http_on_localhost(kb, run, scene_file):
     run("assert", scene_file("serve-wineglass"))
     ports: list[int] = []
