@@ -91,6 +91,30 @@ def test_kept_answers_follow_a_moved_object(kb, run, scene_file, tmp_path):
     server.close()
 
 
+def test_a_serving_process_sees_a_write_between_two_lines(kb, run, scene_file, tmp_path):
+    """Through stdin, where the lines read together share one version check: a line sent after
+    another process's write is answered after it."""
+    run("assert", scene_file("serve-wineglass"))
+    proc = subprocess.Popen([sys.executable, "-m", "pmk_cli", "serve", "--kb", str(kb)], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True, cwd=tmp_path)
+    assert proc.stdin and proc.stdout
+    line = json.dumps({"id": 1, "query": "reach", "args": {"object": "wineglass01"}}) + "\n"
+    try:
+        proc.stdin.write(line * 3)  # three at once: one batch
+        proc.stdin.flush()
+        assert [json.loads(proc.stdout.readline())["result"]["arms"] for _ in range(3)] == [["yumi_right_arm"]] * 3
+        moved = tmp_path / "moved.json"
+        moved.write_text(json.dumps({"pmk": 1, "objects": [{"id": "wineglass01", "class": "Wineglass", "pose": {"position": [0.40, 0.35, 0.10]}}]}))
+        subprocess.run([sys.executable, "-m", "pmk_cli", "assert", str(moved), "--kb", str(kb)], check=True, capture_output=True,
+                       timeout=120, cwd=tmp_path)
+        proc.stdin.write(line)
+        proc.stdin.flush()
+        assert json.loads(proc.stdout.readline())["result"]["arms"] == ["yumi_left_arm"]
+    finally:
+        proc.stdin.close()
+        assert proc.wait(timeout=60) == 0
+
+
 def test_http_on_localhost(kb, run, scene_file):
     run("assert", scene_file("serve-wineglass"))
     ports: list[int] = []

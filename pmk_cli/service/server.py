@@ -16,8 +16,9 @@ code as the CLI, and later answers see them; a write by another process is notic
 
 from __future__ import annotations
 
+import codecs
 import json
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from functools import cache
 from typing import IO, Any
@@ -152,10 +153,21 @@ class Server:
         self.path = kb_path(path)  # a ServerURL keeps its credentials; str() of it does not
         self.reader: Reader | None = None
         self.version: object = None
+        # The kept Reader was compared with the KB's version since the lines being answered
+        # arrived. The comparison is most of a kept answer's time (SQLite: a lock and a read of
+        # the file's header, eight system calls), so lines read together share one (arrived()).
+        self.current = False
+
+    def arrived(self) -> None:
+        """New request lines were read: the next answer compares the KB's version again. Every
+        line read at once was sent before the read, so a write committed before any of them was
+        sent is seen by all of them; a write during their answers is one after them."""
+        self.current = False
 
     def _reader(self) -> Reader:
         if self.reader is not None:
-            if self.reader.store.version() == self.version:
+            if self.current or self.reader.store.version() == self.version:
+                self.current = True
                 return self.reader
             self.close()  # another process wrote: drop every cached look-up
         store = backends.open_read(self.path)
@@ -163,6 +175,7 @@ class Server:
             notice(f"{name} changed since the knowledge base loaded it; the next write reads it again and re-reasons")
         self.reader = Reader(store, cache=True)
         self.version = store.version()
+        self.current = True
         return self.reader
 
     def close(self) -> None:
@@ -170,7 +183,11 @@ class Server:
             self.reader.store.close()
             self.reader = None
 
-    def handle(self, line: str) -> dict[str, Any]:
+    def handle(self, line: str, batched: bool = False) -> dict[str, Any]:
+        """One request line's answer, from a Reader of the KB as it is now; ``batched``: as it
+        was when the line's batch arrived (the caller calls :meth:`arrived` for each batch)."""
+        if not batched:
+            self.current = False
         rid = None
         try:
             try:
@@ -233,19 +250,45 @@ def http_status(answers: list[dict[str, Any]]) -> int:
 
 
 def serve_lines(path: str | None, lines: Iterable[str], out: IO[str]) -> int:
-    """Answer every non-blank line; returns how many were answered."""
+    """Answer every non-blank line, each as soon as it is answered; returns how many were."""
     server = Server(path)
     count = 0
     try:
-        for line in lines:
-            if not line.strip():
-                continue
-            out.write(_encode(server.handle(line)) + "\n")
-            out.flush()
-            count += 1
+        for batch in _batches(lines):
+            server.arrived()
+            for line in batch:
+                if not line.strip():
+                    continue
+                out.write(_encode(server.handle(line, batched=True)) + "\n")
+                out.flush()
+                count += 1
     finally:
         server.close()
     return count
+
+
+def _batches(lines: Iterable[str]) -> Iterator[list[str]]:
+    """The input's lines in the batches they arrived in: of a UTF-8 text stream (stdin), what
+    one read of it gives (read1: what is there, else waits for some); of anything else, one
+    line a batch."""
+    buffer = getattr(lines, "buffer", None)
+    encoding = getattr(lines, "encoding", None)
+    if buffer is None or not hasattr(buffer, "read1") or not encoding or codecs.lookup(encoding).name != "utf-8":
+        for line in lines:
+            yield [line]
+        return
+    errors = getattr(lines, "errors", None) or "strict"  # as the text stream would decode
+    start: list[bytes] = []  # the beginning of a line not yet ended
+    while chunk := buffer.read1(1 << 16):
+        if b"\n" not in chunk:
+            start.append(chunk)
+            continue
+        first, *whole, rest = chunk.split(b"\n")
+        batch = [b"".join((*start, first)), *whole]
+        start = [rest]
+        yield [line.decode("utf-8", errors) for line in batch]
+    if any(start):  # the last line, without its newline
+        yield [b"".join(start).decode("utf-8", errors)]
 
 
 def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None = None) -> None:
@@ -260,7 +303,8 @@ def serve_http(path: str | None, port: int, ready: Callable[[int], None] | None 
             length = int(self.headers.get("Content-Length") or 0)
             body = self.rfile.read(length).decode("utf-8", errors="replace")
             lines = [line for line in body.splitlines() if line.strip()] or [""]
-            answers = [server.handle(line) for line in lines]
+            server.arrived()  # one request's lines arrived together
+            answers = [server.handle(line, batched=True) for line in lines]
             data = "".join(_encode(a) + "\n" for a in answers).encode()
             self.send_response(http_status(answers))
             self.send_header("Content-Type", "application/x-ndjson")
