@@ -9,8 +9,9 @@ want to see what was asserted and inferred.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Collection, Iterator
 
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import GRAPH_IRI, PRECEDENCE, SITUATION_PARTS, Backend, G
 from pmk_cli.storage.terms import SUBCLASS, TYPE
 
@@ -35,13 +36,16 @@ def _union(store: Backend, rows: list[tuple[int, str, str, str]]) -> list[tuple[
     return [(s, p, o) for g, s, p, o in rows if p not in single or rank[g] == best[(s, p)]]
 
 
-def _with_implied_types(rows: list[tuple[int, str, str, str]]) -> list[tuple[int, str, str, str]]:
+def _with_implied_types(rows: list[tuple[int, str, str, str]],
+                        supers: dict[str, set[str]] | None = None) -> list[tuple[int, str, str, str]]:
     """The rows plus the superclass memberships that are implied and not stored (a scene
-    individual keeps only its most specific types), in the inferred graph, as owlrl gives them."""
-    supers: dict[str, set[str]] = {}
+    individual keeps only its most specific types), in the inferred graph, as owlrl gives them.
+    ``supers``: each class's stored superclasses, when ``rows`` are not all the rows."""
+    known = supers is not None
+    supers = supers or {}
     types: dict[str, set[str]] = {}
     for _g, s, p, o in rows:
-        if p == SUBCLASS:
+        if p == SUBCLASS and not known:
             supers.setdefault(s, set()).add(o)
         elif p == TYPE:
             types.setdefault(s, set()).add(o)
@@ -57,28 +61,89 @@ SPATIAL_EXTRA = "https://w3id.org/pmk/graph/union-situation"
 DEFAULT = (UNION, GRAPH_IRI[G.SITUATION], SPATIAL_EXTRA)
 
 
-def row_quads(store: Backend) -> Iterator[list[tuple[str, str, str, str]]]:
+Quad = tuple[str, str, str, str]  # graph IRI (bare), s, p, o (N-Triples terms)
+EPISODE = t.kb("episode-")[:-1]  # an episode's node: the prefix of <...#episode-N>
+MIXED = {GRAPH_IRI[G.SITUATION]: G.SITUATION, GRAPH_IRI[G.INFERRED]: G.INFERRED}  # named graphs rows and a packed part both fill
+
+
+def row_quads(store: Backend) -> Iterator[list[Quad]]:
     """The index's quads (graph IRI, s, p, o) but the packed situation's, in batches: the
     resolved rows in the union graph, then every named graph."""
-    rows = [(g, s, p, o) for g, s, p, o, _src in store.quads(tuple(G))]
-    rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples()]
-    rows = _with_implied_types(rows)
+    return subject_quads(store, None)
+
+
+def subject_quads(store: Backend, subjects: Collection[str] | None) -> Iterator[list[Quad]]:
+    """:func:`row_quads` of only the rows whose subject is one of ``subjects`` (None: all), in
+    the union graph and every named graph. They depend only on those subjects' rows (episodes:
+    their nodes') and on the class hierarchy (the subclass rows that imply types)."""
+    if subjects is None:
+        rows = [(g, s, p, o) for g, s, p, o, _src in store.quads(tuple(G))]
+        rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples()]
+        supers = None
+    else:
+        wanted = sorted(subjects)
+        rows = list(store.rows_for_subjects(wanted))
+        episodes = {int(x[len(EPISODE):-1]) for x in wanted if x.startswith(EPISODE) and x[len(EPISODE):-1].isdigit()}
+        if episodes:
+            rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples(episodes)]
+        classes = {o for _g, _s, p, o in rows if p == TYPE}
+        supers = {c: {o for _g, o in store.objects(c, SUBCLASS)} for c in sorted(classes)}
+    rows = _with_implied_types(rows, supers)
     yield [(UNION, s, p, o) for s, p, o in _union(store, rows)]
     iris = {int(g): GRAPH_IRI[g] for g in G}
     yield [(iris[g], s, p, o) for g, s, p, o in rows]
 
 
-def situation_quads(store: Backend) -> Iterator[list[tuple[str, str, str, str]]]:
+def situation_quads(store: Backend, terms: Collection[str] | None = None, subjects: Collection[str] = (),
+                    parts: Collection[G] = SITUATION_PARTS) -> Iterator[list[Quad]]:
     """The packed situation's quads, a chunk of terms at a time (a 10,000-object KB holds
     over two million spatial facts; spatial facts are never single-valued, so they need no
-    resolution and are in the default graph through SITUATION and SPATIAL_EXTRA)."""
-    for g in SITUATION_PARTS:
-        terms, flat = store.situation_ids(g)
+    resolution and are in the default graph through SITUATION and SPATIAL_EXTRA). With
+    ``terms``, only the facts one of whose ends (subject or object) is one of them, and, in
+    the named graphs rows also fill (MIXED), those whose subject is one of ``subjects``.
+    ``parts``: of only these packed parts."""
+    for g in (g for g in SITUATION_PARTS if g in parts):
+        names, flat = store.situation_ids(g)
         graphs = [GRAPH_IRI[g]] if g == G.SITUATION else [GRAPH_IRI[g], SPATIAL_EXTRA]
         for graph in graphs:
+            part = flat if terms is None else _touching(names, flat, terms, subjects if graph in MIXED else ())
             step = 3 * 65536
-            for at in range(0, len(flat), step):
-                part = flat[at:at + step]
-                yield [(graph, terms[a], terms[b], terms[c]) for a, b, c in zip(part[0::3], part[1::3], part[2::3])]
+            for at in range(0, len(part), step):
+                chunk = part[at:at + step]
+                yield [(graph, names[a], names[b], names[c]) for a, b, c in zip(chunk[0::3], chunk[1::3], chunk[2::3])]
 
 
+def _touching(names: list[str], flat, terms: Collection[str], subjects: Collection[str]):
+    """The triples of ``flat`` (s, p, o indexes into ``names``) with an end in ``terms`` or
+    their subject in ``subjects``, as a flat array (numpy: a part has millions of triples)."""
+    import numpy as np
+
+    ids = {x: k for k, x in enumerate(names)}
+    end, subject = np.zeros(len(names) + 1, dtype=bool), np.zeros(len(names) + 1, dtype=bool)
+    end[[ids[x] for x in terms if x in ids]] = True
+    subject[[ids[x] for x in subjects if x in ids]] = True
+    triples = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3) if len(flat) else np.zeros((0, 3), np.uint32)
+    keep = end[triples[:, 0]] | end[triples[:, 2]] | subject[triples[:, 0]]
+    return triples[keep].reshape(-1).tolist()
+
+
+def dataset_quads(store: Backend) -> set[Quad]:
+    """Every quad of the knowledge base's SPARQL dataset (what the index holds), as a set."""
+    return {q for quads in (row_quads(store), situation_quads(store)) for batch in quads for q in batch}
+
+
+def touched_quads(store: Backend, subjects: Collection[str], terms: Collection[str]) -> set[Quad]:
+    """Every dataset quad that can change when the rows of ``subjects`` (and the episodes whose
+    nodes they are) and the packed situation facts with an end in ``terms`` change: the quads
+    whose subject is one of ``subjects`` in the union graph and every named graph, and the
+    packed parts' quads (in SITUATION, INFERRED and SPATIAL_EXTRA) with an end in ``terms``.
+
+    For two states A and B of a knowledge base whose difference is bounded by (subjects, terms)
+    (what :attr:`SQLiteStore.last_touched` gives for a write from A to B; the class hierarchy
+    and the single-valued properties the same), every other quad is in both or in neither, so
+    ``dataset_quads(A) - dataset_quads(B) == touched_quads(A, ...) - touched_quads(B, ...)`` and
+    the other way round: a copy of A's dataset (a server's) becomes B's by deleting the first
+    difference and inserting the second."""
+    out = {q for batch in subject_quads(store, subjects) for q in batch}
+    out.update(q for batch in situation_quads(store, terms, subjects) for q in batch)
+    return out

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import sqlite3
 
+    from pmk_cli.storage.changes import Touched
     from pmk_cli.storage.protocol import G
 
 BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
@@ -36,10 +37,25 @@ DELTA_CHUNK = -1  # a part's delta row: what re-asserts changed since the part w
 class PackedParts:
     conn: sqlite3.Connection
     mark_current_schema: Callable[[], None]
+    _touched: Touched | None  # the open write transaction's changes (changes.py), None outside one
+
+    def _note_change(self, graph: G, terms: Sequence[str], removed: bytes | None, added: bytes) -> None:
+        """Note in the open write transaction which of the part's triples this write changes
+        (before it: the part as it was is read)."""
+        if self._touched is None or self._touched.everything:
+            return
+        from pmk_cli.storage.changes import part_change
+
+        change = part_change(self, graph, terms, removed, added)
+        if change is None:  # the first situation: every fact is new
+            self._touched.all()
+        else:
+            self._touched.part(change)
 
     def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None:
         """Replace one packed part: ``triples`` is little-endian uint32 (s, p, o) indexes
         into ``terms``, sorted by subject."""
+        self._note_change(graph, terms, None, triples)
         self.conn.execute("DELETE FROM situation WHERE g = ?", (int(graph),))
         size = CHUNK * 12
         rows = [(int(graph), k, int.from_bytes(triples[at:at + 4], "little"), json.dumps(list(terms)) if k == 0 else "",
@@ -82,6 +98,7 @@ class PackedParts:
     def set_situation_delta(self, graph: G, terms: Sequence[str], removed: bytes, added: bytes) -> None:
         """Replace the part's delta: ``terms`` appended to its term list, ``removed`` uint32
         indexes of its whole write's triples, ascending, ``added`` packed triples by subject."""
+        self._note_change(graph, terms, removed, added)
         self.conn.execute("DELETE FROM situation WHERE g = ? AND chunk = ?", (int(graph), DELTA_CHUNK))
         head = json.dumps({"terms": list(terms), "removed": len(removed) // 4, "added": len(added) // 12})
         self.conn.execute("INSERT INTO situation (g, chunk, first, terms, triples) VALUES (?, ?, 0, ?, ?)",

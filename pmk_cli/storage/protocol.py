@@ -9,7 +9,7 @@ backend (a SPARQL 1.1 server) is a new module beside :mod:`sqlite`, chosen by th
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from contextlib import AbstractContextManager
 from enum import IntEnum
 from pathlib import Path
@@ -68,6 +68,9 @@ class Backend(Protocol):
 
     path: Path  # where it is (shown in answers and errors)
     writable: bool
+    # what the last committed transaction changed: (subjects whose rows changed, terms at an end
+    # of a changed packed situation fact), None for everything; see dataset.touched_quads
+    last_touched: tuple[frozenset[str], frozenset[str]] | None
 
     # ---- life ----------------------------------------------------------------------------
     def close(self) -> None: ...
@@ -133,7 +136,8 @@ class Backend(Protocol):
     def add_episodes(self, rows: Iterable[tuple[str, str, str, float, float | None]]) -> None:
         """Restore closed or open episodes (s, p, o, start, end) as they were exported."""
     def last_stamp(self) -> float | None: ...
-    def episode_triples(self) -> Iterator[tuple[str, str, str]]: ...
+    def episode_triples(self, ids: Collection[int] | None = None) -> Iterator[tuple[str, str, str]]:
+        """The episodes as pmk:Episode nodes' triples (only those of ``ids``, if given)."""
 
     # ---- the packed situation (see packed.py) -------------------------------------------
     def set_situation(self, graph: G, terms: Sequence[str], triples: bytes) -> None: ...

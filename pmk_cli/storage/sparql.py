@@ -42,13 +42,17 @@ def _graph(store: Backend):
 def _index(store: Backend):
     """The on-disk SPARQL index of the knowledge base's current state, ``<kb>.sparql/<token>``.
 
-    Built once per committed write (by the first query after it, not by the write: asserts
+    Made once per committed write (by the first query after it, not by the write: asserts
     stay as fast as before), then opened read-only by every later query, in any process, in
-    milliseconds (a 10,000-object KB otherwise reloads millions of quads per query). Crash-safe
-    by construction: built in a temporary folder and renamed to the write's token, so a
-    half-built index is never seen and a stale one never matches. None when the folder cannot
+    milliseconds (a 10,000-object KB otherwise reloads millions of quads per query). Made from
+    the index of an earlier state and the writes' log of what they changed where it can be
+    (:mod:`index_delta`: milliseconds after a write of a few objects), else whole. Crash-safe
+    by construction: made in a temporary folder and renamed to the write's token, so a
+    half-made index is never seen and a stale one never matches. None when the folder cannot
     be written (a read-only KB): the caller loads into memory as before."""
     import pyoxigraph as ox
+
+    from pmk_cli.storage import index_delta
 
     token = store.generation()
     where = getattr(store, "path", None)
@@ -59,27 +63,44 @@ def _index(store: Backend):
     if not current.is_dir():
         try:
             root.mkdir(exist_ok=True)
-            with tempfile.TemporaryFile("w+b", dir=root) as dump:
-                with store.snapshot():  # one state, read at once: a writer waits only for the dump
-                    token = store.generation() or token  # a write may have landed since: name what is dumped
-                    _dump(store, dump)
-                current = root / token
-                building = Path(tempfile.mkdtemp(prefix=f"{token}.", suffix=".building", dir=root))
-                index = ox.Store(str(building))
-                index.bulk_load(dump, format=ox.RdfFormat.N_QUADS)
-                index.flush()
-                del index
-            try:
-                os.rename(building, current)
-            except OSError:  # another process built it first: theirs serves
-                shutil.rmtree(building, ignore_errors=True)
+            token = index_delta.follow(store, root) or _build(store, root)
         except OSError:
             return None
+        current = root / token
         _sweep(root, token)
     try:
         return ox.Store.read_only(str(current))
     except OSError:
         return None
+
+
+def _build(store: Backend, root: Path) -> str:
+    """Make the index of the store's state whole, from every quad; its token."""
+    import pyoxigraph as ox
+
+    from pmk_cli.storage.index_delta import FORMAT_LINE
+
+    with tempfile.TemporaryFile("w+b", dir=root) as dump:
+        with store.snapshot():  # one state, read at once: a writer waits only for the dump
+            token = str(store.generation())  # a write may have landed since: name what is dumped
+            _dump(store, dump)
+        dump.seek(0, os.SEEK_END)
+        dump.write(FORMAT_LINE.encode())
+        dump.seek(0)
+        building = Path(tempfile.mkdtemp(prefix=f"{token}.", suffix=".building", dir=root))
+        try:
+            index = ox.Store(str(building))
+            # parsed, then added: the loader would rename blank nodes, and a later delta must
+            # name them as the knowledge base does (index_delta.FORMAT)
+            index.bulk_extend(ox.parse(dump, format=ox.RdfFormat.N_QUADS))
+            index.flush()
+            del index
+            os.rename(building, root / token)
+        except OSError:  # another process built it first: theirs serves
+            shutil.rmtree(building, ignore_errors=True)
+            if not (root / token).is_dir():
+                raise
+    return token
 
 
 def _sweep(root: Path, token: str) -> None:

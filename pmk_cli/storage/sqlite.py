@@ -18,12 +18,13 @@ import json
 import os
 import sqlite3
 import uuid
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from pmk_cli import commits
 from pmk_cli.errors import Busy, EnvironmentProblem, KBDamaged, KBError, PmkError
+from pmk_cli.storage import changes
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
 from pmk_cli.storage.packed import PackedParts
 from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
@@ -47,7 +48,8 @@ CREATE TABLE episodes (id INTEGER PRIMARY KEY AUTOINCREMENT, s TEXT NOT NULL, p 
 CREATE INDEX episodes_open ON episodes ("end");
 CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
                     PRIMARY KEY (name, iri, src));
-"""
+""" + changes.DDL + ";\n"  # what each write changed (changes.py); older files get it at their next write
+
 
 def explain(exc: Exception, path: object) -> PmkError:
     """What an SQLite error on the knowledge base at ``path`` means for the user."""
@@ -90,6 +92,13 @@ class SQLiteStore(PackedParts):
         self.writable = writable
         self.lock = lock  # False while it is a private temporary file being created
         self.target = path  # what messages call it (the place a new KB is being created for)
+        self._touched: changes.Touched | None = None  # what the open write transaction changed
+        self.last_touched: tuple[frozenset[str], frozenset[str]] | None = None
+        """What the last committed write transaction changed: (subjects whose rows changed,
+        terms at an end of a packed situation triple that changed), or None for everything (or
+        before any write). Every dataset quad (:func:`dataset.touched_quads` of these) that
+        differs between the states before and after is among them; a server backend's plain
+        RDF can follow the write by ``touched_quads(before, ...)`` and ``touched_quads(after, ...)``."""
     # ---- opening ----------------------------------------------------------------------
     @classmethod
     def open_read(cls, path: Path, any_schema: bool = False) -> SQLiteStore:
@@ -184,6 +193,11 @@ class SQLiteStore(PackedParts):
         value = self.meta("generation")
         return None if value is None else str(value)
 
+    def changes_since(self, have: set[str], generation: str) -> tuple[str, changes.Change] | None:
+        """(the newest of the generations ``have`` that the log of writes leads back to from
+        ``generation``, what the writes since changed), or None (see :func:`changes.since`)."""
+        return changes.since(self.conn, have, generation)
+
     def version(self) -> object:
         """SQLite's data_version: it changes when another connection commits."""
         return self.conn.execute("PRAGMA data_version").fetchone()[0]
@@ -216,15 +230,20 @@ class SQLiteStore(PackedParts):
             except sqlite3.OperationalError as exc:
                 raise Busy(f"{self.path} is locked by another process ({exc})",
                               hint="wait for it to finish and try again") from None
+            self.last_touched = None
             try:
+                previous, self._touched = self.generation(), changes.Touched()
                 yield
                 # a token no other commit has: what was built from this state (the SPARQL
                 # index) knows whether it is still current, in any process, after any restart
-                self.set_meta("generation", uuid.uuid4().hex)
+                generation = uuid.uuid4().hex
+                self.set_meta("generation", generation)
+                changes.record(self.conn, previous, generation, self._touched)  # so the index follows by a delta
                 # an in-memory copy (a server KB's) or a file not yet in place commits nothing
                 # the user sees: the commit that counts is elsewhere (RemoteStore, create)
                 with commits.committing(self.target) if self.lock else nullcontext():
                     self.conn.execute("COMMIT")
+                self.last_touched = self._touched.result()
             except BaseException as exc:
                 try:
                     self.conn.execute("ROLLBACK")
@@ -234,6 +253,8 @@ class SQLiteStore(PackedParts):
                     self._restore_now()
                     raise explain(exc, self.target) from None
                 raise
+            finally:
+                self._touched = None
 
     def _restore_now(self) -> None:
         """After a failed write (a full disk) SQLite leaves its pager in an error state and the
@@ -269,19 +290,31 @@ class SQLiteStore(PackedParts):
         return default if row is None else json.loads(row[0])
 
     def set_meta(self, key: str, value: object) -> None:
+        if key == "single_valued" and self._touched is not None and value != self.meta(key):
+            self._touched.all()  # which value the union graph shows may change for every subject
         self.conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)",
                           (key, json.dumps(value, sort_keys=True)))
 
     # ---- triples ----------------------------------------------------------------------
     def insert(self, rows: Iterable[Row]) -> None:
+        if self._touched is not None:
+            rows = self._touched.watch(rows)
         self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
 
     def delete_src(self, graph: G, sources: Sequence[str]) -> None:
         for chunk in _chunks(list(sources), 500):
             marks = ",".join("?" * len(chunk))
+            if self._touched is not None and not self._touched.everything:
+                gone = self.conn.execute(f"SELECT s, p, o FROM quads WHERE g = ? AND src IN ({marks})",
+                                         (int(graph), *chunk)).fetchall()
+                if any(p == SUBCLASS for _s, p, _o in gone):
+                    self._touched.all()
+                self._touched.keys(graph, gone)
             self.conn.execute(f"DELETE FROM quads WHERE g = ? AND src IN ({marks})", (int(graph), *chunk))
 
     def clear(self, graph: G) -> None:
+        if self._touched is not None:
+            self._touched.all()
         self.conn.execute("DELETE FROM quads WHERE g = ?", (int(graph),))
 
     def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]:
@@ -356,25 +389,45 @@ class SQLiteStore(PackedParts):
         return self.conn.execute(f'SELECT id, s, p, o, start, "end" FROM episodes{where} ORDER BY id').fetchall()
 
     def open_episodes(self, rows: Iterable[tuple[str, str, str, float]]) -> None:
+        last = self._last_episode()
         self.conn.executemany("INSERT INTO episodes (s, p, o, start) VALUES (?, ?, ?, ?)", rows)
+        self._touch_episodes(r[0] for r in self.conn.execute("SELECT id FROM episodes WHERE id > ?", (last,)))
 
     def close_episodes(self, ids: Iterable[int], end: float) -> None:
+        ids = list(ids)
         self.conn.executemany('UPDATE episodes SET "end" = ? WHERE id = ?', [(end, i) for i in ids])
+        self._touch_episodes(ids)
 
     def add_episodes(self, rows: Iterable[tuple[str, str, str, float, float | None]]) -> None:
+        last = self._last_episode()
         self.conn.executemany('INSERT INTO episodes (s, p, o, start, "end") VALUES (?, ?, ?, ?, ?)', rows)
+        self._touch_episodes(r[0] for r in self.conn.execute("SELECT id FROM episodes WHERE id > ?", (last,)))
+
+    def _last_episode(self) -> int:
+        return self.conn.execute("SELECT COALESCE(MAX(id), 0) FROM episodes").fetchone()[0]
+
+    def _touch_episodes(self, ids: Iterable[int]) -> None:
+        """An episode's triples are its node's (episode_triples): the node is what changed."""
+        if self._touched is not None:
+            from pmk_cli.storage import terms as t
+
+            self._touched.keys(G.TEMPORAL, ((t.kb(f"episode-{i}"), None, None) for i in ids))
 
     def last_stamp(self) -> float | None:
         row = self.conn.execute('SELECT MAX(MAX(start, COALESCE("end", start))) FROM episodes').fetchone()
         return row[0] if row else None
 
-    def episode_triples(self) -> Iterator[tuple[str, str, str]]:
+    def episode_triples(self, ids: Collection[int] | None = None) -> Iterator[tuple[str, str, str]]:
+        """The episodes as pmk:Episode nodes' triples (only those of ``ids``, if given)."""
         from pmk_cli.storage import terms as t
 
         try:
             rows = self.episodes()
         except sqlite3.OperationalError:  # a knowledge base from before episodes (schema < 3)
             rows = []
+        if ids is not None:
+            wanted = set(ids)
+            rows = [r for r in rows if r[0] in wanted]
         for i, s, p, o, start, end in rows:
             node = t.kb(f"episode-{i}")
             yield node, t.TYPE, t.pmk("Episode")
