@@ -105,7 +105,7 @@ def patterns(store: Backend, rows: dict[int, set[Key]]) -> dict[str, set[Key]]:
         for s, p, o in keys:
             whole = p is None or p == TYPE or p in single
             out[UNION].add((s, p, None) if whole else (s, p, o))
-            if p == TYPE:
+            if p is None or p == TYPE:  # (an episode's node has its type too)
                 out.setdefault(GRAPH_IRI[G.INFERRED], set()).add((s, TYPE, None))
     return {gi: keys for gi, keys in out.items() if keys}
 
