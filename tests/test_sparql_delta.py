@@ -1,5 +1,5 @@
 """The SPARQL index after a write, made from the earlier index and the write's logged delta
-(storage/index_delta.py), holds exactly what an index built whole from the same state holds;
+(storage/delta/index.py), holds exactly what an index built whole from the same state holds;
 and the write's touched set bounds what changed (dataset.touched_quads, store.last_touched).
 Random small scenes and sequences of assert / move / re-class / retract / stamped asserts
 (episodes) through the real write path."""
@@ -16,7 +16,8 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from conftest import Run
-from pmk_cli.storage import dataset, index_delta, sparql
+from pmk_cli.storage import dataset, sparql
+from pmk_cli.storage.delta import index as index_delta
 from pmk_cli.storage.sqlite import SQLiteStore
 
 CLASSES = ["Cup", "Can", "Box", "Wineglass"]

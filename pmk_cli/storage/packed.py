@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import sqlite3
 
-    from pmk_cli.storage.changes import Touched
+    from pmk_cli.storage.delta.log import Touched
     from pmk_cli.storage.protocol import G
 
 BOXES_ROW = -1  # the situation table's row of the boxes' AABBs (terms: their IRIs; blob: float64 lo, hi)
@@ -37,16 +37,16 @@ DELTA_CHUNK = -1  # a part's delta row: what re-asserts changed since the part w
 class PackedParts:
     conn: sqlite3.Connection
     mark_current_schema: Callable[[], None]
-    _touched: Touched | None  # the open write transaction's changes (changes.py), None outside one
+    _touched: Touched | None  # the open write transaction's changes (delta/log.py), None outside one
 
     def _note_change(self, graph: G, terms: Sequence[str], removed: bytes | None, added: bytes) -> None:
         """Note in the open write transaction which of the part's triples this write changes
         (before it: the part as it was is read)."""
         if self._touched is None or self._touched.everything:
             return
-        from pmk_cli.storage.changes import part_change
+        from pmk_cli.storage.delta.log import part_change
 
-        change = part_change(self, graph, terms, removed, added)
+        change = part_change(self, graph, terms, removed, added)  # type: ignore[arg-type]
         if change is None:  # the first situation: every fact is new
             self._touched.all()
         else:

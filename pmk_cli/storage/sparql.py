@@ -46,13 +46,13 @@ def _index(store: Backend):
     stay as fast as before), then opened read-only by every later query, in any process, in
     milliseconds (a 10,000-object KB otherwise reloads millions of quads per query). Made from
     the index of an earlier state and the writes' log of what they changed where it can be
-    (:mod:`index_delta`: milliseconds after a write of a few objects), else whole. Crash-safe
+    (:mod:`pmk_cli.storage.delta.index`: milliseconds after a write of a few objects), else whole. Crash-safe
     by construction: made in a temporary folder and renamed to the write's token, so a
     half-made index is never seen and a stale one never matches. None when the folder cannot
     be written (a read-only KB): the caller loads into memory as before."""
     import pyoxigraph as ox
 
-    from pmk_cli.storage import index_delta
+    from pmk_cli.storage.delta import index as index_delta
 
     token = store.generation()
     where = getattr(store, "path", None)
@@ -78,7 +78,7 @@ def _build(store: Backend, root: Path) -> str:
     """Make the index of the store's state whole, from every quad; its token."""
     import pyoxigraph as ox
 
-    from pmk_cli.storage.index_delta import FORMAT_LINE
+    from pmk_cli.storage.delta.index import FORMAT_LINE
 
     with tempfile.TemporaryFile("w+b", dir=root) as dump:
         with store.snapshot():  # one state, read at once: a writer waits only for the dump
@@ -91,7 +91,7 @@ def _build(store: Backend, root: Path) -> str:
         try:
             index = ox.Store(str(building))
             # parsed, then added: the loader would rename blank nodes, and a later delta must
-            # name them as the knowledge base does (index_delta.FORMAT)
+            # name them as the knowledge base does (delta/index.py's FORMAT)
             index.bulk_extend(ox.parse(dump, format=ox.RdfFormat.N_QUADS))
             index.flush()
             del index

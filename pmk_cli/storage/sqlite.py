@@ -24,7 +24,7 @@ from pathlib import Path
 
 from pmk_cli import commits
 from pmk_cli.errors import Busy, EnvironmentProblem, KBDamaged, KBError, PmkError
-from pmk_cli.storage import changes
+from pmk_cli.storage.delta import log as changes
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
 from pmk_cli.storage.packed import PackedParts
 from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
@@ -48,7 +48,7 @@ CREATE TABLE episodes (id INTEGER PRIMARY KEY AUTOINCREMENT, s TEXT NOT NULL, p 
 CREATE INDEX episodes_open ON episodes ("end");
 CREATE TABLE names (name TEXT NOT NULL, iri TEXT NOT NULL, src TEXT NOT NULL DEFAULT '',
                     PRIMARY KEY (name, iri, src));
-""" + changes.DDL + ";\n"  # what each write changed (changes.py); older files get it at their next write
+""" + changes.DDL + ";\n"  # what each write changed (delta/log.py); older files get it at their next write
 
 
 def explain(exc: Exception, path: object) -> PmkError:
@@ -193,10 +193,21 @@ class SQLiteStore(PackedParts):
         value = self.meta("generation")
         return None if value is None else str(value)
 
+    def _log(self, previous: str | None, generation: str) -> None:
+        """What the committing write changed, for the SPARQL index to follow (delta/log.py)."""
+        self.conn.execute(changes.DDL)
+        self.conn.execute("INSERT OR REPLACE INTO changes VALUES (?, ?, ?, ?)", (generation, previous, *changes.entry(self._touched)))
+        self.conn.execute("DELETE FROM changes WHERE rowid <= (SELECT MAX(rowid) FROM changes) - ?", (changes.KEEP,))
+
     def changes_since(self, have: set[str], generation: str) -> tuple[str, changes.Change] | None:
-        """(the newest of the generations ``have`` that the log of writes leads back to from
-        ``generation``, what the writes since changed), or None (see :func:`changes.since`)."""
-        return changes.since(self.conn, have, generation)
+        """(the newest of the generations ``have`` the log leads back to from ``generation``,
+        what the writes since changed), or None (see delta/log.py's ``since``)."""
+        try:
+            heads = self.conn.execute("SELECT generation, previous, head FROM changes").fetchall()
+        except sqlite3.OperationalError:  # no log: no write of this pmk yet
+            return None
+        row = lambda g: self.conn.execute("SELECT head, triples FROM changes WHERE generation = ?", (g,)).fetchone()  # noqa: E731
+        return changes.since(heads, row, have, generation)
 
     def version(self) -> object:
         """SQLite's data_version: it changes when another connection commits."""
@@ -238,7 +249,7 @@ class SQLiteStore(PackedParts):
                 # index) knows whether it is still current, in any process, after any restart
                 generation = uuid.uuid4().hex
                 self.set_meta("generation", generation)
-                changes.record(self.conn, previous, generation, self._touched)  # so the index follows by a delta
+                self._log(previous, generation)
                 # an in-memory copy (a server KB's) or a file not yet in place commits nothing
                 # the user sees: the commit that counts is elsewhere (RemoteStore, create)
                 with commits.committing(self.target) if self.lock else nullcontext():

@@ -1,8 +1,8 @@
 """What each write changed, kept in the knowledge base so that what is derived from it (the
-SPARQL index beside the file, :mod:`index_delta`) can follow a write by its delta instead of
+SPARQL index beside the file, :mod:`pmk_cli.storage.delta.index`) can follow a write by its delta instead of
 being rebuilt from every quad.
 
-A write transaction (:meth:`sqlite.SQLiteStore.transaction`) collects a :class:`Touched` as its
+A write transaction (:meth:`SQLiteStore.transaction`, which writes the log) collects a :class:`Touched` as its
 rows and packed parts change:
 
 - per graph, the rows inserted or deleted, as keys (s, p, o), and (node, None, None) for the
@@ -28,8 +28,7 @@ to pruning) breaks the chain of generations, and the reader rebuilds: never a wr
 from __future__ import annotations
 
 import json
-import sqlite3
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -37,7 +36,7 @@ from pmk_cli.storage.protocol import G
 from pmk_cli.storage.terms import SUBCLASS
 
 if TYPE_CHECKING:
-    from pmk_cli.storage.packed import PackedParts
+    from pmk_cli.storage.protocol import Backend
 
 Triple = tuple[str, str, str]
 Key = tuple[str, "str | None", "str | None"]  # a row's (s, p, o); None: any (an episode's node: all of it)
@@ -126,9 +125,8 @@ class Change:
             at += 3 * (removed + added)
 
 
-def record(conn: sqlite3.Connection, previous: str | None, generation: str, touched: Touched) -> None:
-    """Log the committing write's :class:`Touched` (inside its transaction), pruned to KEEP."""
-    conn.execute(DDL)
+def entry(touched: Touched) -> tuple[str, bytes]:
+    """The log row's head and triples of a committing write's :class:`Touched`."""
     head: dict = {"everything": True}
     blob = b""
     if not touched.everything:
@@ -145,18 +143,15 @@ def record(conn: sqlite3.Connection, previous: str | None, generation: str, touc
         head = {"rows": {str(g): sorted(keys, key=str) for g, keys in sorted(touched.rows.items()) if keys},
                 "terms": terms, "parts": parts}
         blob = b"".join(flat)
-    conn.execute("INSERT OR REPLACE INTO changes (generation, previous, head, triples) VALUES (?, ?, ?, ?)",
-                 (generation, previous, json.dumps(head), blob))
-    conn.execute("DELETE FROM changes WHERE rowid <= (SELECT MAX(rowid) FROM changes) - ?", (KEEP,))
+    return json.dumps(head), blob
 
 
-def since(conn: sqlite3.Connection, have: set[str], generation: str) -> tuple[str, Change] | None:
+def since(rows: Iterable[tuple[str, str | None, str]], row: Callable[[str], tuple[str, bytes]], have: set[str],
+          generation: str) -> tuple[str, Change] | None:
     """(the newest generation in ``have`` the log leads back to from ``generation``, what the
-    writes since changed); None when the chain breaks first or one of them was everything."""
-    try:
-        heads = {g: (p, h) for g, p, h in conn.execute("SELECT generation, previous, head FROM changes")}
-    except sqlite3.OperationalError:  # no log: a file no write of this pmk has touched
-        return None
+    writes since changed); None when the chain breaks first or one of them was everything.
+    ``rows``: the log's (generation, previous, head); ``row``: a generation's (head, triples)."""
+    heads = {g: (p, h) for g, p, h in rows}
     chain: list[str] = []
     at = generation
     while at not in have:
@@ -169,7 +164,7 @@ def since(conn: sqlite3.Connection, have: set[str], generation: str) -> tuple[st
         at = previous
     change = Change()
     for g in reversed(chain):  # the oldest first: a later change of a triple wins
-        head, blob = conn.execute("SELECT head, triples FROM changes WHERE generation = ?", (g,)).fetchone()
+        head, blob = row(g)
         change.then(json.loads(head), blob)
     return at, change
 
@@ -187,7 +182,7 @@ class PartChange:
     started: object
 
 
-def part_change(store: PackedParts, graph: G, terms: Sequence[str], removed: bytes | None,
+def part_change(store: Backend, graph: G, terms: Sequence[str], removed: bytes | None,
                 added: bytes) -> PartChange | None:
     """What writing the packed part ``graph`` changes: whole (``removed`` None: ``added`` is
     the part, over ``terms``) or as a new delta of its whole write (``terms`` appended to its
@@ -201,7 +196,7 @@ def part_change(store: PackedParts, graph: G, terms: Sequence[str], removed: byt
         return None
     delta = store.situation_delta(graph)
     whole_terms = old_terms[:len(old_terms) - len(delta[0])] if delta else old_terms
-    W = _triples(store.whole_ids(graph))
+    W = _triples(store.whole_ids(graph))  # type: ignore[attr-defined] - the packed parts' (packed.py)
     r_old = np.asarray(delta[1], dtype=np.int64) if delta else np.zeros(0, np.int64)
     a_old = _triples(delta[2]) if delta else np.zeros((0, 3), np.int64)
     new_terms = list(terms) if removed is None else whole_terms + list(terms)

@@ -1,5 +1,5 @@
 """The SPARQL index of a write's state made from the index of an earlier state and what the
-writes between changed (the log of :mod:`changes`), instead of from every quad: a query right
+writes between changed (the log of :mod:`log`), instead of from every quad: a query right
 after a write of ten moved objects costs milliseconds of index work, not a reload of the
 whole knowledge base (seconds at 1,000 objects).
 
@@ -11,7 +11,7 @@ generation's token. Whatever fails (no log, a broken chain, an earlier index of 
 a delta too big to be worth it, the earlier index swept away meanwhile) leaves the full build
 to :mod:`sparql`: never a wrong answer.
 
-What changes, given what the writes changed (:class:`changes.Change`):
+What changes, given what the writes changed (:class:`log.Change`):
 
 - the quads of each changed row's (s, p, o) in its graph and the union graph (all of (s, p)
   for a single-valued property or rdf:type, whose implied types are in INFERRED too; see
@@ -31,8 +31,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pmk_cli.storage import dataset
-from pmk_cli.storage.changes import Change, Key
 from pmk_cli.storage.dataset import MIXED, SPATIAL_EXTRA, UNION, Quad
+from pmk_cli.storage.delta.log import Change, Key
 from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
 from pmk_cli.storage.terms import TYPE
 

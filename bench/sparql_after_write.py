@@ -1,0 +1,108 @@
+"""`pmk query sparql` right after a write against the same query warm, beside a baseline tree
+run the same way (not a test):
+
+    python bench/sparql_after_write.py                              # 1,000 objects
+    python bench/sparql_after_write.py --baseline /work/baseline    # the same loop on that tree too
+    python bench/sparql_after_write.py --big                        # and 10,000 objects (fewer rounds)
+    python bench/sparql_after_write.py --jump                       # moved objects land anywhere
+
+Each tree runs with PYTHONPATH=that tree, on a KB it made itself. Each round moves 10 objects (a
+scene of them moved, asserted: nudged by up to 3 cm, as a perception stream sees objects being
+handled; with --jump, anywhere on their table, so that most of their relations change), times
+`pmk query sparql COUNT` right after the write, then the same query again (warm: no write
+before). 1,000 objects: bench/run.py's scene; 10,000: bench/scale.py's warehouse. Medians of
+whole processes; "after/warm" is the goal's ratio (<= 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "bench"))
+from run import scene  # noqa: E402
+from scale import warehouse  # noqa: E402
+
+PMK = [sys.executable, "-m", "pmk_cli"]
+COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?a <https://w3id.org/pmk#on> ?b }"
+
+
+def env_for(tree: Path, tmp: Path) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}  # cached bytecode, as installed
+    return dict(env, PYTHONPATH=str(tree), PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(tmp / "cache"))
+
+
+def timed(args: list[str], env: dict[str, str]) -> float:
+    start = time.perf_counter()
+    # run from / : `python -m` puts the working directory first on sys.path, before PYTHONPATH's tree
+    subprocess.run(PMK + args, check=True, stdout=subprocess.DEVNULL, env=env, cwd="/")
+    return time.perf_counter() - start
+
+
+def moved(objects: list[dict], rng: random.Random, jump: bool) -> dict:
+    """10 of the objects, moved: nudged by up to 3 cm, or (jump) anywhere within 0.25 m."""
+    out = []
+    for obj in rng.sample(objects, 10):
+        x, y, z = obj["pose"]["position"]
+        reach = 0.25 if jump else 0.03
+        obj["pose"]["position"] = [round(x + rng.uniform(-reach, reach), 3), round(y + rng.uniform(-reach, reach), 3), z]
+        out.append(obj)
+    return {"pmk": 1, "objects": out}
+
+
+def loop(tree: Path, tmp: Path, n: int, rounds: int, jump: bool) -> dict[str, float]:
+    """Medians (s) of the write, the query right after it, and the query warm."""
+    env = env_for(tree, tmp)
+    doc = json.loads(scene(n)) if n <= 1000 else warehouse(n)
+    objects = [o for o in doc["objects"] if o["class"] != "Table"]
+    start, kb = tmp / "start.json", tmp / f"{tree.name}-{n}.kb"
+    start.write_text(json.dumps(doc))
+    timed(["assert", str(start), "--kb", str(kb)], env)
+    timed(["query", "sparql", COUNT, "--kb", str(kb)], env)  # the first index, and bytecode caches
+    rng = random.Random(7)  # the same moves for every tree
+    writes, after, warm = [], [], []
+    for k in range(rounds):
+        step = tmp / f"move{k}.json"
+        step.write_text(json.dumps(moved(objects, rng, jump)))
+        writes.append(timed(["assert", str(step), "--kb", str(kb)], env))
+        after.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env))
+        warm.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env))
+    return {"write": statistics.median(writes), "after": statistics.median(after), "warm": statistics.median(warm)}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--baseline", type=Path, help="another tree of pmk, run the same way")
+    parser.add_argument("--big", action="store_true", help="10,000 objects too")
+    parser.add_argument("--jump", action="store_true", help="moved objects land anywhere within 0.25 m")
+    parser.add_argument("--rounds", type=int, default=7)
+    args = parser.parse_args()
+    sizes = [(1000, args.rounds)] + ([(10_000, max(3, args.rounds // 2))] if args.big else [])
+    trees = [ROOT] + ([args.baseline.resolve()] if args.baseline else [])
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, rounds in sizes:
+            got = [loop(tree, Path(tmp), n, rounds, args.jump) for tree in trees]
+            label = f"{n:,} objects, 10 {'jump' if args.jump else 'nudged'}"
+            for key, name in (("after", "query right after the write"), ("warm", "query warm"), ("write", "the write")):
+                rows.append((f"{label}: {name}", [g[key] for g in got]))
+            rows.append((f"{label}: after / warm (goal <= 2)", [g["after"] / g["warm"] for g in got]))
+    head = f"{'measure (medians)':58} {'this tree':>10}" + (f" {'baseline':>10} {'ratio':>7}" if args.baseline else "")
+    print(head)
+    for name, values in rows:
+        shown = [f"{v:9.2f}x" if "/" in name else f"{v * 1000:8.0f}ms" for v in values]
+        ratio = f" {values[0] / values[1]:7.2f}" if len(values) > 1 else ""
+        print(f"{name:58} {' '.join(f'{s:>10}' for s in shown)}{ratio}")
+
+
+if __name__ == "__main__":
+    main()
