@@ -226,7 +226,7 @@ class RemoteStore(SQLiteStore):
             before.close()
 
     def _push(self, before: SQLiteStore) -> None:
-        from pmk_cli.storage.dataset import row_quads, situation_quads
+        from pmk_cli.storage.dataset import row_quads, situation_quads, touched_quads
 
         token = str(self.generation())
         keys = parts.dirty(self.conn)
@@ -237,10 +237,14 @@ class RemoteStore(SQLiteStore):
         fresh = [(x, text) for k in sorted(changed) for x, text in new.get(k, [])]
         adds: dict[str, list[str]] = {PRIVATE: [f"<{x}> {DATA} \"{text}\" ." for x, text in fresh]} if fresh else {}
         dels: dict[str, list[str]] = {}
-        # the plain RDF: what the dataset's quads gained and lost
+        # the plain RDF: what the dataset's quads gained and lost; only those of what the write
+        # touched (SQLiteStore.last_touched), unless it touched everything (an ontology change)
         diffs = [row_quads]
         if any(k.startswith("situation/") for k in changed):
             diffs.append(situation_quads)
+        if self.last_touched is not None:
+            subjects, terms = self.last_touched
+            diffs = [lambda store: iter([list(touched_quads(store, subjects, terms))])]
         for quads in diffs:
             old = {q for batch in quads(before) for q in batch}
             now = {q for batch in quads(self) for q in batch}
