@@ -62,6 +62,7 @@ def moves(objects: list[dict], count: int, seed: int, who: str = "") -> list[str
 
 def loop(env: dict, kb: str, objects: list[dict], writes: int, tmp: Path, follow: bool) -> dict[str, float]:
     got: dict[str, list[float]] = {"write": [], "spatial after": [], "spatial warm": [], "sparql after": [], "sparql warm": []}
+    pmk(env, "query", "sparql", COUNT, "--kb", kb)  # the first index of a new KB is built whole: not a write's cost
     for i, doc in enumerate(moves(objects, writes, 7)):
         f = tmp / f"m{i}.json"
         f.write_text(doc)
