@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -31,7 +32,7 @@ def test_each_document_is_a_write_and_a_bad_one_is_skipped(tmp_path):
                              "pmk: 1\nobjects:\n- {id: c2, class: Nope, pose: {position: [0.3, 0.1, 0.8]}}",
                              "pmk: 1\nobjects:\n- {id: c1, class: Cup, pose: {position: [0.4, 0.1, 0.8]}}"]) + "\n"
     done = subprocess.run([sys.executable, "-m", "pmk_cli", "assert", "--follow", "-", "--kb", str(kb), "--json"],
-                          input=stream, capture_output=True, text=True, env=ENV)
+                          input=stream, capture_output=True, text=True, env=ENV, cwd=tempfile.gettempdir())
     assert done.returncode == 1, done.stderr  # a document was refused; the others are written
     summary = json.loads(done.stdout)
     assert (summary["documents"], summary["writes"]) == (3, 2)
@@ -46,7 +47,7 @@ def test_json_lines_and_echo_documents(tmp_path):
     kb, once = tmp_path / "f.kb", tmp_path / "o.kb"
     lines = "\n".join([_cup("c1", 0.3), _cup("c2", 0.5)]) + "\n"
     done = subprocess.run([sys.executable, "-m", "pmk_cli", "assert", "--follow", "-", "--kb", str(kb)], input=lines,
-                          capture_output=True, text=True, env=ENV)
+                          capture_output=True, text=True, env=ENV, cwd=tempfile.gettempdir())
     assert done.returncode == 0, done.stderr
     assert {"c1", "c2"} <= _ids(kb)
     echo = str(EXAMPLES / "ar_pose_marker.txt")  # two rostopic echo documents
@@ -58,7 +59,7 @@ def test_json_lines_and_echo_documents(tmp_path):
 def test_readers_see_each_write_while_the_stream_runs_and_ctrl_c_ends_it(tmp_path):
     kb = tmp_path / "live.kb"
     follower = subprocess.Popen([sys.executable, "-m", "pmk_cli", "assert", "--follow", "-", "--kb", str(kb)],
-                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV)
+                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ENV, cwd=tempfile.gettempdir())
     try:
         for i, name in enumerate(["c1", "c2"]):
             follower.stdin.write(_cup(name, 0.3 + 0.1 * i) + "\n")
@@ -80,7 +81,7 @@ def test_rate_writes_what_arrived_meanwhile_together(tmp_path):
     kb = tmp_path / "r.kb"
     lines = "".join(_cup(f"c{i}", 0.2 + 0.05 * i) + "\n" for i in range(6))
     done = subprocess.run([sys.executable, "-m", "pmk_cli", "assert", "--follow", "-", "--rate", "0.5", "--kb", str(kb), "--json"],
-                          input=lines, capture_output=True, text=True, env=ENV)
+                          input=lines, capture_output=True, text=True, env=ENV, cwd=tempfile.gettempdir())
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     assert summary["documents"] == 6 and 1 <= summary["writes"] < 6

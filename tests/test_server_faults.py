@@ -10,6 +10,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -26,6 +27,7 @@ HERE = Path(__file__).resolve().parent
 ON = "https://w3id.org/pmk#on"
 CUP = "https://w3id.org/pmk/kb#cup7"
 PUBLIC = {*GRAPH_IRI.values(), *DEFAULT}
+OUT = tempfile.gettempdir()  # not the source tree: `python -m pmk_cli` there would import it, not the installed pmk
 FAST = {"PMK_KB_LEASE": "2", "PMK_LOCK_TIMEOUT": "20"}
 
 
@@ -40,7 +42,7 @@ def _scene(tmp_path: Path, name: str, table: str) -> str:
 
 def _pmk(*args: str, env: dict | None = None, script: list[str] | None = None) -> subprocess.CompletedProcess:
     cmd = [sys.executable, *(script or ["-m", "pmk_cli"]), *args]
-    return subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **FAST, **(env or {})}, timeout=120)
+    return subprocess.run(cmd, capture_output=True, text=True, env={**os.environ, **FAST, **(env or {})}, timeout=120, cwd=OUT)
 
 
 def _plain_on(kb: str) -> list[tuple[str, str]]:
@@ -88,7 +90,7 @@ def test_a_live_writer_holds_the_lease_and_a_dead_one_does_not(url, tmp_path):
         "from pmk_cli.storage.remote.lease import Lease\n"
         "Lease(Endpoint.at(sys.argv[1]), store.PRIVATE, store.KB_NODE, store.LEASE, store.STAGED, store.GENERATION).acquire()\n"
         "print('held', flush=True)\n"
-        "time.sleep(600)\n"), url], stdout=subprocess.PIPE, text=True, env={**os.environ, **FAST})
+        "time.sleep(600)\n"), url], stdout=subprocess.PIPE, text=True, env={**os.environ, **FAST}, cwd=OUT)
     try:
         assert holder.stdout.readline().strip() == "held"
         time.sleep(3)  # longer than the lease: only its renewals keep it
@@ -112,7 +114,7 @@ def test_a_plain_client_never_sees_a_write_half_done(url, tmp_path):
     writer = subprocess.Popen([sys.executable, "-c", (
         "import sys\nfrom pmk_cli.assertion.scenes import assert_files\n"
         "for f in sys.argv[2:]: assert_files(sys.argv[1], [f])\n"), url, *scenes],
-        env={**os.environ, **FAST, "PMK_KB_INLINE": "1"})
+        env={**os.environ, **FAST, "PMK_KB_INLINE": "1"}, cwd=OUT)
     seen = set()
     while writer.poll() is None:
         rows = _plain_on(url)

@@ -17,7 +17,7 @@ EPILOG = ("Exit codes: 0 success; 1 a yes/no answer that is no (infeasible --act
           "ontology, a damaged KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
           "130 interrupted.\n\n"
           "Environment: PMK_KB (the knowledge base, as --kb), PMK_LAB (the lab of a new KB: ioc-lab, or a file), PMK_PACKAGE_PATH (package:// for URDFs), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
-          "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE (a server KB: docs/shared-kb.md), "
+          "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE, PMK_KB_INLINE, PMK_KB_REPLICA (a server KB: docs/shared-kb.md), "
           "XDG_CACHE_HOME (the closure cache's parent), NO_COLOR.")
 SETTINGS = {"help_option_names": ["-h", "--help"]}
 app = typer.Typer(help=HELP, epilog=EPILOG, no_args_is_help=True, pretty_exceptions_enable=False, context_settings=SETTINGS)

@@ -28,5 +28,5 @@ The Backend's operations, in groups (each documented in :mod:`protocol`):
   ``whole_chunks``, ``part_count``, ``set_boxes``, ``boxes``.
 
 Imports: only :mod:`pmk_cli.errors` and :mod:`pmk_cli.results`; no SQL outside :mod:`sqlite`,
-:mod:`packed` and the in-memory copy of :mod:`remote.store`; HTTP only in :mod:`remote.http`.
+:mod:`packed` and the in-memory copy of :mod:`remote.store` (its parts and replica); HTTP only in :mod:`remote.http`.
 """
