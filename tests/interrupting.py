@@ -17,15 +17,25 @@ from pmk_cli.storage import sqlite
 STAGES = ("parsing", "reasoning", "situation", "writing", "committing", "committed", "rendering")
 
 
-def interrupt_in(owner, name: str, when=lambda *a, **k: True) -> None:
+def signal_at(owner, name: str, signum: int, when=lambda *a, **k: True, after: bool = False) -> None:
+    """Replace ``owner.name`` so that this process gets ``signum`` from the kernel when a call
+    matches ``when``: before the call runs, or ``after`` it returned."""
     real = getattr(owner, name)
 
     def wrapped(*args, **kwargs):
-        if when(*args, **kwargs):
-            os.kill(os.getpid(), signal.SIGINT)
-        return real(*args, **kwargs)
+        hit = when(*args, **kwargs)
+        if hit and not after:
+            os.kill(os.getpid(), signum)
+        out = real(*args, **kwargs)
+        if hit and after:
+            os.kill(os.getpid(), signum)
+        return out
 
     setattr(owner, name, wrapped)
+
+
+def interrupt_in(owner, name: str, when=lambda *a, **k: True) -> None:
+    signal_at(owner, name, signal.SIGINT, when)
 
 
 def arm(stage: str) -> None:

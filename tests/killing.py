@@ -7,9 +7,10 @@ first staging request has been applied), committed (the commit request has been 
 answer not read).
 """
 
-import os
 import signal
 import sys
+
+from interrupting import signal_at
 
 from pmk_cli.cli import main
 from pmk_cli.storage.remote import lease, store
@@ -18,20 +19,8 @@ from pmk_cli.storage.remote.http import Endpoint
 STAGES = ("leased", "staged", "committed")
 
 
-def die() -> None:
-    os.kill(os.getpid(), signal.SIGKILL)
-
-
 def after(owner, name: str, when=lambda *a, **k: True) -> None:
-    real = getattr(owner, name)
-
-    def wrapped(*args, **kwargs):
-        out = real(*args, **kwargs)
-        if when(*args, **kwargs):
-            die()
-        return out
-
-    setattr(owner, name, wrapped)
+    signal_at(owner, name, signal.SIGKILL, when, after=True)
 
 
 def arm(stage: str) -> None:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from typing import BinaryIO
 
 from pmk_cli import commits
-from pmk_cli.errors import InputError, KBError, NotFoundError, PmkError, UsageError
+from pmk_cli.errors import InputError, NotFoundError, PmkError, UsageError
 
 MAX_DOCUMENT = 64 * 1024 * 1024
 
@@ -40,10 +40,9 @@ class Written:
 class Followed:
     documents: int = 0
     writes: int = 0
-    refused: int = 0
     interrupted: bool = False
     in_flight: str | None = None  # what an interrupt during a write did to it
-    refused_list: list[dict[str, object]] = field(default_factory=list)  # {"documents", "error"} of each refused write
+    refused: list[dict[str, object]] = field(default_factory=list)  # {"documents", "error"} of each refused write
     kb: str = ""
 
 
@@ -78,7 +77,7 @@ def follow_stream(stream: str, path: str | None, report: Callable[[Written], Non
             raise explain_os_error(exc, "read") from None
         with handle:
             done = follow(handle, write, noted, rate)
-    done.refused_list, done.kb = kept, str(kb_path(path))
+    done.refused, done.kb = kept, str(kb_path(path))
     return done
 
 
@@ -168,11 +167,8 @@ def _write(batch: list[tuple[int, bytes]], write: Callable, report: Callable[[Wr
             done.writes += 1
         raise
     except (InputError, UsageError, NotFoundError) as exc:  # this document's fault: nothing written, the stream goes on
-        done.refused += len(batch)
         report(Written(numbers, error=_one_line(exc)))
         return
-    except KBError:
-        raise  # the knowledge base cannot be written: the stream ends
     done.writes += 1
     report(Written(numbers, list(result.asserted), result.facts, list(result.warnings)))  # type: ignore[attr-defined]
 

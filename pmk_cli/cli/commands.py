@@ -184,13 +184,13 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
 
     done = follow_stream(stream, kb, report, rate=rate, ontology=ontology or [], labs=lab or [], fmt=fmt, engine=reasoner,
                          perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents)
-    data = {"documents": done.documents, "writes": done.writes, "refused": done.refused_list, "kb": done.kb,
+    data = {"documents": done.documents, "writes": done.writes, "refused": done.refused, "kb": done.kb,
             "interrupted": done.interrupted}
     if done.interrupted:
         warn(f"stopped by Ctrl-C after {done.writes} write{'s' if done.writes != 1 else ''}"
              + (f"; the write in progress was {done.in_flight}" if done.in_flight else "") + f"; {done.kb} holds every write above")
-    table = Table(["documents", "writes", "refused", "kb"], [[done.documents, done.writes, len(done.refused_list), done.kb]])
-    return Result(data, [table], answer=False if done.refused_list else None)
+    table = Table(["documents", "writes", "refused", "kb"], [[done.documents, done.writes, len(done.refused), done.kb]])
+    return Result(data, [table], answer=False if done.refused else None)
 
 
 def _pose_option(text: Optional[str]):

@@ -27,7 +27,7 @@ from pmk_cli.storage.remote.http import Endpoint
 LEASE_S = float(os.environ.get("PMK_KB_LEASE", "10"))
 
 
-def _literal(text: str) -> str:
+def literal(text: str) -> str:
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
@@ -56,7 +56,7 @@ class Lease:
         return f"{self.ident} {time.time():.3f} {self.who}"
 
     def triple(self, claim: str | None = None) -> str:
-        return f"{self.kb} {self.predicate} {_literal(claim or self.claim or '')}"
+        return f"{self.kb} {self.predicate} {literal(claim or self.claim or '')}"
 
     def _graph(self, triples: str) -> str:
         return f"GRAPH <{self.private}> {{ {triples} }}"

@@ -127,7 +127,7 @@ def save(conn: sqlite3.Connection, url: str, base: str | None, keys: set[str]) -
         return
     try:
         where.parent.mkdir(parents=True, exist_ok=True)
-        if base is not None and where.is_file() and _cached_generation(where) == base and _update(conn, where, base, keys):
+        if base is not None and where.is_file() and _update(conn, where, base, keys):
             return
         tmp = where.with_name(f".{where.name}.{os.getpid()}.tmp")
         out = sqlite3.connect(tmp)
@@ -154,20 +154,6 @@ def _copy(conn: sqlite3.Connection, keys: set[str]) -> None:
     marks = ",".join("?" * len(keys))
     conn.execute(f"DELETE FROM rep.replica_pieces WHERE key IN ({marks})", sorted(keys))
     conn.execute(f"INSERT INTO rep.replica_pieces SELECT * FROM main.replica_pieces WHERE key IN ({marks})", sorted(keys))
-
-
-def _cached_generation(where: Path) -> str | None:
-    import json
-
-    try:
-        conn = sqlite3.connect(f"file:{where}?mode=ro", uri=True, timeout=2)
-        try:
-            row = conn.execute("SELECT value FROM meta WHERE key = 'generation'").fetchone()
-        finally:
-            conn.close()
-    except sqlite3.Error:
-        return None
-    return None if row is None else str(json.loads(row[0]))
 
 
 def _forget(where: Path) -> None:

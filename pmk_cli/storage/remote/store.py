@@ -38,7 +38,7 @@ from pmk_cli.errors import KBError
 from pmk_cli.storage.protocol import KBAppeared, WriteConflict
 from pmk_cli.storage.remote import parts, replica
 from pmk_cli.storage.remote.http import Endpoint, ServerError
-from pmk_cli.storage.remote.lease import Lease, Seen, _literal
+from pmk_cli.storage.remote.lease import Lease, Seen, literal
 from pmk_cli.storage.sqlite import _DDL, SQLiteStore
 
 STORE = "https://w3id.org/pmk/store#"
@@ -239,19 +239,17 @@ class RemoteStore(SQLiteStore):
         dels: dict[str, list[str]] = {}
         # the plain RDF: what the dataset's quads gained and lost; only those of what the write
         # touched (SQLiteStore.last_touched), unless it touched everything (an ontology change)
-        diffs = [row_quads]
-        if any(k.startswith("situation/") for k in changed):
-            diffs.append(situation_quads)
         if self.last_touched is not None:
             subjects, terms = self.last_touched
-            diffs = [lambda store: iter([list(touched_quads(store, subjects, terms))])]
-        for quads in diffs:
-            old = {q for batch in quads(before) for q in batch}
-            now = {q for batch in quads(self) for q in batch}
-            for graph, s, p, o in sorted(old - now):
-                dels.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
-            for graph, s, p, o in sorted(now - old):
-                adds.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
+            old, now = touched_quads(before, subjects, terms), touched_quads(self, subjects, terms)
+        else:
+            wholes = [row_quads, *([situation_quads] if any(k.startswith("situation/") for k in changed) else [])]
+            old = {q for quads in wholes for batch in quads(before) for q in batch}
+            now = {q for quads in wholes for batch in quads(self) for q in batch}
+        for graph, s, p, o in sorted(old - now):
+            dels.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
+        for graph, s, p, o in sorted(now - old):
+            adds.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
         assert self.lease is not None and self.lease.claim is not None
         self._sweep()
         size = sum(len(v) for v in adds.values()) + sum(len(v) for v in dels.values())
@@ -311,7 +309,7 @@ class RemoteStore(SQLiteStore):
         slot = {g: i for i, g in enumerate(targets)}
         staged = {f"{stage}add/{slot[g]}": [_staged_line(x) for x in lines] for g, lines in adds.items() if lines}
         staged |= {f"{stage}del/{slot[g]}": [_staged_line(x) for x in lines] for g, lines in dels.items() if lines}
-        marker = _literal(" ".join([token, f"{time.time():.0f}", *staged]))
+        marker = literal(" ".join([token, f"{time.time():.0f}", *staged]))
         self.endpoint.update(f"INSERT DATA {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {STAGED} {marker} }} }}")
         try:
             self._upload(staged)
@@ -419,8 +417,8 @@ class RemoteStore(SQLiteStore):
         """Drop what writers that died left staged: while this one holds the lease, every
         staging marker is of a writer that no longer runs (only the lease's holder stages)."""
         for text in self.seen.staging:
-            token, _stamp, *graphs = text.split(" ")
-            self._drop_staging(_literal(text), graphs)
+            graphs = text.split(" ")[2:]  # token, time, the staging graphs
+            self._drop_staging(literal(text), graphs)
         self.seen.staging = []
 
 
