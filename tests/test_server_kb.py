@@ -176,3 +176,31 @@ def test_the_papers_two_robots_share_one_kb(url, scene_file, tmp_path):
     assert [(s["action"], s["arm"], s["from"], s["to"]) for s in steps] == [
         ("pick", "tiago_arm", "PR5", None), ("place", "tiago_arm", "PR5", "PR6")]
     assert sorted(p.name for p in tmp_path.rglob("*")) == ["tiago", "yumi"]  # no file written
+
+
+def test_a_processs_own_copy_follows_other_processes_writes(url, scene_file, tmp_path, monkeypatch):
+    # replica._kept: a process keeps its last verified state in memory between commands (a
+    # stream reopens the KB per write); another process's write must still be seen, and the
+    # copy reaches the cache file by the time a process exits
+    import sqlite3
+
+    from pmk_cli.storage.remote import replica
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    run = Run(url)
+    assert run("assert", scene_file("serve-wineglass")).exit_code == 0
+    assert run("assert", scene_file("serve-coffee")).exit_code == 0  # opened from the copy kept in memory
+    env = dict(os.environ)
+    subprocess.run([sys.executable, "-c", WRITER, url, "z", "1"], env=env, check=True, cwd=tmp_path, capture_output=True)
+    assert "z0" in {r["id"] for r in run.json("list", "objects")}
+    assert run("retract", "cup01").exit_code == 0  # a write on the other process's state
+    listing = subprocess.run([sys.executable, "-m", "pmk_cli", "list", "objects", "--json", "--kb", url], env=env,
+                             check=True, cwd=tmp_path, capture_output=True, text=True)
+    have = {r["id"] for r in json.loads(listing.stdout)}
+    assert "z0" in have and "cup01" not in have and "wineglass01" in have
+    replica.flush()
+    cached = sqlite3.connect(replica.cache_file(url))
+    generation = json.loads(cached.execute("SELECT value FROM meta WHERE key = 'generation'").fetchone()[0])
+    assert str(generation) == Endpoint.at(url).rows(
+        "SELECT ?g WHERE { GRAPH <https://w3id.org/pmk/graph/pmk-private> { <https://w3id.org/pmk/store#kb> "
+        "<https://w3id.org/pmk/store#generation> ?g } }")[0]["g"]

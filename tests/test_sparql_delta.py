@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from conftest import Run
 from pmk_cli.storage import dataset, sparql
 from pmk_cli.storage.delta import index as index_delta
+from pmk_cli.storage.delta.log import Change
 from pmk_cli.storage.sqlite import SQLiteStore
 
 CLASSES = ["Cup", "Can", "Box", "Wineglass"]
@@ -63,6 +64,9 @@ def _dataset(kb: Path) -> set:
         store.close()
 
 
+WRITES: list = []  # each write's Touched, beside its last_touched
+
+
 @pytest.fixture
 def touched(monkeypatch) -> list:
     """Each write's store.last_touched, as the write path's store had it when it closed."""
@@ -72,6 +76,7 @@ def touched(monkeypatch) -> list:
     def closing(self) -> None:
         if self.writable:
             seen.append(self.last_touched)
+            WRITES.append(self.last_write)
         close(self)
     monkeypatch.setattr(SQLiteStore, "close", closing)
     return seen
@@ -117,6 +122,9 @@ def test_the_index_after_a_delta_is_the_index_built_whole(template_kb, touched, 
             a, b = _dataset(earlier), _dataset(kb)
             ta, tb = _touched(earlier, subjects, terms), _touched(kb, subjects, terms)
             assert a - b == ta - tb and b - a == tb - ta, (k, kind)
+            assert _difference(earlier, kb, subjects, terms) == (ta - tb, tb - ta), (k, kind)
+            # and the write's logged change says the same (a server write's difference)
+            assert _logged(earlier, kb, WRITES[-1]) in (None, (a - b, b - a)), (k, kind)
             followed.clear()
             got = run.json("query", "sparql", COUNT)
             assert followed and followed[0] is not None, (k, kind)  # made from the earlier index by the delta
@@ -131,6 +139,25 @@ def _touched(kb: Path, subjects, terms) -> set:
         return dataset.touched_quads(store, subjects, terms)
     finally:
         store.close()
+
+
+def _logged(earlier: Path, kb: Path, touched) -> tuple | None:
+    change = Change.of(touched) if touched is not None else None
+    before, after = SQLiteStore.open_read(earlier), SQLiteStore.open_read(kb)
+    try:
+        return index_delta.difference(before, after, change) if change is not None else None
+    finally:
+        before.close()
+        after.close()
+
+
+def _difference(earlier: Path, kb: Path, subjects, terms) -> tuple:
+    before, after = SQLiteStore.open_read(earlier), SQLiteStore.open_read(kb)
+    try:
+        return dataset.touched_difference(before, after, subjects, terms)
+    finally:
+        before.close()
+        after.close()
 
 
 def _scene(folder: Path, objs: list[dict], stamp: float | None) -> str:
@@ -155,3 +182,22 @@ def test_a_write_outside_the_log_is_rebuilt_whole(run, kb, scene_file, followed)
     assert followed == [None]
     token = SQLiteStore.open_read(kb).generation()
     assert _quads(kb.parent / f"{kb.name}.sparql" / str(token)) == _whole(kb)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 400), st.data())
+def test_a_delta_removes_the_same_triples_by_slices_or_by_one_mask(n: int, data) -> None:
+    # packed._without cuts a part by slices between few removed triples and by a numpy mask
+    # past 64 of them (a delta grown over many writes); both are the plain definition
+    from array import array
+
+    from pmk_cli.storage.packed import _without
+
+    flat = array("I", range(3 * n))
+    start = data.draw(st.integers(0, n))
+    stop = data.draw(st.integers(start, n))
+    offset = data.draw(st.integers(0, 5))
+    gone = sorted(data.draw(st.sets(st.integers(0, n + 10), max_size=n)))
+    removed = array("I", [g for g in gone])
+    want = [x for k in range(start, stop) if k + offset not in set(gone) for x in flat[3 * k:3 * k + 3]]
+    assert list(_without(flat, removed, offset, stop, start)) == want

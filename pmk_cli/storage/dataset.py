@@ -72,10 +72,15 @@ def row_quads(store: Backend) -> Iterator[list[Quad]]:
     return subject_quads(store, None)
 
 
-def subject_quads(store: Backend, subjects: Collection[str] | None) -> Iterator[list[Quad]]:
+def subject_quads(store: Backend, subjects: Collection[str] | None,
+                  patterns: Collection[tuple[str, str | None, str | None]] | None = None) -> Iterator[list[Quad]]:
     """:func:`row_quads` of only the rows whose subject is one of ``subjects`` (None: all), in
     the union graph and every named graph. They depend only on those subjects' rows (episodes:
-    their nodes') and on the class hierarchy (the subclass rows that imply types)."""
+    their nodes') and on the class hierarchy (the subclass rows that imply types). ``patterns``:
+    only the quads of the rows that match one of these (s, p, o) (None: any), which depend only
+    on those rows where a pattern names all of (s, p) that a single value or implied types are
+    chosen from (:func:`delta.index.patterns` does): an ontology class that every can is a
+    component of has a row per can, and a write that moved one can needs one of them."""
     if subjects is None:
         rows = [(g, s, p, o) for g, s, p, o, _src in store.quads(tuple(G))]
         rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples()]
@@ -86,6 +91,9 @@ def subject_quads(store: Backend, subjects: Collection[str] | None) -> Iterator[
         episodes = {int(x[len(EPISODE):-1]) for x in wanted if x.startswith(EPISODE) and x[len(EPISODE):-1].isdigit()}
         if episodes:
             rows += [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples(episodes)]
+        if patterns is not None:
+            keep = set(patterns)
+            rows = [r for r in rows if (r[1], r[2], r[3]) in keep or (r[1], r[2], None) in keep or (r[1], None, None) in keep]
         classes = {o for _g, _s, p, o in rows if p == TYPE}
         supers = {c: {o for _g, o in store.objects(c, SUBCLASS)} for c in sorted(classes)}
     rows = _with_implied_types(rows, supers)
@@ -147,3 +155,52 @@ def touched_quads(store: Backend, subjects: Collection[str], terms: Collection[s
     out = {q for batch in subject_quads(store, subjects) for q in batch}
     out.update(q for batch in situation_quads(store, terms, subjects) for q in batch)
     return out
+
+
+def touched_difference(before: Backend, after: Backend, subjects: Collection[str],
+                       terms: Collection[str]) -> tuple[set[Quad], set[Quad]]:
+    """``(touched_quads(before) - touched_quads(after), touched_quads(after) - touched_quads(before))``
+    without making a string quad of every touched packed fact: ten objects moved at 1,000
+    objects touch ~20,000 of them, of which a few hundred change (73 ms a side as strings,
+    a server write's biggest cost). The packed parts are compared as integer keys in one term
+    numbering; only the rows' quads (few) and the packed facts that differ become strings."""
+    import numpy as np
+
+    rows = [{q for batch in subject_quads(st, subjects) for q in batch} for st in (before, after)]
+    code: dict[str, int] = {}
+    keys: list[dict[str, list]] = [{}, {}]  # per side: graph -> arrays of packed keys
+    for side, st in enumerate((before, after)):
+        for g in SITUATION_PARTS:
+            names, flat = st.situation_ids(g)
+            graphs = [GRAPH_IRI[g]] if g == G.SITUATION else [GRAPH_IRI[g], SPATIAL_EXTRA]
+            remap = np.array([code.setdefault(x, len(code)) for x in names] or [0], dtype=np.int64)
+            for graph in graphs:
+                part = np.asarray(_touching(names, flat, terms, subjects if graph in MIXED else ()), dtype=np.int64)
+                triples = remap[part.reshape(-1, 3)] if len(part) else np.zeros((0, 3), np.int64)
+                keys[side].setdefault(graph, []).append(triples)
+    width = max(len(code), 1)
+    if width ** 3 >= 2 ** 63:
+        raise OverflowError("too many terms to compare as packed keys")
+    term = {k: x for x, k in code.items()}
+
+    def packed(side: int, graph: str):
+        t3 = np.concatenate(keys[side].get(graph) or [np.zeros((0, 3), np.int64)])
+        return np.unique((t3[:, 0] * width + t3[:, 1]) * width + t3[:, 2])
+
+    def key(q: Quad) -> int | None:
+        s, p, o = (code.get(x) for x in q[1:])
+        return None if s is None or p is None or o is None else (s * width + p) * width + o
+
+    def quads(graph: str, ks) -> set[Quad]:
+        return {(graph, term[int(k) // width // width], term[int(k) // width % width], term[int(k) % width]) for k in ks}
+
+    packs = {graph: (packed(0, graph), packed(1, graph)) for graph in keys[0].keys() | keys[1].keys()}
+    out: list[set[Quad]] = []
+    for this, other in ((0, 1), (1, 0)):
+        # in this side's rows or packed facts, and in neither of the other's
+        gone = {q for q in rows[this] - rows[other]
+                if q[0] not in packs or (k := key(q)) is None or not np.isin(k, packs[q[0]][other]).item()}
+        for graph, sides in packs.items():
+            gone |= quads(graph, np.setdiff1d(sides[this], sides[other], assume_unique=True)) - rows[other]
+        out.append(gone)
+    return out[0], out[1]

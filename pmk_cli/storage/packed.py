@@ -193,9 +193,17 @@ def _without(flat: array, removed: array, offset: int, stop: int, start: int = 0
     """Triples [start, stop) of ``flat`` (whose first triple is number ``offset`` of its part),
     but those whose numbers are in ``removed`` (ascending): slices between them, copied in C."""
     out = flat[:0]
-    lo = bisect.bisect_left(removed, offset + start)
+    lo, hi = bisect.bisect_left(removed, offset + start), bisect.bisect_left(removed, offset + stop)
+    if hi - lo > 64:  # a delta that grew over many writes: one mask in numpy, not a slice per triple
+        import numpy as np
+
+        keep = np.ones(stop - start, dtype=bool)
+        keep[np.frombuffer(removed, dtype=removed.typecode)[lo:hi].astype(np.int64) - offset - start] = False
+        triples = np.frombuffer(flat, dtype=flat.typecode).reshape(-1, 3)[start:stop]
+        out.frombytes(triples[keep].tobytes())
+        return out
     at = start
-    for k in range(lo, bisect.bisect_left(removed, offset + stop)):
+    for k in range(lo, hi):
         r = removed[k] - offset
         out.extend(flat[3 * at:3 * r])
         at = r + 1

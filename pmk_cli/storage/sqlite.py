@@ -94,6 +94,7 @@ class SQLiteStore(PackedParts):
         self.target = path  # what messages call it (the place a new KB is being created for)
         self._touched: changes.Touched | None = None  # what the open write transaction changed
         self.last_touched: tuple[frozenset[str], frozenset[str]] | None = None
+        self.last_write: changes.Touched | None = None  # the last committed write's changes, as logged
         """What the last committed write transaction changed: (subjects whose rows changed,
         terms at an end of a packed situation triple that changed), or None for everything (or
         before any write). Every dataset quad (:func:`dataset.touched_quads` of these) that
@@ -241,7 +242,7 @@ class SQLiteStore(PackedParts):
             except sqlite3.OperationalError as exc:
                 raise Busy(f"{self.path} is locked by another process ({exc})",
                               hint="wait for it to finish and try again") from None
-            self.last_touched = None
+            self.last_touched = self.last_write = None
             try:
                 previous, self._touched = self.generation(), changes.Touched()
                 yield
@@ -254,7 +255,7 @@ class SQLiteStore(PackedParts):
                 # the user sees: the commit that counts is elsewhere (RemoteStore, create)
                 with commits.committing(self.target) if self.lock else nullcontext():
                     self.conn.execute("COMMIT")
-                self.last_touched = self._touched.result()
+                self.last_touched, self.last_write = self._touched.result(), self._touched
             except BaseException as exc:
                 try:
                     self.conn.execute("ROLLBACK")

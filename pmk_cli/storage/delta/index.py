@@ -117,14 +117,49 @@ def _matches(q: Quad, keys: set[Key]) -> bool:
 
 def _plan(store: Backend, token: str, base: str, change: Change) -> Plan | None:
     keys = patterns(store, change.rows)
+    rows = _redone(store, keys)
+    packed = _packed(store, keys, change)
+    if packed is None:
+        return None
+    adds, removes = packed
+    if len(rows) + len(adds) + len(removes) + sum(map(len, keys.values())) > max(MIN_BUDGET, store.count() // 4):
+        return None
+    return Plan(token, base, keys, rows, adds, removes)
+
+
+def difference(before: Backend, after: Backend, change: Change) -> tuple[set[Quad], set[Quad]] | None:
+    """(quads gone, quads added) from ``before``'s dataset to ``after``'s, where ``change`` is
+    what the writes between them changed (the same plan as a file index's delta, with
+    ``before`` in the index's place): what a server KB's public graphs must delete and insert.
+    It reads only the rows the change names and the changed packed facts it already holds, not
+    every touched packed fact of both states (:func:`dataset.touched_difference`). None when
+    no delta says it (then compare the touched quads)."""
+    keys = patterns(after, change.rows)
+    packed = _packed(after, keys, change)
+    if packed is None:
+        return None
+    adds, removes = packed
+    old, now = _redone(before, keys), _redone(after, keys)
+    return (old - now) | set(removes), (now - old) | set(adds)
+
+
+def _redone(store: Backend, keys: dict[str, set[Key]]) -> set[Quad]:
+    """The quads of ``store`` that the patterns ``keys`` (graph IRI -> patterns) match."""
     subjects = {k[0] for group in keys.values() for k in group}
-    rows = {q for batch in dataset.subject_quads(store, subjects) for q in batch if q[0] in keys and _matches(q, keys[q[0]])}
+    every = {k for group in keys.values() for k in group}
+    rows = {q for batch in dataset.subject_quads(store, subjects, every) for q in batch if q[0] in keys and _matches(q, keys[q[0]])}
     # where rows and a packed part share a graph, the part's facts that match are that graph's quads too
     mixed = {gi: {k[0] for k in keys.get(gi, ())} & set(store.situation_terms(g) or ()) if store.part_count(g) else set()
              for gi, g in MIXED.items()}
     if any(mixed.values()):
         rows |= {q for batch in dataset.situation_quads(store, (), set().union(*mixed.values()), [MIXED[gi] for gi in mixed if mixed[gi]])
                  for q in batch if q[0] in MIXED and _matches(q, keys.get(q[0], set()))}
+    return rows
+
+
+def _packed(store: Backend, keys: dict[str, set[Key]], change: Change) -> tuple[list[Quad], list[Quad]] | None:
+    """(packed facts to add, to remove) of ``change``, but those redone with the rows of
+    ``keys``; None when one is an implied type (no delta is worth the care)."""
     adds: list[Quad] = []
     removes: list[Quad] = []
     for g, ops in change.packed.items():
@@ -139,9 +174,7 @@ def _plan(store: Backend, token: str, base: str, change: Change) -> Plan | None:
     if shared:  # a fact gone from a part stays where a row of the same graph holds it
         held = {(GRAPH_IRI[G(g)], s, p, o) for g, s, p, o in store.predicate_rows(shared)}
         removes = [q for q in removes if q not in held]
-    if len(rows) + len(adds) + len(removes) + sum(map(len, keys.values())) > max(MIN_BUDGET, store.count() // 4):
-        return None
-    return Plan(token, base, keys, rows, adds, removes)
+    return adds, removes
 
 
 def _apply(index, plan: Plan) -> None:

@@ -109,6 +109,16 @@ class Change:
     rows: dict[int, set[Key]] = field(default_factory=dict)
     packed: dict[int, dict[Triple, bool]] = field(default_factory=dict)
 
+    @classmethod
+    def of(cls, touched: Touched) -> Change | None:
+        """One write's change, as its log row says it (None: everything)."""
+        if touched.everything:
+            return None
+        head, blob = entry(touched)
+        change = cls()
+        change.then(json.loads(head), blob)
+        return change
+
     def then(self, head: dict, blob: bytes) -> None:
         """Add one logged write, later than those already in (its changes win)."""
         from array import array

@@ -45,6 +45,28 @@ def key_of(table: str, *values: object) -> str:
     return f"episodes/{int(values[0]) // 1024}"  # type: ignore[call-overload]
 
 
+def where(conn: sqlite3.Connection, table: str, keys: Iterable[str], schemas: Iterable[str] = ("main",)) -> tuple[str, list]:
+    """A condition on ``table``'s own columns that holds for the rows of the parts ``keys``
+    (in any of ``schemas``), and its parameters. Said with the columns, not ``pmk_part()``, so
+    SQLite neither calls Python per row nor scans what an index can find: a write at 1,000
+    objects encoded its parts by 65,000 calls of key_of."""
+    mine = sorted({k for k in keys if k.startswith(f"{table}/")})
+    if table in ("quads", "names"):
+        distinct = "DISTINCT g, src" if table == "quads" else "DISTINCT '', src"  # (g, src): quads' covering index, no temporary B-tree
+        found = {s for schema in schemas for _g, s in conn.execute(f"SELECT {distinct} FROM {schema}.{table}")}
+        wanted = set(mine)
+        values = sorted(s for s in found if key_of(table, s) in wanted)
+        return f"src IN ({','.join('?' * len(values))})", values
+    if table == "meta":
+        values = [urllib.parse.unquote(k[len("meta/"):]) for k in mine]
+        return f"key IN ({','.join('?' * len(values))})", values
+    if table == "situation":
+        pairs = [k[len("situation/"):].split(".") for k in mine]
+        return (" OR ".join(["(g = ? AND chunk = ?)"] * len(pairs)) or "0"), [int(x) for pair in pairs for x in pair]
+    bounds = [int(k[len("episodes/"):]) for k in mine]
+    return (" OR ".join(["id BETWEEN ? AND ?"] * len(bounds)) or "0"), [x for b in bounds for x in (b * 1024, b * 1024 + 1023)]
+
+
 def register(conn: sqlite3.Connection) -> None:
     conn.create_function("pmk_part", -1, key_of, deterministic=True)
 
@@ -76,41 +98,37 @@ def encoded(conn: sqlite3.Connection, keys: Iterable[str], schema: str = "main")
     wanted = set(keys)
     grouped: dict[str, list] = {}
     for table, (columns, key_columns) in TABLES.items():
-        mine = [k for k in wanted if k.startswith(f"{table}/")]
-        if not mine:
+        if not any(k.startswith(f"{table}/") for k in wanted):
             continue
-        marks = ",".join("?" * len(mine))
-        select = (f"SELECT {', '.join(columns)}, pmk_part('{table}', {', '.join(key_columns)}) AS part "
-                  f"FROM {schema}.{table} WHERE part IN ({marks})")
-        for row in conn.execute(select, mine):
-            grouped.setdefault(row[-1], []).append(row[:-1])
-    return {k: encode(sorted(rows, key=_order)) for k, rows in grouped.items()}
+        at = [columns.index(c) for c in key_columns]
+        condition, params = where(conn, table, wanted, (schema,))
+        # sorted by SQLite, in C: the same rows always make the same text (and piece IRIs)
+        order = ", ".join(columns)
+        for row in conn.execute(f"SELECT {order} FROM {schema}.{table} WHERE {condition} ORDER BY {order}", params):
+            grouped.setdefault(key_of(table, *(row[i] for i in at)), []).append(row)
+    return {k: encode(rows) for k, rows in grouped.items()}
 
 
 def all_keys(conn: sqlite3.Connection) -> set[str]:
     found: set[str] = set()
     for table, (_columns, key_columns) in TABLES.items():
-        found |= {k for (k,) in conn.execute(f"SELECT DISTINCT pmk_part('{table}', {', '.join(key_columns)}) FROM {table}")}
+        found |= {key_of(table, *row) for row in conn.execute(f"SELECT DISTINCT {', '.join(key_columns)} FROM {table}")}
     return found
 
 
 def replace(conn: sqlite3.Connection, parts: dict[str, str | None], schema: str = "main") -> None:
     """Put each part's rows in place of what ``conn`` held under its key (None: the part is gone)."""
-    for table, (columns, key_columns) in TABLES.items():
+    for table, (columns, _keys) in TABLES.items():
         mine = [k for k in parts if k.startswith(f"{table}/")]
         if not mine:
             continue
-        conn.execute(f"DELETE FROM {schema}.{table} WHERE pmk_part('{table}', {', '.join(key_columns)}) IN "
-                     f"({','.join('?' * len(mine))})", mine)
+        condition, params = where(conn, table, mine, (schema,))
+        conn.execute(f"DELETE FROM {schema}.{table} WHERE {condition}", params)
         marks = ",".join("?" * len(columns))
         for key in mine:
             data = parts[key]
             if data:
                 conn.executemany(f"INSERT INTO {schema}.{table} ({', '.join(columns)}) VALUES ({marks})", decode(data))
-
-
-def _order(row: tuple) -> tuple:
-    return tuple("" if v is None else v for v in row)
 
 
 def encode(rows: list[tuple]) -> str:

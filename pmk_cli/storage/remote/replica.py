@@ -22,6 +22,22 @@ from pmk_cli.storage.remote.http import Endpoint
 
 PIECES = "CREATE TABLE IF NOT EXISTS replica_pieces (key TEXT PRIMARY KEY, iris TEXT NOT NULL)"
 FETCH = 100  # pieces per request (each up to 256 kB)
+FLUSH_S = 2.0  # a process writes its copy to the cache file at most this often, and when it exits
+
+
+@dataclass
+class _Kept:
+    """A process's own copy of the last state it verified, ahead of the cache file: a stream
+    of writes (`assert --follow`, `pmk serve`) reopens the KB for each write, and reading the
+    file back and saving it each time was 50-60 ms of a 300 ms write at 1,000 objects."""
+
+    conn: sqlite3.Connection
+    base: str | None  # the generation the cache file held when the pending keys began
+    pending: set[str]  # parts changed since the file was last written (base None: write it whole)
+    flushed: float  # time.monotonic() of the last write of the file
+
+
+_kept: dict[Path, _Kept] = {}
 
 
 @dataclass(frozen=True)
@@ -62,8 +78,13 @@ def held(conn: sqlite3.Connection) -> dict[str, list[str]]:
 
 
 def restore(conn: sqlite3.Connection, url: str) -> None:
-    """Fill the in-memory ``conn`` with the cached copy, if there is a readable one."""
+    """Fill the in-memory ``conn`` with the cached copy, if there is a readable one (this
+    process's own, else the cache file)."""
     where = cache_file(url)
+    if where is not None and where in _kept:
+        _kept[where].conn.backup(conn)
+        prepare(conn)
+        return
     if where is None or not where.is_file():
         return
     try:
@@ -79,6 +100,17 @@ def restore(conn: sqlite3.Connection, url: str) -> None:
         for table in parts.TABLES:
             conn.execute(f"DELETE FROM {table}")
         conn.execute("DELETE FROM replica_pieces")
+
+
+def restore_kept(conn: sqlite3.Connection, url: str, generation: str) -> bool:
+    """Fill ``conn`` with this process's own copy if it is of ``generation``."""
+    where = cache_file(url)
+    kept = _kept.get(where) if where is not None else None
+    if kept is None or _generation(kept.conn) != generation:
+        return False
+    kept.conn.backup(conn)
+    prepare(conn)
+    return True
 
 
 def bring_up_to(conn: sqlite3.Connection, endpoint: Endpoint, private: str, data: str, listed: Listing) -> set[str] | None:
@@ -119,12 +151,58 @@ def record(conn: sqlite3.Connection, pieces: dict[str, list[str]], keys: set[str
 
 
 def save(conn: sqlite3.Connection, url: str, base: str | None, keys: set[str]) -> None:
-    """Keep ``conn``'s (committed) state in the cache: only the parts ``keys`` when the cache
-    holds the state ``base`` they were changed from, else the whole copy. Best effort: a cache
-    that cannot be written (a read-only home, another process saving) is skipped."""
+    """Keep ``conn``'s (committed) state: in this process at once, and in the cache file at
+    most every FLUSH_S seconds and at exit (:func:`flush`). ``keys``: the parts changed from
+    the state ``base``."""
     where = cache_file(url)
     if where is None or not keys:
         return
+    import atexit
+    import time
+
+    kept = _kept.get(where)
+    if kept is None:
+        kept = _kept[where] = _Kept(sqlite3.connect(":memory:", isolation_level=None), base, set(keys), 0.0)
+        if not _kept_flushed_at_exit:
+            atexit.register(flush)
+            _kept_flushed_at_exit.append(True)
+    else:
+        if base is None or base != _generation(kept.conn):  # not a change of the copy kept: the file is written whole
+            kept.base = None
+        kept.pending |= keys
+    conn.backup(kept.conn)
+    if time.monotonic() - kept.flushed >= FLUSH_S:
+        _flush(where, kept)
+
+
+_kept_flushed_at_exit: list[bool] = []
+
+
+def flush() -> None:
+    """Write every pending copy to its cache file (at exit; best effort)."""
+    for where, kept in list(_kept.items()):
+        if kept.pending:
+            _flush(where, kept)
+
+
+def _flush(where: Path, kept: _Kept) -> None:
+    import time
+
+    _write(kept.conn, where, kept.base, kept.pending)
+    kept.base, kept.pending, kept.flushed = _generation(kept.conn), set(), time.monotonic()
+
+
+def _generation(conn: sqlite3.Connection) -> str | None:
+    import json
+
+    row = conn.execute("SELECT value FROM meta WHERE key = 'generation'").fetchone()
+    return None if row is None else str(json.loads(row[0]))
+
+
+def _write(conn: sqlite3.Connection, where: Path, base: str | None, keys: set[str]) -> None:
+    """``conn``'s state into the cache file: only the parts ``keys`` when the file holds the
+    state ``base`` they were changed from, else the whole copy. Best effort: a cache that
+    cannot be written (a read-only home, another process saving) is skipped."""
     try:
         where.parent.mkdir(parents=True, exist_ok=True)
         if base is not None and where.is_file() and _update(conn, where, base, keys):
@@ -142,15 +220,14 @@ def save(conn: sqlite3.Connection, url: str, base: str | None, keys: set[str]) -
 
 
 def _copy(conn: sqlite3.Connection, keys: set[str]) -> None:
-    for table, (columns, key_columns) in parts.TABLES.items():
+    for table, (columns, _keys) in parts.TABLES.items():
         mine = sorted(k for k in keys if k.startswith(f"{table}/"))
         if not mine:
             continue
-        marks = ",".join("?" * len(mine))
-        part = f"pmk_part('{table}', {', '.join(key_columns)})"
-        conn.execute(f"DELETE FROM rep.{table} WHERE {part} IN ({marks})", mine)
+        condition, params = parts.where(conn, table, mine, ("main", "rep"))
+        conn.execute(f"DELETE FROM rep.{table} WHERE {condition}", params)
         cols = ", ".join(columns)
-        conn.execute(f"INSERT INTO rep.{table} ({cols}) SELECT {cols} FROM main.{table} WHERE {part} IN ({marks})", mine)
+        conn.execute(f"INSERT INTO rep.{table} ({cols}) SELECT {cols} FROM main.{table} WHERE {condition}", params)
     marks = ",".join("?" * len(keys))
     conn.execute(f"DELETE FROM rep.replica_pieces WHERE key IN ({marks})", sorted(keys))
     conn.execute(f"INSERT INTO rep.replica_pieces SELECT * FROM main.replica_pieces WHERE key IN ({marks})", sorted(keys))

@@ -48,7 +48,11 @@ STAGED_P = "https://w3id.org/pmk/staged/"  # a staged triple's predicate: this +
 GENID = "https://w3id.org/pmk/.well-known/genid/"
 KB_NODE, GENERATION, DATA, STAGED, LEASE = (f"<{STORE}{x}>" for x in ("kb", "generation", "data", "staging", "lease"))
 SETTLE_S = 15.0  # how long a write whose commit was cut off keeps asking the server what happened
-INLINE = int(os.environ.get("PMK_KB_INLINE", "20000"))  # triples a commit request may carry itself; a refusal lowers it
+# Triples a commit request may carry itself; a refusal (Virtuoso: over 10 MB) lowers it for the
+# process. Staging costs the server two more passes over the triples (copy, drop): a first assert
+# of 1,000 objects (377,000 quads) on Oxigraph took 64 s staged, 27 s in one request.
+INLINE = int(os.environ.get("PMK_KB_INLINE", "500000"))
+INLINE_CHARS = 64 * 1024 * 1024  # and characters
 _inline_limit: dict[str, int] = {}  # server URL -> the limit learned from a refusal
 
 
@@ -124,7 +128,12 @@ class RemoteStore(SQLiteStore):
         if self.seen.generation is None:
             self.read_generation = None
             return
-        if self.seen.generation != self.read_generation and not self.load():
+        if self.seen.generation == self.read_generation:
+            return
+        if not self.restored and replica.restore_kept(self.conn, self.endpoint.url, self.seen.generation):
+            # this process's copy is of the generation the lease read: no listing needed
+            self.restored, self.read_generation, self.pieces = True, self.seen.generation, replica.held(self.conn)
+        elif not self.load():
             self.read_generation = None
 
     def end_write(self) -> None:
@@ -226,7 +235,9 @@ class RemoteStore(SQLiteStore):
             before.close()
 
     def _push(self, before: SQLiteStore) -> None:
-        from pmk_cli.storage.dataset import row_quads, situation_quads, touched_quads
+        from pmk_cli.storage.dataset import row_quads, situation_quads, touched_difference
+        from pmk_cli.storage.delta.index import difference
+        from pmk_cli.storage.delta.log import Change
 
         token = str(self.generation())
         keys = parts.dirty(self.conn)
@@ -237,25 +248,30 @@ class RemoteStore(SQLiteStore):
         fresh = [(x, text) for k in sorted(changed) for x, text in new.get(k, [])]
         adds: dict[str, list[str]] = {PRIVATE: [f"<{x}> {DATA} \"{text}\" ." for x, text in fresh]} if fresh else {}
         dels: dict[str, list[str]] = {}
-        # the plain RDF: what the dataset's quads gained and lost; only those of what the write
-        # touched (SQLiteStore.last_touched), unless it touched everything (an ontology change)
-        if self.last_touched is not None:
-            subjects, terms = self.last_touched
-            old, now = touched_quads(before, subjects, terms), touched_quads(self, subjects, terms)
+        # the plain RDF: what the dataset's quads gained and lost; from the write's logged change
+        # (the file index's delta), else from what it touched (SQLiteStore.last_touched), unless
+        # it touched everything (an ontology change)
+        change = Change.of(self.last_write) if self.last_write is not None else None
+        found = difference(before, self, change) if change is not None else None
+        if found is not None:
+            gone, added = found
+        elif self.last_touched is not None:
+            gone, added = touched_difference(before, self, *self.last_touched)
         else:
             wholes = [row_quads, *([situation_quads] if any(k.startswith("situation/") for k in changed) else [])]
             old = {q for quads in wholes for batch in quads(before) for q in batch}
             now = {q for quads in wholes for batch in quads(self) for q in batch}
-        for graph, s, p, o in sorted(old - now):
+            gone, added = old - now, now - old
+        for graph, s, p, o in sorted(gone):
             dels.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
-        for graph, s, p, o in sorted(now - old):
+        for graph, s, p, o in sorted(added):
             adds.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
         assert self.lease is not None and self.lease.claim is not None
         self._sweep()
         size = sum(len(v) for v in adds.values()) + sum(len(v) for v in dels.values())
         limit = _inline_limit.get(str(self.endpoint.url), INLINE)
         won = None
-        if size <= limit and sum(len(x) for v in adds.values() for x in v) < 4_000_000:
+        if size <= limit and sum(len(x) for v in adds.values() for x in v) < INLINE_CHARS:
             won = self._apply(lambda: self._commit_inline(token, adds, dels, dead), token, refused_ok=True)
             if won is None:  # refused as too big, and not applied: stage it
                 _inline_limit[str(self.endpoint.url)] = max(size // 2, 500)
@@ -315,6 +331,8 @@ class RemoteStore(SQLiteStore):
             self._upload(staged)
             ours = self._ours(token)
             ops = self._guard(token) + self._dead_pieces(token, dead)
+            # (one operation per graph and constant predicate instead of BIND is no faster: the
+            # copy itself is the cost, 27 s for 377,000 triples on Virtuoso and Oxigraph alike)
             real = f'BIND(IRI(STRAFTER(STR(?q), "{STAGED_P}")) AS ?p)'
             ops += [f"DELETE {{ GRAPH <{g}> {{ ?s ?p ?o }} }} WHERE {{ {ours} GRAPH <{stage}del/{i}> {{ ?s ?q ?o }} {real} }}"
                     for i, g in enumerate(targets) if dels.get(g)]
