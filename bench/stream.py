@@ -35,17 +35,20 @@ COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?a <https://w3id.org/pmk#on> ?b }"
 
 
 def env_of(tree: Path | None, cache: Path) -> dict[str, str]:
+    """The environment of a tree's pmk processes; they run in the tree's folder (BENCH_CWD), as
+    `python -m pmk_cli` there imports that tree's package whatever is installed."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    env.update(PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(cache))
-    if tree is not None:
-        env["PYTHONPATH"] = str(tree)
+    env.update(PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(cache), BENCH_CWD=str(tree or ROOT), PYTHONPATH=str(tree or ROOT))
+    got = subprocess.run([sys.executable, "-c", "import pmk_cli; print(pmk_cli.__file__)"], env=env, cwd=env["BENCH_CWD"],
+                         capture_output=True, text=True, check=True).stdout
+    assert got.startswith(str(tree or ROOT)), (tree, got)  # the tree measured is the tree named
     return env
 
 
 def pmk(env: dict, *args: str, stdin: str | None = None) -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-m", "pmk_cli", *args], env=env, check=True, input=stdin, text=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, cwd=env["BENCH_CWD"])
     return time.perf_counter() - start
 
 
@@ -90,11 +93,11 @@ def writers(env: dict, url: str, n: int, writes: int) -> tuple[int, float]:
             "    scene = {'pmk': 1, 'objects': [{'id': f'{who}_{i}', 'class': 'Cup', 'pose': {'position': [0.2 + 0.02 * i, -0.6 + 0.25 * int(who[1:]), 0.04]}}]}\n"
             "    assert_data(url, [(f'{who}{i}.json', json.dumps(scene).encode())])\n")
     start = time.perf_counter()
-    procs = [subprocess.Popen([sys.executable, "-c", code, url, f"w{k}", str(writes)], env=env) for k in range(n)]
+    procs = [subprocess.Popen([sys.executable, "-c", code, url, f"w{k}", str(writes)], env=env, cwd=env["BENCH_CWD"]) for k in range(n)]
     assert all(p.wait() == 0 for p in procs)
     took = time.perf_counter() - start
     rows = json.loads(subprocess.run([sys.executable, "-m", "pmk_cli", "list", "objects", "--json", "--kb", url], env=env,
-                                     capture_output=True, text=True, check=True).stdout)
+                                     capture_output=True, text=True, check=True, cwd=env["BENCH_CWD"]).stdout)
     have = {r["id"] for r in rows}
     lost = sum(f"w{k}_{i}" not in have for k in range(n) for i in range(writes))
     return lost, n * writes / took
