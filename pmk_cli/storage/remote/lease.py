@@ -103,7 +103,10 @@ class Lease:
                            hint="wait for it to finish and try again (PMK_LOCK_TIMEOUT sets the wait; a writer that died "
                                 f"is passed after PMK_KB_LEASE, {LEASE_S:g} s)")
             time.sleep(random.uniform(pause / 2, pause))
-            pause = min(pause * 1.5, 0.25)
+            # at most 50 ms between looks: a write of a few objects holds the lease ~100 ms, and
+            # waiters that looked every 250 ms left it idle between writers (5 writers made
+            # fewer commits per second than one); a look is one small SELECT
+            pause = min(pause * 1.5, 0.05)
 
     def _start_renewing(self) -> None:
         self.stop.clear()
