@@ -11,10 +11,13 @@ from pmk_cli.errors import InconsistentError
 from pmk_cli.reasoning.individuals import ABOX_SRC, asserted_individuals, reason
 from pmk_cli.reasoning.rules import SAME
 from pmk_cli.reasoning.tbox import TBox
-from pmk_cli.situation.stored import KEEP, read_by_rules, update_situation
+from pmk_cli.situation.layout import equal_individuals
+from pmk_cli.situation.stored import KEEP, read_by_rules, stale_boxes, update_situation
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import SITUATION_SRC, Backend, G
 
 Triple = tuple[str, str, str]
+SETTLE_ROUNDS = 4  # closures of the situation at most per write; an equality made from spatial facts settles in two
 
 
 def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, warnings: list[str],
@@ -39,14 +42,28 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
         situation_started(len(plan))
     facts = update_situation(store, tb, changed, max_distance)
     if spatial or _equal_boxes(store, tb, reasoned.rows):  # the situation joins the closure
+        first = errors
         everything = asserted_individuals(store)
-        situation = store.situation_triples(G.SITUATION)
-        more: list[str] = []
-        reasoned = reason(store, tb, {}, engine, more, others=everything, situation=situation, fast=False)
-        _clear_inferred(store)
-        store.insert(reasoned.rows)
+        for round_ in range(SETTLE_ROUNDS):
+            situation = store.situation_triples(G.SITUATION)
+            more: list[str] = []
+            reasoned = reason(store, tb, {}, engine, more, others=everything, situation=situation, fast=False)
+            _clear_inferred(store)
+            store.insert(reasoned.rows)
+            errors = list(dict.fromkeys([*first, *reasoned.errors]))
+            # An equality this closure made or unmade from the spatial facts (a mat the same as
+            # the table it lies on, by a maximum of one pmk:on) lends or takes back a box
+            # (docs/reasoning.md, "The box of an equality class"): the situation again from the
+            # boxes as they are now, and its closure, until no box moves.
+            moved = stale_boxes(store, equal_individuals(store) | set(store.meta("equal", []) or []))  # type: ignore[call-overload]
+            if not moved:
+                break
+            if round_ == SETTLE_ROUNDS - 1:
+                more.append(f"the equalities and the boxes did not settle in {SETTLE_ROUNDS} rounds "
+                            f"({', '.join(sorted(t.local_name(x) for x in moved))} still move); the spatial facts may be stale")
+                break
+            facts = update_situation(store, tb, moved)
         warnings.extend(w for w in dict.fromkeys(more) if w not in warnings)
-        errors = list(dict.fromkeys([*errors, *reasoned.errors]))
     store.set_meta("reasoning", {"complete": reasoned.complete, "engine": engine, "inconsistencies": [e.message for e in errors]})
     if errors and refuse_inconsistent:
         listing = "\n".join(f"  - {e.message}" for e in errors)

@@ -368,9 +368,10 @@ def kb_check(kb: KbOpt = None):
 
     Example: pmk kb check --kb lab.kb
     """
+    from pmk_cli.situation.stored import differences
     from pmk_cli.storage.integrity import check_kb
 
-    return check_kb(kb)
+    return check_kb(kb, situation=differences)
 
 
 @kb_app.command("export")

@@ -21,6 +21,7 @@ from pmk_cli.storage.reader import (
 )
 
 PLACEMENT_REGION = t.pmk("PlacementRegion")
+SAME = f"<{t.OWL}sameAs>"
 ON_SURFACE = t.pmk("onSurface")
 RECT_KEYS = ("minX", "maxX", "minY", "maxY")
 
@@ -71,6 +72,12 @@ def boxes(store: Backend, iris: dict[str, str] | None = None, subjects: set[str]
             iris[t.local_name(s)] = s
         out.append(Box(t.local_name(s), (p["x"], p["y"], p["z"]), (z["dx"], z["dy"], z["dz"]), q))
     return out
+
+
+def equal_individuals(store: Backend) -> set[str]:
+    """Every node that is the same as another, stated or entailed: the nodes whose box may be
+    an equal's (docs/reasoning.md, "The box of an equality class"). Few, and one indexed read."""
+    return {s for _g, s in store.subjects_with(SAME)}
 
 
 def rects(store: Backend, iris: dict[str, str] | None = None) -> list[Rect]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from pmk_cli.situation.layout import boxes, rects
+from pmk_cli.situation.layout import boxes, equal_individuals, rects
 from pmk_cli.situation.relations import (
     DEFAULT_EPS,
     RELATIONS,
@@ -52,18 +52,100 @@ def store_situation(store: Backend, tb: TBox, eps: float = DEFAULT_EPS,
     known = store.boxes()
     meta = store.meta("situation", {}) or {}
     same = meta.get("eps") == eps and meta.get("max_distance") == max_distance
+    # A box borrowed through equality (docs/reasoning.md, "The box of an equality class") moves
+    # when the equality comes or goes, though that individual was not written: its box is
+    # recomputed whenever it was or is in an equality class.
+    equal = sorted(equal_individuals(store))
+    before = list(store.meta("equal", []) or [])  # type: ignore[call-overload]
+    if changed is not None:
+        changed = set(changed) | set(equal) | set(before)
     if changed is not None and known is not None and same and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
         moved = _moved(store, known, changed, eps, iris, max_distance)
         facts = _store_delta(store, tb, moved, changed, eps, iris, max_distance)
-        if facts is not None:
-            return facts
-        box_terms, lo, hi, pairs = _with_kept(store, moved)
+        if facts is None:
+            facts = _store_whole(store, tb, *_with_kept(store, moved), eps, iris, max_distance)
     else:
         objs = boxes(store, iris)
         box_terms = [iris[b.id] for b in objs]
         lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
         pairs = pairs_of(lo, hi, eps, max_distance)
-    return _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
+        facts = _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
+    if equal != before:
+        store.set_meta("equal", equal)
+    return facts
+
+
+def stale_boxes(store: Backend, subjects: set[str]) -> set[str]:
+    """Those of ``subjects`` whose box, as their pose and size rows give it now, is not the one
+    the stored situation was computed with (moved, appeared or gone): a closure that made or
+    unmade an equality moves the boxes borrowed through it."""
+    import numpy as np
+
+    if not subjects:
+        return set()
+    known = store.boxes()
+    if known is None:
+        return set(subjects)
+    terms, blob = known
+    old = np.frombuffer(blob, dtype="<f8").reshape(-1, 6)
+    stored = {x: old[k] for k, x in enumerate(terms) if x in subjects}
+    iris: dict[str, str] = {}
+    fresh = boxes(store, iris, subjects=subjects)
+    now = {}
+    if fresh:
+        lo, hi = aabbs(fresh)
+        now = {iris[b.id]: np.concatenate([lo[k], hi[k]]) for k, b in enumerate(fresh)}
+    return {x for x in stored.keys() | now.keys()
+            if x not in stored or x not in now or not np.array_equal(stored[x], now[x].astype("<f8"))}
+
+
+def differences(store: Backend) -> list[str]:
+    """How the stored situation differs from the one its stored facts imply (every box from its
+    pose and size rows, the relations and occupancy computed whole with the stored settings):
+    empty when they agree. For `pmk kb check`: an incremental update that missed a box leaves
+    facts no later read would question."""
+    import numpy as np
+
+    known = store.boxes()
+    if known is None:  # none computed yet: `pmk kb init` leaves it to the first assert
+        return []
+    meta = store.meta("situation", {}) or {}
+    eps, max_distance = meta.get("eps", DEFAULT_EPS), meta.get("max_distance")  # type: ignore[union-attr]
+    iris: dict[str, str] = {}
+    objs = boxes(store, iris)
+    terms = [iris[b.id] for b in objs]
+    lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+    pairs = pairs_of(lo, hi, eps, max_distance)
+    ids = [b.id for b in objs]
+    on = pairs["on"]
+    occupied = occupancy(rects(store, iris), ids, lo, hi, zip(on[0].tolist(), on[1].tolist()), eps)
+    implied = {(terms[i], t.pmk(name), terms[j]) for name, (a, b) in pairs.items() for i, j in zip(a.tolist(), b.tolist())}
+    implied |= {(iris[o], t.pmk("occupies"), iris[r]) for o, r in occupied}
+    out: list[str] = []
+    old = np.frombuffer(known[1], dtype="<f8").reshape(-1, 6)
+    held = {x: old[k] for k, x in enumerate(known[0])}
+    now = np.concatenate([lo, hi], axis=1).astype("<f8")
+    wrong = sorted({t.local_name(x) for k, x in enumerate(terms) if x not in held or not np.array_equal(held[x], now[k])}
+                   | {t.local_name(x) for x in held.keys() - set(terms)})
+    if wrong:
+        out.append(f"the boxes of {_some(wrong)} are not those their poses and sizes give")
+    stored = set(store.situation_triples(G.SITUATION))
+    gone, missing = (sorted(f"{t.local_name(s)} {t.local_name(p)} {t.local_name(o)}" for s, p, o in facts)
+                     for facts in (stored - implied, implied - stored))
+    if gone:
+        out.append(f"{_count(gone, 'stored spatial fact')} {'no longer follow' if len(gone) > 1 else 'no longer follows'} "
+                   f"from the boxes ({_some(gone)})")
+    if missing:
+        out.append(f"{_count(missing, 'spatial fact')} the boxes give {'are' if len(missing) > 1 else 'is'} not stored ({_some(missing)})")
+    return out
+
+
+def _count(items: list[str], noun: str) -> str:
+    return f"{len(items)} {noun}{'s' if len(items) != 1 else ''}"
+
+
+def _some(items: list[str], shown: int = 5) -> str:
+    return ", ".join(items[:shown]) + (f" and {len(items) - shown} more" if len(items) > shown else "")
 
 
 def _store_whole(store: Backend, tb: TBox, box_terms: list[str], lo, hi, pairs, eps: float,

@@ -1,24 +1,30 @@
 """`pmk kb check`: is a knowledge base whole? The backend's own integrity check, then what
 pmk's readers rely on: every asserted individual has a name, a type and a pose with x, y, z,
-and the packed situation decodes with in-range indexes."""
+the packed situation decodes with in-range indexes, and it holds what the boxes give."""
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 from pmk_cli.errors import KBDamaged
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
-from pmk_cli.storage.protocol import G
+from pmk_cli.storage.protocol import Backend, G
+
+Differences = Callable[[Backend], list[str]]
 
 
-def check_kb(path: str | None) -> Result:
+def check_kb(path: str | None, situation: Differences | None = None) -> Result:
     """Open, count, and verify: SQLite's integrity check, the schema, that every asserted
-    individual has a type, a pose with x, y, z and a name, and that the packed situation
-    decodes with in-range indexes. Answer False (exit 1) when something is wrong."""
+    individual has a type, a pose with x, y, z and a name, that the packed situation decodes
+    with in-range indexes, and, with ``situation`` (how the stored situation differs from the
+    one its facts give: the situation layer's, above this one), that it holds what the boxes
+    give. Answer False (exit 1) when something is wrong."""
     target = kb_path(path)
     try:
-        return _check(target, backends.open_read(path))
+        return _check(target, backends.open_read(path), situation)
     except KBDamaged as exc:
         damaged = exc
     except Exception as exc:  # damage found part-way (a page that does not decode)
@@ -33,7 +39,7 @@ def check_kb(path: str | None) -> Result:
     return Result(data, [Table(["check", "value"], [["problem", p] for p in problems], title=f"check of {target}")], answer=False)
 
 
-def _check(target: object, store) -> Result:
+def _check(target: object, store: Backend, situation: Differences | None) -> Result:
     problems: list[str] = []
     try:
         integrity = store.integrity()
@@ -60,6 +66,11 @@ def _check(target: object, store) -> Result:
                 problems.append(f"the packed {g.name.lower()} part refers to term {max(flat)} of {len(terms)}")
             if len(flat) % 3:
                 problems.append(f"the packed {g.name.lower()} part is truncated")
+        if situation is not None and not problems:  # the situation computed whole again, pairs and all
+            stale = situation(store)
+            if stale:
+                problems.append(f"the stored situation is not what the stored facts give: {'; '.join(stale)} "
+                                "(`pmk kb export` then `pmk kb import` recomputes it)")
         if hasattr(store, "outside"):  # a server KB: what plain clients wrote beside pmk
             problems += store.outside()
     finally:
