@@ -27,10 +27,13 @@ ONTOLOGIES = {
     # the finding's: ioc:box01 has tag 4, and a tag names one object
     "tag": PREFIXES + "pmk:tagId a owl:InverseFunctionalProperty .\n",
     # equality from the spatial facts (a wineglass stands on one thing at most: what it stands on
-    # is one individual) and from a key: the complete path, the situation closed in
-    "support": PREFIXES + """@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+    # is one individual), from a key, and stated of a scene id: the complete path, the situation
+    # closed in
+    "support": PREFIXES + f"""@prefix xsd: <http://www.w3.org/2001/XMLSchema#> . @prefix kb: <{t.KB}> .
+@prefix ex: <https://example.org/kb#> .
 ioc:Wineglass rdfs:subClassOf [ owl:onProperty pmk:on ; owl:maxCardinality "1"^^xsd:nonNegativeInteger ] .
 ioc:Box owl:hasKey ( pmk:tagId ) .
+kb:b2 owl:sameAs ex:crate . ex:crate a pmk:Artifact .
 """,
 }
 EXAMPLES = int(os.environ.get("PMK_EQUAL_BOX_EXAMPLES", "2"))  # more for a hunt: each is a few writes

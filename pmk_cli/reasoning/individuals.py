@@ -257,10 +257,17 @@ def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str],
             values[s][p].add(o)
     if not values:
         return rest
-    same: dict[str, list[str]] = defaultdict(list)
+    # the equality entailed now, or stated in the ontology (kb:b2 owl:sameAs ex:crate): either
+    # way the node shows its asserted equal's values, its box among them (docs/reasoning.md)
+    stored_rows: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
+    for g, s, p, o in store.rows_for_subjects(list(values)):
+        stored_rows[s].append((g, p, o))
+    same: dict[str, set[str]] = defaultdict(set)
     for s, p, o in rest:
         if p == SAME and o in chosen:
-            same[s].append(o)
+            same[s].add(o)
+    for s, rows in stored_rows.items():
+        same[s].update(o for _g, p, o in rows if p == SAME and o in chosen)
     drop: set[Triple] = set()
     for s, props in values.items():
         if same.get(s):
@@ -270,7 +277,7 @@ def _resolve_rest(store: Backend, tb: TBox, rest: dict[Triple, str],
             own: dict[str, set[str]] = defaultdict(set)
             entailed: dict[str, set[str]] = defaultdict(set)
             types = {o for (x, p, o) in rest if x == s and p == t.TYPE}
-            for g, _s, p, o in store.rows_for_subjects([s]):
+            for g, p, o in stored_rows.get(s, ()):
                 if p in props:
                     (own if g == G.ONTOLOGY else entailed)[p].add(o)
                 elif p == t.TYPE:

@@ -46,8 +46,6 @@ def store_situation(store: Backend, tb: TBox, eps: float = DEFAULT_EPS,
     stored as the parts' deltas: re-asserting a few moved objects costs in proportion to them.
     Returns the number of computed spatial facts. ``max_distance`` keeps only pairs at most
     that far apart (the knowledge base's setting, `pmk assert --max-distance`)."""
-    import numpy as np
-
     iris: dict[str, str] = {}
     known = store.boxes()
     meta = store.meta("situation", {}) or {}
@@ -65,9 +63,7 @@ def store_situation(store: Backend, tb: TBox, eps: float = DEFAULT_EPS,
         if facts is None:
             facts = _store_whole(store, tb, *_with_kept(store, moved), eps, iris, max_distance)
     else:
-        objs = boxes(store, iris)
-        box_terms = [iris[b.id] for b in objs]
-        lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+        box_terms, lo, hi = _boxes_now(store, iris)
         pairs = pairs_of(lo, hi, eps, max_distance)
         facts = _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
     if equal != before:
@@ -79,24 +75,33 @@ def stale_boxes(store: Backend, subjects: set[str]) -> set[str]:
     """Those of ``subjects`` whose box, as their pose and size rows give it now, is not the one
     the stored situation was computed with (moved, appeared or gone): a closure that made or
     unmade an equality moves the boxes borrowed through it."""
-    import numpy as np
-
     if not subjects:
         return set()
     known = store.boxes()
     if known is None:
         return set(subjects)
-    terms, blob = known
-    old = np.frombuffer(blob, dtype="<f8").reshape(-1, 6)
-    stored = {x: old[k] for k, x in enumerate(terms) if x in subjects}
-    iris: dict[str, str] = {}
-    fresh = boxes(store, iris, subjects=subjects)
-    now = {}
-    if fresh:
-        lo, hi = aabbs(fresh)
-        now = {iris[b.id]: np.concatenate([lo[k], hi[k]]) for k, b in enumerate(fresh)}
-    return {x for x in stored.keys() | now.keys()
-            if x not in stored or x not in now or not np.array_equal(stored[x], now[x].astype("<f8"))}
+    terms, lo, hi = _boxes_now(store, {}, subjects)
+    return _moved_boxes(known, terms, lo, hi, subjects)
+
+
+def _boxes_now(store: Backend, iris: dict[str, str], subjects: set[str] | None = None):
+    """(IRIs, AABB lows, AABB highs) of the boxes as the pose and size rows give them now."""
+    import numpy as np
+
+    objs = boxes(store, iris, subjects=subjects)
+    lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+    return [iris[b.id] for b in objs], lo, hi
+
+
+def _moved_boxes(known: tuple[list[str], bytes], terms: list[str], lo, hi, among: set[str] | None = None) -> set[str]:
+    """The IRIs (of ``among``, else all) whose stored box (``known``) is not the computed one,
+    or that have only one of the two."""
+    import numpy as np
+
+    old = np.frombuffer(known[1], dtype="<f8").reshape(-1, 6)
+    held = {x: old[k] for k, x in enumerate(known[0]) if among is None or x in among}
+    now = dict(zip(terms, np.concatenate([lo, hi], axis=1).astype("<f8")))
+    return {x for x in held.keys() | now.keys() if x not in held or x not in now or not np.array_equal(held[x], now[x])}
 
 
 def differences(store: Backend) -> list[str]:
@@ -104,29 +109,21 @@ def differences(store: Backend) -> list[str]:
     pose and size rows, the relations and occupancy computed whole with the stored settings):
     empty when they agree. For `pmk kb check`: an incremental update that missed a box leaves
     facts no later read would question."""
-    import numpy as np
-
     known = store.boxes()
     if known is None:  # none computed yet: `pmk kb init` leaves it to the first assert
         return []
     meta = store.meta("situation", {}) or {}
     eps, max_distance = meta.get("eps", DEFAULT_EPS), meta.get("max_distance")  # type: ignore[union-attr]
     iris: dict[str, str] = {}
-    objs = boxes(store, iris)
-    terms = [iris[b.id] for b in objs]
-    lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+    terms, lo, hi = _boxes_now(store, iris)
     pairs = pairs_of(lo, hi, eps, max_distance)
-    ids = [b.id for b in objs]
+    ids = [t.local_name(x) for x in terms]
     on = pairs["on"]
     occupied = occupancy(rects(store, iris), ids, lo, hi, zip(on[0].tolist(), on[1].tolist()), eps)
     implied = {(terms[i], t.pmk(name), terms[j]) for name, (a, b) in pairs.items() for i, j in zip(a.tolist(), b.tolist())}
     implied |= {(iris[o], t.pmk("occupies"), iris[r]) for o, r in occupied}
     out: list[str] = []
-    old = np.frombuffer(known[1], dtype="<f8").reshape(-1, 6)
-    held = {x: old[k] for k, x in enumerate(known[0])}
-    now = np.concatenate([lo, hi], axis=1).astype("<f8")
-    wrong = sorted({t.local_name(x) for k, x in enumerate(terms) if x not in held or not np.array_equal(held[x], now[k])}
-                   | {t.local_name(x) for x in held.keys() - set(terms)})
+    wrong = sorted(t.local_name(x) for x in _moved_boxes(known, terms, lo, hi))
     if wrong:
         out.append(f"the boxes of {_some(wrong)} are not those their poses and sizes give")
     stored = set(store.situation_triples(G.SITUATION))
