@@ -364,7 +364,7 @@ def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, 
 @kb_app.command("check")
 @command
 def kb_check(kb: KbOpt = None):
-    """Verify the knowledge base: SQLite integrity, schema, asserted individuals, packed situation (exit 1 if damaged).
+    """Verify the knowledge base: SQLite integrity, schema, asserted individuals, packed situation and what the boxes give (exit 1 if damaged).
 
     Example: pmk kb check --kb lab.kb
     """
