@@ -13,6 +13,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
@@ -100,8 +101,6 @@ def _box(kb: Path, name: str) -> list[float] | None:
     store = backends.open_read(kb)
     try:
         terms, blob = store.boxes() or ([], b"")
-        import numpy as np
-
         at = [t.local_name(x) for x in terms]
         return np.frombuffer(blob, dtype="<f8").reshape(-1, 6)[at.index(name)].round(4).tolist() if name in at else None
     finally:

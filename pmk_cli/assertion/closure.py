@@ -26,8 +26,8 @@ def close(store: Backend, tb: TBox, plan: dict[str, list[Triple]], engine: str, 
     """Reason over ``plan`` (IRI -> asserted triples; their old INFERRED rows are gone and
     their ASSERTED rows written) and write the INFERRED rows, then the situation; when rules
     read the spatial properties, or a box is the same as another node, close the situation in
-    with the individuals. ``changed``: the IRIs whose boxes may differ (None: all). Returns
-    the number of spatial facts."""
+    with the individuals, again while that closure's equalities move a box. ``changed``: the
+    IRIs whose boxes may differ (None: all). Returns the number of spatial facts."""
     state = dict(store.meta("reasoning", {}) or {})  # type: ignore[call-overload]
     spatial = read_by_rules(tb)
     # a KB whose last closure was complete redoes every individual: they may interact
