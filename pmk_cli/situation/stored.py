@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from pmk_cli.situation.layout import boxes, rects
+from pmk_cli.situation.layout import boxes, equal_individuals, rects
 from pmk_cli.situation.relations import (
     DEFAULT_EPS,
     RELATIONS,
@@ -46,24 +46,103 @@ def store_situation(store: Backend, tb: TBox, eps: float = DEFAULT_EPS,
     stored as the parts' deltas: re-asserting a few moved objects costs in proportion to them.
     Returns the number of computed spatial facts. ``max_distance`` keeps only pairs at most
     that far apart (the knowledge base's setting, `pmk assert --max-distance`)."""
-    import numpy as np
-
     iris: dict[str, str] = {}
     known = store.boxes()
     meta = store.meta("situation", {}) or {}
     same = meta.get("eps") == eps and meta.get("max_distance") == max_distance
+    # A box borrowed through equality (docs/reasoning.md, "The box of an equality class") moves
+    # when the equality comes or goes, though that individual was not written: its box is
+    # recomputed whenever it was or is in an equality class.
+    equal = sorted(equal_individuals(store))
+    before = list(store.meta("equal", []) or [])  # type: ignore[call-overload]
+    if changed is not None:
+        changed = set(changed) | set(equal) | set(before)
     if changed is not None and known is not None and same and len(changed) <= INCREMENTAL_SHARE * len(known[0]):
         moved = _moved(store, known, changed, eps, iris, max_distance)
         facts = _store_delta(store, tb, moved, changed, eps, iris, max_distance)
-        if facts is not None:
-            return facts
-        box_terms, lo, hi, pairs = _with_kept(store, moved)
+        if facts is None:
+            facts = _store_whole(store, tb, *_with_kept(store, moved), eps, iris, max_distance)
     else:
-        objs = boxes(store, iris)
-        box_terms = [iris[b.id] for b in objs]
-        lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+        box_terms, lo, hi = _boxes_now(store, iris)
         pairs = pairs_of(lo, hi, eps, max_distance)
-    return _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
+        facts = _store_whole(store, tb, box_terms, lo, hi, pairs, eps, iris, max_distance)
+    if equal != before:
+        store.set_meta("equal", equal)
+    return facts
+
+
+def stale_boxes(store: Backend, subjects: set[str]) -> set[str]:
+    """Those of ``subjects`` whose box, as their pose and size rows give it now, is not the one
+    the stored situation was computed with (moved, appeared or gone): a closure that made or
+    unmade an equality moves the boxes borrowed through it."""
+    if not subjects:
+        return set()
+    known = store.boxes()
+    if known is None:
+        return set(subjects)
+    terms, lo, hi = _boxes_now(store, {}, subjects)
+    return _moved_boxes(known, terms, lo, hi, subjects)
+
+
+def _boxes_now(store: Backend, iris: dict[str, str], subjects: set[str] | None = None):
+    """(IRIs, AABB lows, AABB highs) of the boxes as the pose and size rows give them now."""
+    import numpy as np
+
+    objs = boxes(store, iris, subjects=subjects)
+    lo, hi = aabbs(objs) if objs else (np.zeros((0, 3)), np.zeros((0, 3)))
+    return [iris[b.id] for b in objs], lo, hi
+
+
+def _moved_boxes(known: tuple[list[str], bytes], terms: list[str], lo, hi, among: set[str] | None = None) -> set[str]:
+    """The IRIs (of ``among``, else all) whose stored box (``known``) is not the computed one,
+    or that have only one of the two."""
+    import numpy as np
+
+    old = np.frombuffer(known[1], dtype="<f8").reshape(-1, 6)
+    held = {x: old[k] for k, x in enumerate(known[0]) if among is None or x in among}
+    now = dict(zip(terms, np.concatenate([lo, hi], axis=1).astype("<f8")))
+    return {x for x in held.keys() | now.keys() if x not in held or x not in now or not np.array_equal(held[x], now[x])}
+
+
+def differences(store: Backend) -> list[str]:
+    """How the stored situation differs from the one its stored facts imply (every box from its
+    pose and size rows, the relations and occupancy computed whole with the stored settings):
+    empty when they agree. For `pmk kb check`: an incremental update that missed a box leaves
+    facts no later read would question."""
+    known = store.boxes()
+    if known is None:  # none computed yet: `pmk kb init` leaves it to the first assert
+        return []
+    meta = store.meta("situation", {}) or {}
+    eps, max_distance = meta.get("eps", DEFAULT_EPS), meta.get("max_distance")  # type: ignore[union-attr]
+    iris: dict[str, str] = {}
+    terms, lo, hi = _boxes_now(store, iris)
+    pairs = pairs_of(lo, hi, eps, max_distance)
+    ids = [t.local_name(x) for x in terms]
+    on = pairs["on"]
+    occupied = occupancy(rects(store, iris), ids, lo, hi, zip(on[0].tolist(), on[1].tolist()), eps)
+    implied = {(terms[i], t.pmk(name), terms[j]) for name, (a, b) in pairs.items() for i, j in zip(a.tolist(), b.tolist())}
+    implied |= {(iris[o], t.pmk("occupies"), iris[r]) for o, r in occupied}
+    out: list[str] = []
+    wrong = sorted(t.local_name(x) for x in _moved_boxes(known, terms, lo, hi))
+    if wrong:
+        out.append(f"the boxes of {_some(wrong)} are not those their poses and sizes give")
+    stored = set(store.situation_triples(G.SITUATION))
+    gone, missing = (sorted(f"{t.local_name(s)} {t.local_name(p)} {t.local_name(o)}" for s, p, o in facts)
+                     for facts in (stored - implied, implied - stored))
+    if gone:
+        out.append(f"{_count(gone, 'stored spatial fact')} {'no longer follow' if len(gone) > 1 else 'no longer follows'} "
+                   f"from the boxes ({_some(gone)})")
+    if missing:
+        out.append(f"{_count(missing, 'spatial fact')} the boxes give {'are' if len(missing) > 1 else 'is'} not stored ({_some(missing)})")
+    return out
+
+
+def _count(items: list[str], noun: str) -> str:
+    return f"{len(items)} {noun}{'s' if len(items) != 1 else ''}"
+
+
+def _some(items: list[str], shown: int = 5) -> str:
+    return ", ".join(items[:shown]) + (f" and {len(items) - shown} more" if len(items) > shown else "")
 
 
 def _store_whole(store: Backend, tb: TBox, box_terms: list[str], lo, hi, pairs, eps: float,
