@@ -20,7 +20,7 @@ CASES = {
     "robot class": ("pmk: 1\nobjects:\n  - {id: c, class: YuMi, pose: {position: [0, 0, 0]}, size: [1, 1, 1]}\n", "not in the WSubject branch"),
     "region class": ("pmk: 1\nobjects:\n  - {id: c, class: PlacementRegion, pose: {position: [0, 0, 0]}, size: [1, 1, 1]}\n", "not in the WSubject branch"),
     "abstract class": ("pmk: 1\nobjects:\n  - {id: c, class: Pose, pose: {position: [0, 0, 0]}, size: [1, 1, 1]}\n", "not in the WSubject branch"),
-    "id of an arm": ("pmk: 1\nobjects:\n  - {id: yumi_left_arm, class: Cup, pose: {position: [0, 0, 0]}}\n", "already names an Actor"),
+    "id of an arm": ("pmk: 1\nobjects:\n  - {id: yumi_left_arm, class: Cup, pose: {position: [0, 0, 0]}}\n", "already names a robot or a part of one (YuMiArm)"),
     "position two numbers": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, 0]}}\n", "field 'pose.position': must be a list of 3 numbers"),
     "position nan": ("pmk: 1\nobjects:\n  - {id: c, class: Cup, pose: {position: [0, .nan, 0]}}\n", "not finite"),
     "position inf json": ('{"pmk": 1, "objects": [{"id": "c", "class": "Cup", "pose": {"position": [0, Infinity, 0]}}]}', "NaN and infinity"),

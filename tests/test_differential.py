@@ -160,7 +160,7 @@ def test_inconsistencies_are_found_as_owlrl_finds_them():
                        MemoryContext(set(source) | set(closure.inferred), closure.tbox))
         _theirs, their_errors = owlrl_closure(source + _triples(_abox_turtle(facts)))
         assert found.errors and their_errors, name
-        assert all(e.message.split(":")[0] in {"cax-dw", "cls-com", "prp-irp", "prp-asyp", "prp-pdw", "prp-npa",
+        assert all(e.message.split(":")[0] in {"cax-dw", "cax-adc", "cls-com", "prp-irp", "prp-asyp", "prp-pdw", "prp-npa",
                                                "cls-maxc1", "eq-diff1"} for e in found.errors), name
 
 

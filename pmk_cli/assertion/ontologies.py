@@ -22,6 +22,7 @@ from pmk_cli.reasoning.vocabulary import metaontology
 from pmk_cli.results import Progress
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
+from pmk_cli.storage.integrity import finding
 from pmk_cli.storage.protocol import Backend, G
 
 Triple = tuple[str, str, str]
@@ -183,7 +184,8 @@ def closure_of(store: Backend | None, changed: list[onto.Source], progress: Prog
         source = {name: [tuple(tr) for tr in kept["source"][sha]] for name, sha in shas.items()}
         check_bounds({s.name: source[s.name] for s in changed if s.name in source})  # type: ignore[misc]
         return onto.Closure(source, [tuple(tr) for tr in kept["inferred"]], TBox.from_json(kept["tbox"]),  # type: ignore[misc]
-                            list(kept["errors"]), float(kept["seconds"]), cached=True)
+                            list(kept["errors"]), float(kept["seconds"]), cached=True,
+                            findings=list(kept.get("findings") or [finding(str(m)) for m in kept["errors"]]))
     triples: dict[str, list[Triple]] = defaultdict(list)
     if store:
         for s, p, o, src in store.graph_rows(G.ONTOLOGY):
@@ -195,7 +197,7 @@ def closure_of(store: Backend | None, changed: list[onto.Source], progress: Prog
     triples.update(parsed)
     closure = onto.materialise(dict(triples), progress)
     cache.save(key, cache.pack({shas[name]: got for name, got in closure.source.items() if name in shas},
-                               closure.inferred, closure.tbox, closure.errors, closure.seconds))
+                               closure.inferred, closure.tbox, closure.errors, closure.seconds, closure.findings))
     return closure
 
 
@@ -212,6 +214,7 @@ def write_ontology(store: Backend, closure: onto.Closure, listing: list[dict[str
     store.set_meta("engine_version", onto.ENGINE_VERSION)
     store.set_meta("single_valued", tb.single_valued)
     store.set_meta("ontology_errors", closure.errors)
+    store.set_meta("ontology_findings", closure.findings)  # the same, with rules and nodes (`pmk kb check`)
     store.set_meta("ontology_seconds", round(closure.seconds, 3))
     store.delete_names([ONTOLOGY_SRC])
     classes = set(tb.classes)

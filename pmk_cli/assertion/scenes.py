@@ -15,7 +15,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pmk_cli.assertion.closure import close
+from pmk_cli.assertion.closure import close, refusal
 from pmk_cli.assertion.ontologies import closure_of, default_labs, plan_ontology, read_sources, unknown_terms, write_ontology
 from pmk_cli.bounds import POSITION, check
 from pmk_cli.errors import InputError, Problem, UsageError
@@ -24,6 +24,7 @@ from pmk_cli.perception import scene as scenes
 from pmk_cli.perception.detections import Interpreter, Options
 from pmk_cli.reasoning.classes import Classes, DetectorClasses
 from pmk_cli.reasoning.ontology import Source
+from pmk_cli.reasoning.rules import Inconsistency
 from pmk_cli.reasoning.tbox import TBox, load_tbox
 from pmk_cli.results import Progress, Step
 from pmk_cli.situation import temporal
@@ -33,6 +34,7 @@ from pmk_cli.situation.stored import KEEP
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.integrity import inconsistencies
 from pmk_cli.storage.protocol import Backend, G, KBAppeared
 from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
 
@@ -49,16 +51,31 @@ class AssertResult:
     warnings: list[str] = field(default_factory=list)
     perception: dict[str, object] | None = None  # messages read, detections, skipped: for ROS input
     created: bool = False  # this write made the knowledge base
+    # the KB's inconsistencies after the write (storage.integrity): {"rule", "message", "nodes", "part"}
+    inconsistencies: list[dict[str, object]] = field(default_factory=list)
 
 
-def _kind(tb: TBox, types: set[str]) -> str | None:
-    """The PMK branch an individual belongs to, or None for the WSubject branch."""
+# pmk's branches besides WSubject (the metaontology's top classes, docs/ontology.md), as a
+# refusal names them: a scene object may not be one of these, whatever else it is
+OTHER_KINDS = {"Actor": "a robot or a part of one", "Sensor": "a sensor", "Workspace": "a region",
+               "Action": "a task or an action", "Feature": "a feature (a quantity or an attribute)",
+               "ContextReasoning": "a context of the situation"}
+
+
+def _kind(tb: TBox, types: frozenset[str] | set[str]) -> tuple[str, list[str]] | None:
+    """What keeps an individual out of a scene: the kind of pmk knowledge it is and its most
+    specific classes of that kind ("a sensor", [Camera]); None for a WSubject, and for one only
+    a user's classes type, of no pmk branch (ex:Gadget, or a type through a domain or range):
+    a scene may make that a physical object (a class disjoint with the scene's is an
+    inconsistency then, reported as any other)."""
     if t.pmk("WSubject") in types:
         return None
-    for root in ("Actor", "Sensor", "Workspace", "Action", "Feature", "ContextReasoning"):
+    for root, phrase in OTHER_KINDS.items():
         if t.pmk(root) in types:
-            return f"{'an' if root[0] in 'AEIOU' else 'a'} {root}"
-    return "something outside the WSubject branch"
+            under = {c for c in types if t.is_iri(c) and t.pmk(root) in tb.superclasses(c)}
+            specific = sorted(c for c in under if not any(d != c and c in tb.superclasses(d) for d in under))
+            return phrase, [t.local_name(c) for c in specific]
+    return None
 
 
 def _default_size(tb: TBox, types: Iterable[str]) -> bool:
@@ -119,8 +136,8 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
         if known:
             kind = _kind(tb, old_types)
             if kind:
-                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names {kind} "
-                                        f"({', '.join(sorted(t.local_name(c) for c in view.asserted_types(x)))}); choose another id"))
+                problems.append(Problem(sc.file, where, "id", f"'{obj.id}' already names {kind[0]} ({', '.join(kind[1])}), "
+                                        "which is ontology knowledge, not a scene object; choose another id"))
                 continue
         cls = None
         if obj.cls:
@@ -139,6 +156,13 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
                 continue
         elif not known:
             problems.append(Problem(sc.file, where, "class", f"missing, and '{obj.id}' is not known to the knowledge base; say what it is"))
+            continue
+        elif t.pmk("WSubject") not in old_types:  # known only as a user's class makes it (ex:Gadget)
+            named = sorted(t.local_name(c) for c in view.asserted_types(x)) or sorted(
+                t.local_name(c) for c in old_types if t.is_iri(c) and c != t.THING)
+            problems.append(Problem(sc.file, where, "class", f"missing, and '{obj.id}' is known to the knowledge base as "
+                                    f"{', '.join(named) or 'an individual of no class'}, not as an object of the WSubject branch; "
+                                    "say what it is (class: Cup, say)"))
             continue
         else:
             previous = [o for g, o in view.rows(x, t.TYPE) if g == G.ASSERTED]
@@ -297,6 +321,8 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
     warnings: list[str] = list(plan.warnings)
     if closure:
         warnings += unknown_terms(closure.source, {s.name for s in changed if s.kind == "ontology" and not s.bundled})
+        # the ontology's own inconsistencies, told by the write that loads it (the scenes' are told by the reasoner)
+        warnings += [f"the ontology is inconsistent: {f['message']}" for f in closure.findings]
     perception = None
     with store.transaction():
         if closure:
@@ -332,8 +358,18 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
         shown = job.progress if job.progress and len(plan) > BIG_PLAN else None
         if shown:
             shown(Step("reasoning", 2, 4, len(plan), "individuals"))
-        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance, job.refuse_inconsistent,
-                      (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None)
+        errors: list[Inconsistency] = []
+        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance,
+                      (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None, errors)
+        found = inconsistencies(store)  # the KB's after this write: the ontology's and every asserted individual's
+        if found and job.refuse_inconsistent:  # raised inside the transaction: nothing of the write stays
+            raise refusal(found)
+        told = {e.message for e in errors} | ({str(f["message"]) for f in closure.findings} if closure else set())
+        earlier = [f for f in found if f["message"] not in told]
+        if earlier:  # not this write's doing, and not to be forgotten
+            warnings.append(f"the knowledge base holds {len(earlier)} more inconsistenc{'ies' if len(earlier) != 1 else 'y'} "
+                            f"found by earlier writes ({earlier[0]['message']}{', ...' if len(earlier) > 1 else ''}); "
+                            "`pmk kb check` lists them")
         if timeline or stamped:
             warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
         if shown:
@@ -341,7 +377,7 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
     kb_file = str(target if target else store.path)
     named = {o.id for sc in all_scenes for o in sc.objects}
     asserted = sorted({t.local_name(x) for x in plan} & named)
-    return AssertResult(asserted, kb_file, facts, warnings, perception, creating)
+    return AssertResult(asserted, kb_file, facts, warnings, perception, creating, found)
 
 
 def _record_episodes(store: Backend, plan: dict[str, list[Triple]], stamped: list[scenes.Scene], timeline: list,

@@ -14,7 +14,7 @@ HELP = ("pmk: perception and manipulation knowledge for robot manipulation plann
         "Assert what perception saw, then ask: `pmk assert scenes/serve-wineglass.yaml && pmk query spatial`. "
         "Names (objects, regions, arms...) are listed by `pmk list`; docs/ in the repository explains the formats.")
 EPILOG = ("Exit codes: 0 success; 1 a yes/no answer that is no (infeasible --action, ASK false, no plan, an inconsistent "
-          "ontology, a damaged KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
+          "ontology or KB in `ontology check`, a damaged or inconsistent KB in `kb check`); 2 bad input, usage or environment, the KB unchanged; 3 a bug in pmk; "
           "130 interrupted.\n\n"
           "Environment: PMK_KB (the knowledge base, as --kb), PMK_LAB (the lab of a new KB: ioc-lab, or a file), PMK_PACKAGE_PATH (package:// for URDFs), PMK_LOCK_TIMEOUT (seconds a writer waits, 30), "
           "PMK_KB_USER / PMK_KB_PASSWORD, PMK_UPDATE_URL, PMK_KB_TIMEOUT, PMK_KB_LEASE, PMK_KB_INLINE, PMK_KB_REPLICA (a server KB: docs/shared-kb.md), "
@@ -92,7 +92,7 @@ def assert_(
     reasoner: Annotated[Reasoner, typer.Option(help="incremental: pmk's OWL 2 RL engine (each new individual alone when none can interact, else the whole ABox); "
                                                     "owlrl: owlrl's full closure of the whole KB (the slow reference).")] = Reasoner.incremental,
     parents: ParentsOpt = False,
-    refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the assert makes the KB inconsistent (disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
+    refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the KB would be inconsistent after the assert (its ontology or its scenes: disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
     follow: Annotated[Optional[str], typer.Option("--follow", metavar="FILE|-", help="A stream: scenes or echo documents separated by '---' lines, or one JSON object per line; one write per document until the stream ends or Ctrl-C. A refused document is reported and skipped (exit 1 at the end).")] = None,
     rate: Annotated[Optional[float], typer.Option("--rate", metavar="HZ", help="With --follow: at most HZ writes per second; the documents that arrive meanwhile are written together.")] = None,
 ):
@@ -137,7 +137,7 @@ def assert_(
     if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
         warn(f"created {done.kb} in {os.getcwd()} (a new knowledge base; "
              "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)")
-    data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts}
+    data = {"asserted": done.asserted, "kb": done.kb, "facts": done.facts, "inconsistencies": done.inconsistencies}
     if done.perception is not None:
         data["perception"] = done.perception
     ids = done.asserted
@@ -335,7 +335,7 @@ def _read_text(source: str, literal: bool) -> str:
 @ontology_app.command("check")
 @command
 def ontology_check(ontology: OntologyOpt = None, kb: KbOpt = None):
-    """Counts, owlrl's consistency, the IEEE 1872 alignment, unknown pmk: terms (exit 1 if inconsistent or unknown).
+    """Counts, owlrl's consistency (and the asserted scenes'), the IEEE 1872 alignment, unknown pmk: terms (exit 1 if inconsistent or unknown).
 
     Example: pmk ontology check; pmk ontology check -o examples/kitchen.ttl
     """
@@ -364,7 +364,7 @@ def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, 
 @kb_app.command("check")
 @command
 def kb_check(kb: KbOpt = None):
-    """Verify the knowledge base: SQLite integrity, schema, asserted individuals, packed situation (exit 1 if damaged).
+    """Verify the knowledge base: SQLite integrity, schema, asserted individuals, packed situation, inconsistencies (exit 1 if damaged or inconsistent).
 
     Example: pmk kb check --kb lab.kb
     """

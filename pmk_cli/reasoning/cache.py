@@ -62,8 +62,11 @@ def save(key: str, data: dict) -> None:
 
 
 def pack(by_sha: dict[str, list[tuple[str, str, str]]], inferred: list[tuple[str, str, str]], tbox: TBox,
-         errors: list[str], seconds: float) -> dict:
-    return {"format": FORMAT, "source": {sha: [list(tr) for tr in triples] for sha, triples in by_sha.items()},
-            "inferred": [list(tr) for tr in inferred], "tbox": tbox.to_json(), "errors": errors, "seconds": seconds}
+         errors: list[str], seconds: float, findings: list[dict[str, object]] | None = None) -> dict:
+    out = {"format": FORMAT, "source": {sha: [list(tr) for tr in triples] for sha, triples in by_sha.items()},
+           "inferred": [list(tr) for tr in inferred], "tbox": tbox.to_json(), "errors": errors, "seconds": seconds}
+    if findings:  # the errors with their rules and nodes (a closure kept without them: from its messages)
+        out["findings"] = findings
+    return out
 
 

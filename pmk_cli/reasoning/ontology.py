@@ -17,6 +17,7 @@ from pmk_cli.errors import OntologyError
 from pmk_cli.reasoning.tbox import TBox, compile_tbox
 from pmk_cli.results import Progress
 from pmk_cli.storage import terms as t
+from pmk_cli.storage.integrity import finding
 
 Triple = tuple[str, str, str]
 METAONTOLOGY = ("pmk.ttl",)  # the only ontology every knowledge base holds; labs are chosen (pmk_cli.lab)
@@ -63,6 +64,8 @@ class Closure:
     errors: list[str] = field(default_factory=list)
     seconds: float = 0.0
     cached: bool = False  # kept from an earlier knowledge base, not recomputed
+    # the errors as `pmk assert --json` lists them: {"rule", "message", "nodes"} (storage.integrity)
+    findings: list[dict[str, object]] = field(default_factory=list)
 
 
 _TURTLE_PREFIX = re.compile(rb"^\s*(?:@prefix|PREFIX)\s+([A-Za-z][\w.-]*)?:\s*<([^>\s]+)>", re.M | re.I)
@@ -218,8 +221,10 @@ def materialise(source_triples: dict[str, list[Triple]], progress: Progress | No
 
         start = time.perf_counter()
         source = [tr for triples in source_triples.values() for tr in triples]
-        inferred, tbox, errors = fast_closure(source)
-        return Closure(source_triples, inferred, tbox, sorted(errors), time.perf_counter() - start)
+        inferred, tbox, found = fast_closure(source)
+        findings = sorted((e.to_json() for e in found), key=lambda e: str(e["message"]))
+        return Closure(source_triples, inferred, tbox, [str(e["message"]) for e in findings], time.perf_counter() - start,
+                       findings=findings)
 
     import owlrl
     import rdflib
@@ -250,4 +255,4 @@ def materialise(source_triples: dict[str, list[Triple]], progress: Progress | No
     tbox = compile_tbox(source + inferred, source)
     if progress:
         progress(f"closure: {len(inferred)} entailed triples in {seconds:.1f} s")
-    return Closure(source_triples, sorted(inferred), tbox, sorted(errors), seconds)
+    return Closure(source_triples, sorted(inferred), tbox, sorted(errors), seconds, findings=[finding(m) for m in sorted(errors)])

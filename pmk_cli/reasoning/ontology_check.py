@@ -1,6 +1,7 @@
-"""`pmk ontology check`: what the loaded ontologies hold, whether owlrl finds them consistent,
-how pmk's classes align to IEEE 1872, and which pmk: terms of the user's files pmk's
-metaontology does not define (exit 1 on inconsistency or on such a term)."""
+"""`pmk ontology check`: what the loaded ontologies hold, whether owlrl finds them consistent
+(and, for the knowledge base as it is, whether its asserted scenes keep it so), how pmk's
+classes align to IEEE 1872, and which pmk: terms of the user's files pmk's metaontology does
+not define (exit 1 on inconsistency or on such a term)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
+from pmk_cli.storage.integrity import scene_findings
 from pmk_cli.storage.protocol import G
 
 IEEE = "http://purl.org/ieee1872-owl/"
@@ -25,6 +27,7 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
     target = kb_path(path)
     there = backends.exists(target)
     imports: list[dict[str, str | None]] = []
+    scenes: list[dict[str, object]] = []  # with files given, the scenes' findings were of another ontology: not shown
     if there and not ontology_files:
         store = backends.open_read(target)
         try:
@@ -34,6 +37,8 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
             closure_count = store.count(G.CLOSURE)
             errors = list(store.meta("ontology_errors", []))
             classes = len(store.meta("tbox", {}).get("classes", []))
+            # the KB as it is: its scenes may make it inconsistent where the ontology alone is not
+            scenes = scene_findings(store)
         finally:
             store.close()
     else:
@@ -66,8 +71,10 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
         "triples": len(triples),
         "inferred": closure_count,
         "classes": classes,
-        "consistent": not errors,
+        "consistent": not errors and not scenes,
         "problems": errors,
+        "inconsistent": [part for part, found in (("ontology", errors), ("scenes", scenes)) if found],
+        "scene_problems": [str(f["message"]) for f in scenes],
         "alignment": alignment,
         "standard_concepts_without_iri": [{"class": c, "concept": n} for c, n in notes],
         "unknown_pmk_terms": unknown,
@@ -75,7 +82,7 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
     tables = [
         Table(["ontology", "triples"], [[o["name"], o["triples"]] for o in data["ontologies"]], "ontologies"),
         Table(["measure", "value"], [["asserted triples", len(triples)], ["inferred triples", closure_count],
-                                     ["classes", classes], ["consistent", "yes" if not errors else "no"]], "closure"),
+                                     ["classes", classes], ["consistent", _consistent(errors, scenes)]], "closure"),
         Table(["class", "IEEE 1872 IRI", "defined in loaded files"],
               [[a["class"], a["standard"], "yes" if a["defined"] else "no"] for a in alignment], "alignment"),
     ]
@@ -85,10 +92,22 @@ def check_ontology(path: str | None, ontology_files: Sequence[str] = (), progres
                                                                    if i["followed"] else "no: " + str(i["why"])] for i in imports], "owl:imports"))
     if errors:
         tables.append(Table(["problem"], [[e] for e in errors], "consistency problems (owlrl)"))
+    if scenes:
+        tables.append(Table(["problem"], [[f["message"]] for f in scenes], "inconsistencies of the asserted scenes"))
     if unknown:  # a typo in pmk's namespace is one more property to RDF, and a silent wrong answer to pmk
         tables.append(Table(["ontology", "problem"], [[u["ontology"], u["problem"]] for u in unknown], "pmk: terms the metaontology does not define"))
     warnings = [f"{Path(i['file']).name} imports {i['imports']}, not followed: {i['why']}" for i in imports if not i["followed"]]
-    return Result(data, tables, answer=not errors and not unknown, warnings=warnings)
+    return Result(data, tables, answer=not errors and not scenes and not unknown, warnings=warnings)
+
+
+def _consistent(errors: list[str], scenes: list[dict[str, object]]) -> str:
+    """The closure table's answer, naming the part that is inconsistent: the ontology alone
+    being consistent does not make a knowledge base whose scenes contradict it consistent."""
+    if not errors and not scenes:
+        return "yes"
+    parts = [part for part, found in (("the ontology", errors), ("the asserted scenes", scenes)) if found]
+    count = len(errors) + len(scenes)
+    return f"no: {' and '.join(parts)} ({count} rule violation{'s' if count != 1 else ''})"
 
 
 def with_imports(files: Sequence[str]) -> tuple[dict[str, list[tuple[str, str, str]]], list[dict[str, str | None]]]:

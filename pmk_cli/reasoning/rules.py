@@ -59,6 +59,12 @@ class Inconsistency:
     def message(self) -> str:
         return f"{self.rule}: " + self.text.format(*(t.local_name(n) for n in self.nodes))
 
+    def to_json(self) -> dict[str, object]:
+        """What `pmk assert --json` and `pmk kb check --json` show of it: the rule, the message,
+        and the named nodes (local names; a blank node names nothing a user can look up)."""
+        return {"rule": self.rule, "message": self.message,
+                "nodes": [t.lexical(n) if t.is_literal(n) else t.local_name(n) for n in self.nodes if not t.is_bnode(n)]}
+
     def renamed(self, rename: dict[str, str]) -> Inconsistency:
         return Inconsistency(self.rule, tuple(rename.get(n, n) for n in self.nodes), self.text)
 
@@ -154,11 +160,16 @@ def type_rules(tb: TBox, f: Facts, x: str, c: str, add: Add, flag: Flag) -> None
     for d in tb.disjoint.get(c, ()):  # cax-dw, cax-adc
         if d in f.types(x):
             first, second = sorted((c, d))
-            flag(Inconsistency("cax-dw", (x, first, second), "{0} is a member of the disjoint classes {1} and {2}"))
+            rule = "cax-adc" if frozenset((c, d)) in tb.listed_disjoint_set else "cax-dw"
+            have = f.types(x)
+            flag(Inconsistency(rule, (x, first, second), "{0} is a member of the disjoint classes "
+                               f"{describe(tb, first, have)} and {describe(tb, second, have)}"))
     for d in tb.complement.get(c, ()):  # cls-com
         if d in f.types(x):
             first, second = sorted((c, d))
-            flag(Inconsistency("cls-com", (x, first, second), "{0} is a member of {1} and of its complement {2}"))
+            have = f.types(x)
+            flag(Inconsistency("cls-com", (x, first, second), "{0} is a member of "
+                               f"{describe(tb, first, have)} and of its complement {describe(tb, second, have)}"))
 
 
 def property_rules(tb: TBox, f: Facts, s: str, p: str, o: str, add: Add, flag: Flag) -> None:
@@ -213,7 +224,7 @@ def property_rules(tb: TBox, f: Facts, s: str, p: str, o: str, add: Add, flag: F
 
 def _property_checks(tb: TBox, f: Facts, s: str, p: str, o: str, flag: Flag) -> None:
     if p == DIFFERENT and s == o:  # eq-diff1 with eq-ref: everything is the same as itself
-        flag(Inconsistency("eq-diff1", (s, s), "{0} and {1} are stated different and entailed the same"))
+        _different_from_itself(f, s, flag)
     if p in tb.irreflexive_set and s == o:
         flag(Inconsistency("prp-irp", (s, p), "{0} is related to itself by the irreflexive property {1}"))
     if p in tb.asymmetric_set and s in f.objects(o, p):
@@ -222,9 +233,23 @@ def _property_checks(tb: TBox, f: Facts, s: str, p: str, o: str, flag: Flag) -> 
     for q in tb.prop_disjoint.get(p, ()):  # prp-pdw, prp-adp
         if o in f.objects(s, q):
             first, second = sorted((p, q))
-            flag(Inconsistency("prp-pdw", (s, o, first, second), "{0} is related to {1} by the disjoint properties {2} and {3}"))
+            rule = "prp-adp" if frozenset((p, q)) in tb.listed_prop_disjoint_set else "prp-pdw"
+            flag(Inconsistency(rule, (s, o, first, second), "{0} is related to {1} by the disjoint properties {2} and {3}"))
     if (s, p, o) in tb.negative_set:  # prp-npa1/2
         flag(Inconsistency("prp-npa", (s, p, o), "{0} {1} {2} is stated as a negative property assertion"))
+
+
+def _different_from_itself(f: Facts, x: str, flag: Flag) -> None:
+    """eq-diff1 for ``x differentFrom x``. It is mostly eq-rep's copy of ``x differentFrom y``
+    once x and y were found the same: the finding then names x and y (the same finding as
+    eq-diff1's on the pair, so it is reported once), never "x and x"."""
+    equal = (f.objects(x, SAME) | f.subjects(SAME, x)) - {x}
+    partners = sorted(y for y in (f.objects(x, DIFFERENT) | f.subjects(DIFFERENT, x)) if y in equal)
+    for y in partners:
+        a, b = sorted((x, y))
+        flag(Inconsistency("eq-diff1", (a, b), "{0} and {1} are stated different and entailed the same"))
+    if not partners:  # stated so: x owl:differentFrom x
+        flag(Inconsistency("eq-diff1", (x,), "{0} is stated different from itself"))
 
 
 def equality_rules(tb: TBox, f: Facts, x: str, y: str, add: Add, flag: Flag) -> None:
@@ -239,7 +264,7 @@ def equality_rules(tb: TBox, f: Facts, x: str, y: str, add: Add, flag: Flag) -> 
     for s, p in list(f.pointing(x)):
         if p != SAME:
             add((s, p, y))
-    if y in f.objects(x, DIFFERENT) or x in f.objects(y, DIFFERENT):
+    if x != y and (y in f.objects(x, DIFFERENT) or x in f.objects(y, DIFFERENT)):  # x sameAs x: eq-rep's copy, no news
         a, b = sorted((x, y))
         flag(Inconsistency("eq-diff1", (a, b), "{0} and {1} are stated different and entailed the same"))
     if y in tb.different.get(x, ()):
@@ -261,9 +286,54 @@ def replace_equals(f: Facts, s: str, p: str, o: str, add: Add, flag: Flag) -> No
         add((s2, p, o))
     for o2 in f.objects(o, SAME):
         add((s, p, o2))
-    if p == DIFFERENT and o in f.objects(s, SAME):  # eq-diff1, the differentFrom side
+    if p == DIFFERENT and s != o and o in f.objects(s, SAME):  # eq-diff1, the differentFrom side (s == o: _different_from_itself)
         a, b = sorted((s, o))
         flag(Inconsistency("eq-diff1", (a, b), "{0} and {1} are stated different and entailed the same"))
+
+
+def describe(tb: TBox, c: str, types: set[str] | frozenset[str] = frozenset()) -> str:
+    """A class as a message names it, ready for :meth:`Inconsistency.message`'s format (braces
+    doubled): a named class by its local name; an anonymous one by what it says, a restriction
+    with the named classes it belongs to ("the restriction 'at most 0 tagId' of Mug"), preferring
+    those among ``types`` (the individual's): a blank node's label tells a user nothing."""
+    return _described(tb, c, set(types), 0).replace("{", "{{").replace("}", "}}")
+
+
+def _described(tb: TBox, c: str, types: set[str], depth: int) -> str:
+    if not t.is_bnode(c):
+        return t.local_name(c)
+    inner = _anonymous(tb, c, depth)
+    if c not in tb.max_card and c not in tb.has_value and c not in tb.some and c not in tb.every:
+        return inner if depth else f"the class '{inner}'"
+    if depth:
+        return f"({inner})"
+    named = {d for d, sups in tb.supers.items() if t.is_iri(d) and c in sups}
+    owners = (named & types) or named
+    # the most general of them: the class that states the restriction, not each subclass of it
+    top = sorted(d for d in owners if not any(e != d and e in owners for e in tb.supers.get(d, ())))
+    return f"the restriction '{inner}'" + (f" of {', '.join(t.local_name(d) for d in top)}" if top else "")
+
+
+def _anonymous(tb: TBox, c: str, depth: int) -> str:
+    """What an anonymous class says, close to Manchester syntax ("at most 0 tagId", "hasPart some Handle")."""
+    def name(d: str) -> str:
+        return _described(tb, d, set(), depth + 1) if depth < 3 else "..."
+
+    if c in tb.max_card:
+        p, n, filler = tb.max_card[c]
+        return f"at most {n} {t.local_name(str(p))}" + (f" {name(str(filler))}" if filler else "")
+    if c in tb.has_value:
+        p, v = tb.has_value[c]
+        return f"{t.local_name(p)} value {t.lexical(v) if t.is_literal(v) else t.local_name(v)}"
+    if c in tb.some:
+        return f"{t.local_name(tb.some[c][0])} some {name(tb.some[c][1])}"
+    if c in tb.every:
+        return f"{t.local_name(tb.every[c][0])} only {name(tb.every[c][1])}"
+    if c in tb.intersections:
+        return " and ".join(name(d) for d in tb.intersections[c])
+    if tb.complement.get(c):
+        return "not " + name(tb.complement[c][0])
+    return "an anonymous class"
 
 
 def _literal_types(tb: TBox, literal: str) -> list[str]:
@@ -275,8 +345,10 @@ def _max_card(tb: TBox, f: Facts, x: str, r: str, add: Add, flag: Flag) -> None:
     p, n, filler = tb.max_card[r]
     values = [y for y in f.objects(x, p) if not filler or filler in f.types(y)]  # type: ignore[arg-type]
     if n == 0 and values:  # cls-maxc1, cls-maxqc1/2
-        flag(Inconsistency("cls-maxqc1" if filler else "cls-maxc1", (x, r, sorted(values)[0]),
-                           "{0} is a member of {1} (at most 0 values) and has the value {2}"))
+        value = sorted(values)[0]
+        shown = t.lexical(value).replace("{", "{{").replace("}", "}}") if t.is_literal(value) else "{2}"  # a node may be renamed
+        flag(Inconsistency("cls-maxqc1" if filler else "cls-maxc1", (x, r, value),
+                           "{0} is a member of " + describe(tb, r, f.types(x)) + f" and has the value {shown}"))
     elif n == 1:  # cls-maxc2, cls-maxqc3/4
         for a in values:
             for b in values:

@@ -137,7 +137,7 @@ def _transitive(graph: dict[str, set[str]]) -> None:
 
 
 def fast_closure(source: list[Triple]):
-    """(entailed triples, TBox, inconsistency messages) of an ontology: owlrl's one-time
+    """(entailed triples, TBox, inconsistencies) of an ontology: owlrl's one-time
     axioms, the schema closure, then its individuals' facts closed by pmk's instance rules."""
     from pmk_cli.reasoning.engine import entail
     from pmk_cli.reasoning.tbox import compile_tbox
@@ -147,7 +147,7 @@ def fast_closure(source: list[Triple]):
     tb = compile_tbox([*given, *schema], source)
     found = entail(tb, [(s, p, o, "") for s, p, o in given])
     inferred = set(given[len(source):]) | schema | {tr for tr in found.triples if not t.is_literal(tr[0])}
-    return sorted(inferred - set(source)), tb, [e.message for e in found.errors]
+    return sorted(inferred - set(source)), tb, found.errors
 
 
 def _axioms(source: list[Triple]) -> set[Triple]:

@@ -65,7 +65,8 @@ def _assert(kb: Any, a: Args) -> Result:
     else:
         done = assert_data(kb, [("<request>", json.dumps(a["scene"]).encode())], _strings(a.get("ontology", []), "ontology"),
                            refuse_inconsistent=refuse, labs=labs)
-    return Result({"asserted": done.asserted, "kb": done.kb, "facts": done.facts}, warnings=done.warnings)
+    return Result({"asserted": done.asserted, "kb": done.kb, "facts": done.facts, "inconsistencies": done.inconsistencies},
+                  warnings=done.warnings)
 
 
 def _retract(kb: Any, a: Args) -> Result:

@@ -26,7 +26,7 @@ BASE = "https://w3id.org/pmk/graph/"
 META_GRAPH, META_NODE = f"<{BASE}meta>", "<urn:pmk:meta>"
 EXPORTED = (G.ONTOLOGY, G.CLOSURE, G.ASSERTED, G.INFERRED)  # SITUATION is recomputed; TEMPORAL below
 UNNAMED = "(an ontology file of an older export)"
-META_KEYS = ("ontologies", "tbox", "single_valued", "ontology_errors", "ontology_seconds", "engine_version", "reasoning")
+META_KEYS = ("ontologies", "tbox", "single_valued", "ontology_errors", "ontology_findings", "ontology_seconds", "engine_version", "reasoning")
 
 
 def _graph_iri(g: int, src: str) -> str:

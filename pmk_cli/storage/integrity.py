@@ -1,15 +1,25 @@
-"""`pmk kb check`: is a knowledge base whole? The backend's own integrity check, then what
-pmk's readers rely on: every asserted individual has a name, a type and a pose with x, y, z,
-and the packed situation decodes with in-range indexes."""
+"""`pmk kb check`: is a knowledge base whole and consistent? The backend's own integrity check,
+then what pmk's readers rely on: every asserted individual has a name, a type and a pose with
+x, y, z, and the packed situation decodes with in-range indexes; then the inconsistencies its
+metadata keeps: the ontology's own (written with its closure) and the asserted scenes' (kept
+current by every write, :func:`pmk_cli.assertion.closure.close`). `pmk assert --json`, `pmk kb
+check` and `pmk ontology check` list them in one shape: {"rule", "message", "nodes", "part":
+"ontology" | "scenes"}."""
 
 from __future__ import annotations
+
+import re
 
 from pmk_cli.errors import KBDamaged
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
-from pmk_cli.storage.protocol import G
+from pmk_cli.storage.protocol import Backend, G
+
+Finding = dict[str, object]
+RULE_NAME = re.compile(r"[a-z]+-[a-z0-9]+")
+PUBLIC = ("rule", "message", "nodes")
 
 
 def check_kb(path: str | None) -> Result:
@@ -29,7 +39,8 @@ def check_kb(path: str | None) -> Result:
     problems = [f"the file is damaged: {damaged.detail}",
                 f"restore the last backup: pmk kb import BACKUP.nq --kb NEW.kb (then point --kb or PMK_KB at NEW.kb; "
                 f"backups are made with `pmk kb export --kb {target} --out BACKUP.nq`)"]
-    data = {"kb": str(target), "ok": False, "problems": problems, "asserted": None, "triples": None}
+    data = {"kb": str(target), "ok": False, "problems": problems, "consistent": None, "inconsistencies": None,
+            "asserted": None, "triples": None}
     return Result(data, [Table(["check", "value"], [["problem", p] for p in problems], title=f"check of {target}")], answer=False)
 
 
@@ -62,9 +73,40 @@ def _check(target: object, store) -> Result:
                 problems.append(f"the packed {g.name.lower()} part is truncated")
         if hasattr(store, "outside"):  # a server KB: what plain clients wrote beside pmk
             problems += store.outside()
+        found = inconsistencies(store)
     finally:
         store.close()
-    data = {"kb": str(target), "ok": not problems, "problems": problems, "asserted": len(asserted), "triples": counts}
+    ok = not problems and not found  # a KB with no model answers every question, wrongly: not ok either
+    data = {"kb": str(target), "ok": ok, "problems": problems, "consistent": not found, "inconsistencies": found,
+            "asserted": len(asserted), "triples": counts}
     rows_ = [["graph " + k, v] for k, v in counts.items()] + [["asserted individuals", len(asserted)]]
     rows_ += [["problem", p] for p in problems] or [["problems", "none"]]
-    return Result(data, [Table(["check", "value"], rows_, title=f"check of {target}")], answer=not problems)
+    rows_ += [[f"inconsistent ({f['part']})", f["message"]] for f in found] or [["inconsistencies", "none"]]
+    return Result(data, [Table(["check", "value"], rows_, title=f"check of {target}")], answer=ok)
+
+
+def finding(message: str) -> Finding:
+    """A finding known only by its message (owlrl's, or one an earlier pmk stored): the rule
+    when the message starts with one of pmk's rule names, else "owlrl"."""
+    rule, _sep, _rest = message.partition(": ")
+    return {"rule": rule if RULE_NAME.fullmatch(rule) else "owlrl", "message": message, "nodes": []}
+
+
+def ontology_findings(store: Backend) -> list[Finding]:
+    kept = store.meta("ontology_findings")
+    if kept is None:  # a KB written before findings were kept: its messages
+        kept = [finding(str(m)) for m in store.meta("ontology_errors", []) or []]  # type: ignore[union-attr]
+    return [{**{k: f.get(k) for k in PUBLIC}, "part": "ontology"} for f in kept]  # type: ignore[union-attr]
+
+
+def scene_findings(store: Backend) -> list[Finding]:
+    state = store.meta("reasoning", {}) or {}
+    kept = state.get("findings")  # type: ignore[union-attr]
+    if kept is None:
+        kept = [finding(str(m)) for m in state.get("inconsistencies", []) or []]  # type: ignore[union-attr]
+    return [{**{k: f.get(k) for k in PUBLIC}, "part": "scenes"} for f in kept]
+
+
+def inconsistencies(store: Backend) -> list[Finding]:
+    """Every inconsistency the knowledge base holds now: the ontology's, then the scenes'."""
+    return ontology_findings(store) + scene_findings(store)
