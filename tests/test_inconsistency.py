@@ -88,6 +88,13 @@ def test_an_inconsistent_ontology_is_told_at_assert_and_in_its_json(kb, tmp_path
     assert json.loads(result.stdout)["inconsistencies"] == [ONTOLOGY_FINDING]
 
 
+def test_kb_init_tells_an_inconsistent_ontology(tmp_path):
+    result = Run(tmp_path / "new.kb")("kb", "init", "--ontology", _write(tmp_path, "bad.ttl", BAD_ONTOLOGY), "--json")
+    assert result.exit_code == 0, result.output
+    assert "warning: the ontology is inconsistent: cax-dw: t1 is a member of the disjoint classes A and B" in result.stderr
+    assert json.loads(result.stdout)["inconsistencies"] == [ONTOLOGY_FINDING]
+
+
 def test_refuse_inconsistent_refuses_an_inconsistent_ontology(kb, tmp_path):
     bad, cup = _write(tmp_path, "bad.ttl", BAD_ONTOLOGY), _write(tmp_path, "cup.yaml", CUP)
     before = kb.read_bytes()

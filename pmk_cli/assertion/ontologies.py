@@ -41,6 +41,7 @@ class InitResult:
     ontologies: list[str]
     triples: int
     seconds: float
+    inconsistencies: list[dict[str, object]] = field(default_factory=list)  # the ontology's own (storage.integrity)
 
 
 @dataclass
@@ -261,4 +262,5 @@ def init_kb(path: str | None, ontology_files: Sequence[str] = (), progress: Prog
         with store.transaction():
             write_ontology(store, closure, listing)
         count = store.count()
-    return InitResult(str(target), [str(k["name"]) for k in listing], count, time.perf_counter() - start)
+    return InitResult(str(target), [str(k["name"]) for k in listing], count, time.perf_counter() - start,
+                      [{**f, "part": "ontology"} for f in closure.findings])

@@ -357,8 +357,9 @@ def kb_init(lab: LabOpt = None, ontology: OntologyOpt = None, kb: KbOpt = None, 
 
     use_package_path(package_path)
     done = init_kb(kb, ontology or [], progress, parents, lab or [])
-    data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples}
-    return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])])
+    data = {"kb": done.kb, "ontologies": done.ontologies, "triples": done.triples, "inconsistencies": done.inconsistencies}
+    return Result(data, [Table(["kb", "ontologies", "triples"], [[done.kb, ", ".join(done.ontologies), done.triples]])],
+                  warnings=[f"the ontology is inconsistent: {f['message']}" for f in done.inconsistencies])
 
 
 @kb_app.command("check")
