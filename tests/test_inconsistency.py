@@ -154,10 +154,13 @@ def test_a_restriction_is_named_by_its_property_and_class_not_a_blank_node(kb, t
     onto = _write(tmp_path, "untagged.ttl", PREFIXES + "ioc:Cup rdfs:subClassOf [ a owl:Restriction ; "
                   "owl:onProperty pmk:tagId ; owl:maxCardinality 0 ] .\n")
     scene = _write(tmp_path, "tagged.yaml", "pmk: 1\nobjects:\n  - {id: c1, class: Cup, tag: 3, pose: {position: [0.1, 0.45, 0.1]}}\n")
-    result = Run(kb)("assert", "--ontology", onto, scene)
+    result = Run(kb)("assert", "--ontology", onto, scene, "--json")
     assert result.exit_code == 0, result.output
-    assert "warning: cls-maxc1: c1 is a member of the restriction 'at most 0 tagId' of Cup and has the value 3" in result.stderr
-    assert "_:" not in result.stderr
+    message = "cls-maxc1: c1 is a member of the restriction 'at most 0 tagId' of Cup and has the value 3"
+    assert f"warning: {message}" in result.stderr and "_:" not in result.stderr
+    found = json.loads(result.stdout)["inconsistencies"]  # (the lab's own cup01 has a tag too: the ontology's finding)
+    assert [f for f in found if f["part"] == "scenes"] == [{"rule": "cls-maxc1", "message": message,
+                                                          "nodes": ["c1", "3", "tagId", "Cup"], "part": "scenes"}]
 
 
 RULE_CASES = {  # an ontology inconsistent by itself -> the messages of its closure

@@ -307,11 +307,16 @@ def _described(tb: TBox, c: str, types: set[str], depth: int) -> str:
         return inner if depth else f"the class '{inner}'"
     if depth:
         return f"({inner})"
-    named = {d for d, sups in tb.supers.items() if t.is_iri(d) and c in sups}
-    owners = (named & types) or named
-    # the most general of them: the class that states the restriction, not each subclass of it
-    top = sorted(d for d in owners if not any(e != d and e in owners for e in tb.supers.get(d, ())))
+    top = owners(tb, c, types)
     return f"the restriction '{inner}'" + (f" of {', '.join(t.local_name(d) for d in top)}" if top else "")
+
+
+def owners(tb: TBox, r: str, types: set[str] | frozenset[str] = frozenset()) -> list[str]:
+    """The named classes an anonymous restriction belongs to (those among ``types`` when any
+    are), the most general of them: the class that states it, not each subclass of that."""
+    named = {d for d, sups in tb.supers.items() if t.is_iri(d) and r in sups}
+    found = (named & set(types)) or named
+    return sorted(d for d in found if not any(e != d and e in found for e in tb.supers.get(d, ())))
 
 
 def _anonymous(tb: TBox, c: str, depth: int) -> str:
@@ -347,7 +352,8 @@ def _max_card(tb: TBox, f: Facts, x: str, r: str, add: Add, flag: Flag) -> None:
     if n == 0 and values:  # cls-maxc1, cls-maxqc1/2
         value = sorted(values)[0]
         shown = t.lexical(value).replace("{", "{{").replace("}", "}}") if t.is_literal(value) else "{2}"  # a node may be renamed
-        flag(Inconsistency("cls-maxqc1" if filler else "cls-maxc1", (x, r, value),
+        # the property and the restriction's classes join the nodes (after those the text shows) for the JSON's "nodes"
+        flag(Inconsistency("cls-maxqc1" if filler else "cls-maxc1", (x, r, value, str(p), *owners(tb, r, f.types(x))),
                            "{0} is a member of " + describe(tb, r, f.types(x)) + f" and has the value {shown}"))
     elif n == 1:  # cls-maxc2, cls-maxqc3/4
         for a in values:
