@@ -190,3 +190,12 @@ def test_each_rule_is_named_and_its_message_names_what_is_wrong():
         closure = onto.materialise(source)
         assert closure.errors == expected, name
         assert [f["message"] for f in closure.findings] == expected, name
+
+
+def test_a_scene_against_an_all_disjoint_classes_axiom_is_cax_adc(kb, tmp_path):
+    """The rule name from the KB's stored ontology, as the scene's reasoning sees it."""
+    onto = _write(tmp_path, "listed.ttl", ONTOLOGY.replace("ioc:Can owl:disjointWith ioc:Cup .",
+                                                           "[] a owl:AllDisjointClasses ; owl:members ( ioc:Can ioc:Cup ) ."))
+    result = Run(kb)("assert", "--ontology", onto, _write(tmp_path, "clash.yaml", SCENE))
+    assert result.exit_code == 0, result.output
+    assert "warning: cax-adc: x1 is a member of the disjoint classes Can and Cup" in result.stderr

@@ -27,6 +27,7 @@ Triple = tuple[str, str, str]
 TYPE = t.TYPE
 SAME = f"<{t.OWL}sameAs>"
 DIFFERENT = f"<{t.OWL}differentFrom>"
+DISJOINT_WITH, PROPERTY_DISJOINT_WITH = f"<{t.OWL}disjointWith>", f"<{t.OWL}propertyDisjointWith>"
 
 
 @dataclass
@@ -160,7 +161,7 @@ def type_rules(tb: TBox, f: Facts, x: str, c: str, add: Add, flag: Flag) -> None
     for d in tb.disjoint.get(c, ()):  # cax-dw, cax-adc
         if d in f.types(x):
             first, second = sorted((c, d))
-            rule = "cax-adc" if frozenset((c, d)) in tb.listed_disjoint_set else "cax-dw"
+            rule = "cax-dw" if _stated(f, c, DISJOINT_WITH, d) else "cax-adc"  # else only an AllDisjointClasses lists them
             have = f.types(x)
             flag(Inconsistency(rule, (x, first, second), "{0} is a member of the disjoint classes "
                                f"{describe(tb, first, have)} and {describe(tb, second, have)}"))
@@ -233,10 +234,17 @@ def _property_checks(tb: TBox, f: Facts, s: str, p: str, o: str, flag: Flag) -> 
     for q in tb.prop_disjoint.get(p, ()):  # prp-pdw, prp-adp
         if o in f.objects(s, q):
             first, second = sorted((p, q))
-            rule = "prp-adp" if frozenset((p, q)) in tb.listed_prop_disjoint_set else "prp-pdw"
+            rule = "prp-pdw" if _stated(f, p, PROPERTY_DISJOINT_WITH, q) else "prp-adp"  # else only an AllDisjointProperties
             flag(Inconsistency(rule, (s, o, first, second), "{0} is related to {1} by the disjoint properties {2} and {3}"))
     if (s, p, o) in tb.negative_set:  # prp-npa1/2
         flag(Inconsistency("prp-npa", (s, p, o), "{0} {1} {2} is stated as a negative property assertion"))
+
+
+def _stated(f: Facts, a: str, p: str, b: str) -> bool:
+    """Whether the ontology states ``a p b`` or ``b p a`` (a disjointWith, a propertyDisjointWith):
+    the TBox's table merges them with the pairs of an AllDisjoint list, and the finding's rule
+    name says which axiom the user wrote. Asked only when a finding is made."""
+    return b in f.objects(a, p) or a in f.objects(b, p)
 
 
 def _different_from_itself(f: Facts, x: str, flag: Flag) -> None:

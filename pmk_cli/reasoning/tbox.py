@@ -87,10 +87,6 @@ class TBox:
     irreflexive: list[str] = field(default_factory=list)               # prp-irp
     asymmetric: list[str] = field(default_factory=list)                # prp-asyp
     prop_disjoint: dict[str, list[str]] = field(default_factory=dict)  # prp-pdw, prp-adp
-    # the pairs of those two that only an owl:AllDisjointClasses / AllDisjointProperties lists:
-    # their findings are cax-adc / prp-adp, the rule a user looks up (a KB compiled before has none)
-    listed_disjoint: list[list[str]] = field(default_factory=list)
-    listed_prop_disjoint: list[list[str]] = field(default_factory=list)
     negative: list[list[str]] = field(default_factory=list)            # [x, p, y] (prp-npa1/2)
     different: dict[str, list[str]] = field(default_factory=dict)      # eq-diff2/3 (owl:AllDifferent)
     same_nodes: list[str] = field(default_factory=list)                # nodes the ontology states owl:sameAs of
@@ -135,8 +131,6 @@ class TBox:
         self.same_set = set(self.same_nodes)
         self.kb_mentioned_set = set(self.kb_mentioned)
         self.datatype_disjoint_set = {frozenset(pair) for pair in self.datatype_disjoint}
-        self.listed_disjoint_set = {frozenset(pair) for pair in self.listed_disjoint}
-        self.listed_prop_disjoint_set = {frozenset(pair) for pair in self.listed_prop_disjoint}
         self.negative_set = {tuple(x) for x in self.negative}
         self.negative_props = {p for _x, p, _y in self.negative}
         self.keys_by_p: dict[str, list[tuple[str, list[str]]]] = defaultdict(list)
@@ -214,14 +208,10 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     different: dict[str, set[str]] = defaultdict(set)
     same_nodes: set[str] = set()
     symmetric = {INVERSE: inverses, DISJOINT: disjoint, COMPLEMENT: complement, PROP_DISJOINT: pdw}  # both ways
-    stated: set[frozenset[str]] = set()  # pairs a disjointWith / propertyDisjointWith states
-    by_list: dict[str, set[frozenset[str]]] = {ALL_DISJOINT_CLASSES: set(), ALL_DISJOINT_PROPS: set()}
     for s, p, o in triples:
         if p in symmetric:
             symmetric[p][s].add(o)
             symmetric[p][o].add(s)
-            if p in (DISJOINT, PROP_DISJOINT):
-                stated.add(frozenset((s, o)))
         elif p == SUBCLASS:
             supers[s].add(o)
             supers[s].add(s)
@@ -253,8 +243,6 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             for b in members:
                 if a != b:
                     (disjoint if ALL_DISJOINT_CLASSES in kinds else pdw if ALL_DISJOINT_PROPS in kinds else different)[a].add(b)
-                    for kind in kinds & by_list.keys():
-                        by_list[kind].add(frozenset((a, b)))
         if SOURCE_IND in props and ASSERTION_PROP in props and (TARGET_IND in props or TARGET_VALUE in props):
             target = (props.get(TARGET_IND) or props[TARGET_VALUE])[0]
             tb.negative.append([props[SOURCE_IND][0], props[ASSERTION_PROP][0], target])
@@ -307,8 +295,6 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     tb.disjoint = {c: sorted(v) for c, v in disjoint.items()}
     tb.complement = {c: sorted(v) for c, v in complement.items()}
     tb.prop_disjoint = {p: sorted(v) for p, v in pdw.items()}
-    tb.listed_disjoint = sorted(sorted(pair) for pair in by_list[ALL_DISJOINT_CLASSES] - stated)
-    tb.listed_prop_disjoint = sorted(sorted(pair) for pair in by_list[ALL_DISJOINT_PROPS] - stated)
     tb.different = {x: sorted(v) for x, v in different.items()}
     tb.same_nodes = sorted(same_nodes)
     tb.negative.sort()
