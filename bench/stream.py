@@ -38,7 +38,8 @@ def env_of(tree: Path | None, cache: Path) -> dict[str, str]:
     """The environment of a tree's pmk processes; they run in the tree's folder (BENCH_CWD), as
     `python -m pmk_cli` there imports that tree's package whatever is installed."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
-    env.update(PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(cache), BENCH_CWD=str(tree or ROOT), PYTHONPATH=str(tree or ROOT))
+    env.update(PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(cache), BENCH_CWD=str(tree or ROOT), PYTHONPATH=str(tree or ROOT),
+               PMK_KB_TIMEOUT="600")  # an older tree's staged first assert takes minutes on a loaded machine
     got = subprocess.run([sys.executable, "-c", "import pmk_cli; print(pmk_cli.__file__)"], env=env, cwd=env["BENCH_CWD"],
                          capture_output=True, text=True, check=True).stdout
     assert got.startswith(str(tree or ROOT)), (tree, got)  # the tree measured is the tree named
