@@ -2,7 +2,13 @@
 for the differential tests (tests/test_differential.py) and the longer run in
 bench/differential.py. Each ontology is Turtle text over a small vocabulary, so that the rules
 fire often: five classes, four object properties, two data properties, three ontology
-individuals; the ABox is four scene individuals (kb:a0..a3)."""
+individuals; the ABox is four scene individuals (kb:a0..a3).
+
+ex:d2 is the datatype families' property: its values are typed literals and its restrictions'
+datatypes are the tops of the families of disjoint value spaces (xsd:decimal, xsd:double,
+xsd:string, xsd:boolean), where owlrl's disjointness table and the W3C datatype map agree. Each
+such axiom states a value of every one of those datatypes (of ex:dt, which nothing else reads):
+owlrl adds a datatype disjointness only between datatypes its input's literals use."""
 
 from __future__ import annotations
 
@@ -20,19 +26,35 @@ I = ["ex:i0", "ex:i1", "ex:i2"]  # noqa: E741
 A = ["kb:a0", "kb:a1", "kb:a2", "kb:a3"]
 LITERALS = ['"1"^^xsd:integer', '"2.5"^^xsd:double', '"7"^^xsd:int', '"x"', '"2.5"^^xsd:decimal']
 DATATYPES = ["xsd:integer", "xsd:double", "xsd:decimal", "xsd:int"]
+TYPED = ['"1"^^xsd:integer', '"2.5"^^xsd:double', '"7"^^xsd:int', '"2.5"^^xsd:decimal', '"x"^^xsd:string', '"true"^^xsd:boolean']
+TOPS = ["xsd:decimal", "xsd:double", "xsd:string", "xsd:boolean", "rdfs:Literal"]
+USED = 'ex:dt ex:dv "0"^^xsd:decimal , "1.5"^^xsd:double , "y"^^xsd:string , "false"^^xsd:boolean .'
+
 CHARACTERISTICS = ["Symmetric", "Transitive", "Functional", "InverseFunctional", "Irreflexive", "Asymmetric"]
-FAMILIES = ("subclass", "equivalent", "has-value", "some", "some-data", "all", "intersection", "union",
+FAMILIES = ("subclass", "declared", "equivalent", "has-value", "some", "some-data", "all", "intersection", "union",
             "domain-range", "sub-property", "inverse", "characteristic", "key", "max", "chain",
-            "disjoint", "complement", "property-disjoint", "negative", "same-different", "ontology-abox")
+            "disjoint", "complement", "property-disjoint", "negative", "same-different", "ontology-abox",
+            "one-of", "datatype")
 
 c, p, d, i, a = (st.sampled_from(x) for x in (C, P, D, I, A))
 node = st.sampled_from(A + I)
 lit = st.sampled_from(LITERALS)
+typed = st.sampled_from(TYPED)
 
 
 def _axiom(family: str):  # noqa: C901 - one branch per family, read as a table
     if family == "subclass":
         return st.builds(lambda x, y: f"{x} rdfs:subClassOf {y} .", c, c)
+    if family == "declared":  # most classes are used undeclared, as Turtle users write them
+        return st.builds(lambda x: f"{x} a owl:Class .", c)
+    if family == "one-of":  # cls-oo
+        return st.builds(lambda x, xs, eq: f"{x} {'owl:equivalentClass' if eq else 'rdfs:subClassOf'} [ owl:oneOf ( {' '.join(xs)} ) ] .",
+                         c, st.lists(node, min_size=1, max_size=3, unique=True), st.booleans())
+    if family == "datatype":  # cls-avf and prp-rng with a datatype: dt-not-type; cls-svf1 on what they type
+        return st.one_of(
+            st.builds(lambda x, y: f"{x} rdfs:subClassOf [ owl:onProperty ex:d2 ; owl:allValuesFrom {y} ] . {USED}", c, st.sampled_from(TOPS)),
+            st.builds(lambda y: f"ex:d2 rdfs:range {y} . {USED}", st.sampled_from(TOPS)),
+            st.builds(lambda x, y: f"{x} owl:equivalentClass [ owl:onProperty ex:d2 ; owl:someValuesFrom {y} ] .", c, st.sampled_from(TOPS)))
     if family == "equivalent":
         return st.builds(lambda x, y: f"{x} owl:equivalentClass {y} .", c, c)
     if family == "has-value":
@@ -83,7 +105,11 @@ def _axiom(family: str):  # noqa: C901 - one branch per family, read as a table
     if family == "complement":
         return st.builds(lambda x, y: f"{x} owl:complementOf {y} .", c, c)
     if family == "property-disjoint":
-        return st.builds(lambda q, r: f"{q} owl:propertyDisjointWith {r} .", p, p)
+        # owlrl's prp-adp never compares a list's last member: a last one no fact uses (ex:pd)
+        # makes owlrl's answer right
+        return st.one_of(st.builds(lambda q, r: f"{q} owl:propertyDisjointWith {r} .", p, p),
+                         st.builds(lambda qs: f"[] a owl:AllDisjointProperties ; owl:members ( {' '.join(qs)} ex:pd ) .",
+                                   st.lists(p, min_size=2, max_size=3, unique=True)))
     if family == "negative":
         return st.builds(lambda x, q, y: f"[] a owl:NegativePropertyAssertion ; owl:sourceIndividual {x} ; "
                          f"owl:assertionProperty {q} ; owl:targetIndividual {y} .", node, p, node)
@@ -97,7 +123,8 @@ def _axiom(family: str):  # noqa: C901 - one branch per family, read as a table
     if family == "ontology-abox":  # ontology facts about its individuals, and pointing into the scene's
         return st.one_of(st.builds(lambda x, y: f"{x} a {y} .", i, c),
                          st.builds(lambda x, q, y: f"{x} {q} {y} .", i, p, node),
-                         st.builds(lambda x, q, v: f"{x} {q} {v} .", i, d, lit))
+                         st.builds(lambda x, q, v: f"{x} {q} {v} .", i, d, lit),
+                         st.builds(lambda x, v: f"{x} ex:d2 {v} .", i, typed))
     raise ValueError(family)
 
 
@@ -115,6 +142,7 @@ abox_fact = st.one_of(
     st.builds(lambda x, y: (x, "a", y), a, c),
     st.builds(lambda x, q, y: (x, q, y), a, p, node),
     st.builds(lambda x, q, v: (x, q, v), a, d, lit),
+    st.builds(lambda x, v: (x, "ex:d2", v), a, typed),
 )
 
 

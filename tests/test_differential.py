@@ -14,9 +14,11 @@ from __future__ import annotations
 import os
 
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from owl_families import EX, HEAD, aboxes, ontologies
 from owl_reference import owlrl_closure, project
 
+from pmk_cli.reasoning import datatypes
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.engine import MemoryContext, entail
 from pmk_cli.reasoning.shapes import entail_individuals
@@ -183,3 +185,100 @@ def test_two_individuals_meeting_at_a_literal_take_the_complete_path():
     facts = [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:d0", '"1"^^xsd:integer'), ("kb:a0", "ex:d0", '"2.5"^^xsd:double'),
              ("kb:a1", "ex:d0", '"1"^^xsd:integer')]
     assert engine_differences(ontology, facts) == {}
+
+
+# ---- issue 29: cls-oo, dt-not-type, classes used undeclared -------------------------------
+
+def _pmk(ontology: str, facts) -> tuple[set[tuple[str, str, str]], list[str], onto.Closure]:
+    """pmk's closure of an ontology and an ABox, and its inconsistency reports (rule: text)."""
+    source = _triples(HEAD + ontology)
+    closure = onto.materialise({"user": source})
+    base = set(source) | set(closure.inferred)
+    abox = _triples(_abox_turtle(facts)) if facts else []
+    found = entail(closure.tbox, [(s, p, o, "x") for s, p, o in abox], MemoryContext(base, closure.tbox))
+    return base | set(abox) | set(found.triples), [e.message for e in found.errors] + closure.errors, closure
+
+
+def test_one_of_types_its_members():
+    """cls-oo: the listed individuals are members of the class, and of what it implies; a scene
+    individual listed, or the same as one listed, too."""
+    ontology = "ex:C0 owl:equivalentClass [ owl:oneOf ( ex:i0 kb:a1 ) ] . ex:C0 rdfs:subClassOf ex:C1 .\n"
+    facts = [("kb:a0", "owl:sameAs", "ex:i0"), ("kb:a1", "ex:p0", "kb:a2")]
+    _same(ontology, facts)
+    ours, _errors, _closure = _pmk(ontology, facts)
+    C1 = f"<{EX}C1>"
+    assert {(f"<{EX}i0>", t.TYPE, C1), (t.kb("a0"), t.TYPE, C1), (t.kb("a1"), t.TYPE, C1)} <= ours
+
+
+DATATYPE_CLASH = 'ex:C0 rdfs:subClassOf [ owl:onProperty ex:d2 ; owl:allValuesFrom xsd:decimal ] . ex:dt ex:dv "1.0"^^xsd:decimal .\n'
+
+
+def test_a_value_outside_a_datatype_restriction_is_dt_not_type():
+    """Issue 29, 2: a double is no decimal (owlrl: the two datatypes are disjoint), by an
+    allValuesFrom restriction or a range; an int is a decimal."""
+    for ontology in (DATATYPE_CLASH, 'ex:d2 rdfs:range xsd:decimal . ex:dt ex:dv "1.0"^^xsd:decimal .\n'):
+        clash = [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:d2", '"0.3"^^xsd:double')]
+        _same(ontology, clash)
+        _ours, errors, _closure = _pmk(ontology, clash)
+        assert [e.split(":")[0] for e in errors] == ["dt-not-type"], errors
+        assert "a0's d2 value 0.3 (double) is not in the value space of decimal" in errors[0]
+        fine = [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:d2", '"7"^^xsd:int')]
+        _same(ontology, fine)
+        assert _pmk(ontology, fine)[1] == []
+
+
+def test_an_ontology_individual_outside_a_datatype_restriction_makes_the_ontology_inconsistent():
+    _ours, errors, closure = _pmk(DATATYPE_CLASH + 'ex:i0 a ex:C0 ; ex:d2 "x"^^xsd:string .\n', [])
+    assert [e.split(":")[0] for e in closure.errors] == ["dt-not-type"]
+    assert owlrl_closure(_triples(HEAD + DATATYPE_CLASH + 'ex:i0 a ex:C0 ; ex:d2 "x"^^xsd:string .\n'))[1]
+
+
+# (datatype, value, in its value space): where the W3C datatype map and owlrl part (owlrl knows
+# only its top datatypes' disjointness, between datatypes its input's literals use)
+DATATYPE_MAP = [
+    ("xsd:integer", '"1.5"^^xsd:decimal', False), ("xsd:integer", '"2.0"^^xsd:decimal', True),
+    ("xsd:byte", '"300"^^xsd:int', False), ("xsd:byte", '"7"^^xsd:int', True),
+    ("xsd:nonNegativeInteger", '"-1"^^xsd:integer', False), ("xsd:positiveInteger", '"1"^^xsd:long', True),
+    ("xsd:decimal", '"x"', False), ("xsd:string", '"x"', True), ("xsd:token", '" a"^^xsd:string', False),
+    ("xsd:decimal", '"0.3"^^xsd:double', False),  # no decimal literal in the input: owlrl misses it
+    ("xsd:float", '"0.3"^^xsd:double', False), ("xsd:dateTimeStamp", '"2026-12-18T12:00:00"^^xsd:dateTime', False),
+]
+
+
+def test_the_datatype_map_sees_what_owlrl_does_not():
+    """pmk follows the W3C datatype map where owlrl's checks stop (docs/reasoning.md)."""
+    for datatype, value, inside in DATATYPE_MAP:
+        ontology = f"ex:C0 rdfs:subClassOf [ owl:onProperty ex:d2 ; owl:allValuesFrom {datatype} ] .\n"
+        facts = [("kb:a0", "a", "ex:C0"), ("kb:a0", "ex:d2", value)]
+        _ours, errors, _closure = _pmk(ontology, facts)
+        assert [e.split(":")[0] for e in errors] == ([] if inside else ["dt-not-type"]), (datatype, value, errors)
+        if not inside:
+            assert owlrl_closure(_triples(HEAD + ontology + _abox_turtle(facts)))[1] == [], (datatype, value)  # owlrl's miss
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(min_value=-2**70, max_value=2**70))
+def test_the_datatype_map_holds_owlrls_subsumptions_and_disjointness(n):
+    """An integer in one of the integer datatypes is in each datatype owlrl says subsumes it,
+    and in none owlrl says is disjoint from its top (xsd:decimal)."""
+    from owlrl.AxiomaticTriples import OWLRL_Datatypes_Disjointness
+    from owlrl.XsdDatatypes import OWL_Datatype_Subsumptions
+
+    decimal = f"<{t.XSD}decimal>"
+    disjoint = {f"<{b if str(a) == decimal[1:-1] else a}>" for a, _p, b in OWLRL_Datatypes_Disjointness if decimal[1:-1] in (str(a), str(b))}
+    for sub, supers in OWL_Datatype_Subsumptions.items():
+        literal = f'"{n}"^^<{sub}>'
+        if datatypes.contains(f"<{sub}>", literal) is not True or f"<{sub}>" not in datatypes.INTEGERS:
+            continue
+        assert all(datatypes.contains(f"<{d}>", literal) for d in supers), (n, sub)
+        assert not any(datatypes.contains(d, literal) for d in disjoint), (n, sub)
+    assert datatypes.contains(f"<{t.XSD}byte>", f'"{n}"^^<{t.XSD}integer>') == (-128 <= n <= 127)
+
+
+def test_a_class_used_undeclared_is_a_class_of_the_tbox():
+    """Issue 29, 3: rdfs:subClassOf makes its subject and object classes (RDFS: its domain and
+    range are rdfs:Class), as do the other class axioms; datatypes and restrictions stay out."""
+    _ours, _errors, closure = _pmk("ex:C0 rdfs:subClassOf ex:C1 . ex:C2 owl:disjointWith ex:C3 .\n"
+                                   "ex:C4 owl:equivalentClass [ owl:onProperty ex:d2 ; owl:someValuesFrom xsd:decimal ] .\n", [])
+    assert {f"<{EX}C{k}>" for k in range(5)} <= set(closure.tbox.classes)
+    assert not [c for c in closure.tbox.classes if c.startswith(f"<{t.XSD}") or not t.is_iri(c)]

@@ -59,3 +59,26 @@ def test_a_kb_compiled_by_another_engine_is_closed_again(kb, scene_file):
     store = backends.open_read(kb)
     assert store.meta("engine_version") != "1" and "functional" in store.meta("tbox")
     store.close()
+
+
+DECIMAL = PREFIXES + """@prefix xsd: <http://www.w3.org/2001/XMLSchema#> .
+pmk:WSubject rdfs:subClassOf [ a owl:Restriction ; owl:onProperty pmk:mass ; owl:allValuesFrom xsd:decimal ] .
+"""
+
+
+def test_a_value_outside_a_datatype_restriction_is_refused(kb, tmp_path):
+    """Issue 29, 2: a scene's mass is an xsd:double, which the ontology's restriction to
+    xsd:decimal excludes (disjoint value spaces): rule dt-not-type. Without a mass of its own,
+    a Cup has its class's, 0.15, an xsd:decimal: consistent."""
+    onto, scene = tmp_path / "decimal.ttl", tmp_path / "mass.yaml"
+    onto.write_text(DECIMAL)
+    scene.write_text("pmk: 1\nobjects:\n  - {id: c1, class: Cup, mass: 0.3, pose: {position: [0.4, 0.3, 0.1]}}\n")
+    before = kb.read_bytes()
+    result = Run(kb)("assert", "--ontology", str(onto), str(scene), "--refuse-inconsistent")
+    assert result.exit_code == 2, result.output
+    assert "dt-not-type: c1's mass value 0.3 (double) is not in the value space of decimal (owl:allValuesFrom on mass)" in result.stderr
+    assert kb.read_bytes() == before
+    # (`--reasoner owlrl` refuses it too, in 20 s: tests/test_differential.py asks owlrl the same)
+    scene.write_text(SCENE.replace("CanCup", "Cup"))
+    result = Run(kb)("assert", "--ontology", str(onto), str(scene), "--refuse-inconsistent")
+    assert result.exit_code == 0 and "dt-not-type" not in result.stderr, result.output

@@ -43,6 +43,30 @@ def test_a_class_in_a_user_ontology_changes_the_answers(run, tmp_path):
     assert run.json("query", "features", "mug2")["mass"] == pytest.approx(0.45)
 
 
+def test_a_class_stated_by_its_subclass_axiom_alone_is_a_class(run, tmp_path):
+    """Issue 29, 3: ``ex:Tumbler rdfs:subClassOf ioc:Cup .`` without ``a owl:Class``, as Turtle
+    users write it, names a class (RDFS: rdfs:subClassOf's domain and range are rdfs:Class)."""
+    onto, scene = tmp_path / "tumbler.ttl", tmp_path / "tumbler.yaml"
+    onto.write_text(MUG.split("ex:Mug")[0] + "ex:Tumbler rdfs:subClassOf ioc:Cup .\n")
+    scene.write_text("pmk: 1\nobjects:\n  - {id: t1, class: Tumbler, pose: {position: [0.4, 0.45, 0.1]}}\n")
+    assert run("assert", "--ontology", str(onto), str(scene)).exit_code == 0
+    tumbler = run.json("query", "features", "t1")
+    assert (tumbler["class"], tumbler["mass"]) == ("Tumbler", 0.15)  # a Cup's default
+    assert {"Tumbler", "Cup", "MovableObject"} <= set(tumbler["classes"])
+
+
+def test_one_of_types_the_listed_ontology_individuals(tmp_path):
+    """Issue 29, 1: cls-oo, ``ex:Primary owl:equivalentClass [ owl:oneOf ( ex:red ex:green ) ]``
+    makes ex:red a Primary, and a member of its superclasses."""
+    onto = tmp_path / "colours.ttl"
+    onto.write_text(MUG.split("ex:Mug")[0] + "ex:Primary owl:equivalentClass [ owl:oneOf ( ex:red ex:green ) ] ;"
+                    " rdfs:subClassOf ex:Colour .\n")
+    run = Run(tmp_path / "colours.kb")
+    assert run("kb", "init", "--ontology", str(onto)).exit_code == 0
+    ask = "PREFIX ex: <https://example.org/kitchen#> ASK { ex:red a ex:Primary , ex:Colour . ex:green a ex:Colour }"
+    assert run("query", "sparql", ask).exit_code == 0
+
+
 def test_scene_mass_wins_and_filled_adds_content(run, tmp_path):
     scene = tmp_path / "cups.yaml"
     scene.write_text("pmk: 1\nobjects:\n"

@@ -22,7 +22,7 @@ Triple = tuple[str, str, str]
 METAONTOLOGY = ("pmk.ttl",)  # the only ontology every knowledge base holds; labs are chosen (pmk_cli.lab)
 LAB_FORMAT = b"pmk-lab 1"  # bumped when a lab file compiles to other triples: their closures are redone
 # Bumped whenever materialisation or compilation changes, so cached closures are redone.
-ENGINE_VERSION = "2"  # 2: the complete OWL 2 RL tables (equality, keys, chains, checks)
+ENGINE_VERSION = "3"  # 2: the complete OWL 2 RL tables (equality, keys, chains, checks); 3: cls-oo, dt-not-type, classes by use
 
 _FORMATS = {".ttl": "turtle", ".turtle": "turtle", ".n3": "n3", ".nt": "nt", ".owl": "xml",
             ".rdf": "xml", ".xml": "xml", ".nq": "nquads", ".trig": "trig"}

@@ -4,10 +4,14 @@ function gets one new triple and derives what follows from it together with ever
 known, so the fixpoint in :mod:`engine` is semi-naive. The schema rules (scm-*) are owlrl's, run
 once over the ontology when it is loaded (:mod:`ontology`); their results are the TBox's tables.
 
-Not implemented, as in owlrl's practice or by pmk's choice (README, "What is entailed"):
-eq-ref (``x sameAs x`` holds of everything and is not stored), eq-rep-p (properties are not
-individuals in a scene), dt-eq/dt-diff (owlrl skips them too), cls-oo (the ontology's own
-closure has it).
+cls-oo has no premise but the TBox's ``c owl:oneOf (x1..xn)``: its types of the listed
+individuals are the ontology's closure's (:func:`schema.fast_closure`), which the rules here read
+as their context (a scene individual the same as a listed one gets them by eq-rep-s). dt-not-type
+checks a literal against the datatype cls-avf or prp-rng would type it with (:mod:`datatypes`).
+
+Not implemented, as in owlrl's practice or by pmk's choice (docs/reasoning.md): eq-ref
+(``x sameAs x`` holds of everything and is not stored), eq-rep-p (properties are not
+individuals in a scene), dt-eq/dt-diff (owlrl skips them too).
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from dataclasses import dataclass
 from itertools import product
 from typing import TYPE_CHECKING
 
+from pmk_cli.reasoning import datatypes
 from pmk_cli.storage import terms as t
 
 if TYPE_CHECKING:
@@ -132,6 +137,8 @@ def type_rules(tb: TBox, f: Facts, x: str, c: str, add: Add, flag: Flag) -> None
         for y in f.objects(x, every[0]):  # cls-avf, the restriction's side
             if not t.is_literal(y):
                 add((y, TYPE, every[1]))
+            elif c in tb.value_every:
+                _datatype(tb, f, x, every[0], y, every[1], "owl:allValuesFrom on {1}", add, flag)
     have = None
     for inter in tb.inter_by_member.get(c, ()):  # cls-int1
         have = have if have is not None else f.types(x)
@@ -196,12 +203,18 @@ def property_rules(tb: TBox, f: Facts, s: str, p: str, o: str, add: Add, flag: F
         add((s, TYPE, r))
     for r in tb.some_by_p.get(p, ()):  # cls-svf1 / cls-svf2
         filler = tb.some[r][1]
-        if filler == t.THING or (filler in f.types(o) if obj else filler in _literal_types(tb, o)):
+        if filler == t.THING or (filler in f.types(o) if obj else filler in _literal_types(tb, o) or f.has(o, TYPE, filler)):
             add((s, TYPE, r))
     if obj:
         for r in tb.every_by_p.get(p, ()):  # cls-avf, the property's side
             if r in f.types(s):
                 add((o, TYPE, tb.every[r][1]))
+    elif p in tb.value_props:
+        for r in tb.every_by_p.get(p, ()):  # cls-avf with a datatype, the property's side
+            if r in tb.value_every and r in f.types(s):
+                _datatype(tb, f, s, p, o, tb.every[r][1], "owl:allValuesFrom on {1}", add, flag)
+        for d in tb.value_range.get(p, ()):  # prp-rng with a datatype
+            _datatype(tb, f, s, p, o, d, "the range of {1}", add, flag)
     for r in tb.max_by_p.get(p, ()):  # cls-maxc1/2, cls-maxqc1-4, the property's side
         if r in f.types(s):
             _max_card(tb, f, s, r, add, flag)
@@ -264,6 +277,24 @@ def replace_equals(f: Facts, s: str, p: str, o: str, add: Add, flag: Flag) -> No
     if p == DIFFERENT and o in f.objects(s, SAME):  # eq-diff1, the differentFrom side
         a, b = sorted((s, o))
         flag(Inconsistency("eq-diff1", (a, b), "{0} and {1} are stated different and entailed the same"))
+
+
+def _datatype(tb: TBox, f: Facts, s: str, p: str, value: str, d: str, why: str, add: Add, flag: Flag) -> None:
+    """cls-avf or prp-rng typing the literal ``value`` (of ``s p value``) with the datatype d.
+    The W3C tables name the failure dt-not-type (``lt rdf:type dt`` is false when lt's value
+    is not in dt's value space): neither cls-avf nor prp-rng has a false conclusion of its own.
+    owlrl reports it as cax-dw, through the disjointness axioms of the datatypes its input uses;
+    the datatype map (:mod:`datatypes`) also sees values out of a datatype's interval or pattern."""
+    inside = datatypes.contains(d, value)
+    if inside is False:
+        lexical, own, lang = t.literal_parts(value)
+        shown = f"{lexical}@{lang}" if lang else f"{lexical} ({t.local_name(own) if own else 'string'})"
+        shown = shown.replace("{", "{{").replace("}", "}}")
+        flag(Inconsistency("dt-not-type", (s, p, value, d),
+                           f"{{0}}'s {{1}} value {shown} is not in the value space of {{3}} ({why})"))
+    elif d not in _literal_types(tb, value):
+        # owlrl types the literal d (generalised RDF): a someValuesFrom d on p reads it (cls-svf1)
+        add((value, TYPE, d))
 
 
 def _literal_types(tb: TBox, literal: str) -> list[str]:

@@ -1,7 +1,8 @@
 """pmk's OWL 2 RL closure of an ontology: owlrl's one-time axioms (from owlrl's own tables),
 the schema rules (W3C table 9: scm-cls, scm-sco, scm-eqc1/2, scm-op/dp, scm-spo, scm-eqp1/2,
 scm-dom1/2, scm-rng1/2, scm-hv, scm-svf1/2, scm-avf1/2, scm-int, scm-uni) over indexes to a
-fixpoint, then the ontology's own individuals closed by pmk's instance rules (:mod:`rules`).
+fixpoint, then the ontology's own individuals, with the types cls-oo gives the members of an
+``owl:oneOf``, closed by pmk's instance rules (:mod:`rules`).
 owlrl takes 7 s for the IEEE 1872 union with the bundled ontology; this takes 0.05 s, with the
 same entailed triples and the same compiled TBox (tests/test_schema.py: the bundled ontology,
 the IEEE union, random ontologies from every rule family). owlrl's quirks are followed where
@@ -138,15 +139,18 @@ def _transitive(graph: dict[str, set[str]]) -> None:
 
 def fast_closure(source: list[Triple]):
     """(entailed triples, TBox, inconsistency messages) of an ontology: owlrl's one-time
-    axioms, the schema closure, then its individuals' facts closed by pmk's instance rules."""
+    axioms, the schema closure, then its individuals' facts (and cls-oo's types) closed by
+    pmk's instance rules."""
     from pmk_cli.reasoning.engine import entail
     from pmk_cli.reasoning.tbox import compile_tbox
 
     given = [*source, *(_axioms(source) - set(source))]
     schema = schema_closure(given)
     tb = compile_tbox([*given, *schema], source)
-    found = entail(tb, [(s, p, o, "") for s, p, o in given])
-    inferred = set(given[len(source):]) | schema | {tr for tr in found.triples if not t.is_literal(tr[0])}
+    # cls-oo: c owl:oneOf (x1..xn) types each xi c; the instance rules go on from there
+    listed = {(x, t.TYPE, c) for c, members in tb.one_of.items() for x in members} - set(given)
+    found = entail(tb, [(s, p, o, "") for s, p, o in [*given, *listed]])
+    inferred = set(given[len(source):]) | schema | {tr for tr in [*listed, *found.triples] if not t.is_literal(tr[0])}
     return sorted(inferred - set(source)), tb, [e.message for e in found.errors]
 
 

@@ -123,7 +123,9 @@ def _shape(tb: TBox, triples: list[Triple], owned: dict[str, str], inert: dict[s
 
 def _inert(tb: TBox, p: str) -> bool:
     """No rule copies or compares a value of p (prp-dom reads p and ignores the value;
-    cls-svf1 with a datatype filler reads only the datatype, which the shape keeps)."""
+    cls-svf1 with a datatype filler reads only the datatype, which the shape keeps; dt-not-type
+    reads the value, xsd:byte's interval or xsd:token's pattern, and its report names it)."""
     return (not tb.superprops.get(p) or set(tb.superprops[p]) <= {p}) and not tb.inverses.get(p) \
         and p not in tb.symmetric_set and p not in tb.transitive_set and p not in tb.equality_set \
-        and p not in tb.hv_props and p not in tb.chain_links and p not in tb.negative_props and p not in tb.prop_disjoint
+        and p not in tb.hv_props and p not in tb.chain_links and p not in tb.negative_props and p not in tb.prop_disjoint \
+        and p not in tb.value_props

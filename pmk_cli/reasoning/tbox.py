@@ -8,9 +8,10 @@ individual are dictionary look-ups, not another pass over the whole ontology.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
+from pmk_cli.reasoning import datatypes
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend
 
@@ -36,6 +37,10 @@ MAX_CARD = f"<{_O}maxCardinality>"
 MAX_QCARD = f"<{_O}maxQualifiedCardinality>"
 ON_CLASS = f"<{_O}onClass>"
 ON_DATARANGE = f"<{_O}onDataRange>"
+ONE_OF = f"<{_O}oneOf>"
+EQUIVALENT = f"<{_O}equivalentClass>"
+UNION = f"<{_O}unionOf>"
+DATATYPE = f"<{_R}Datatype>"
 SAME_AS = f"<{_O}sameAs>"
 DIFFERENT = f"<{_O}differentFrom>"
 MEMBERS = f"<{_O}members>"
@@ -92,6 +97,8 @@ class TBox:
     same_nodes: list[str] = field(default_factory=list)                # nodes the ontology states owl:sameAs of
     literal_types: dict[str, list[str]] = field(default_factory=dict)  # datatype -> the datatypes its literals have
     datatype_disjoint: list[list[str]] = field(default_factory=list)   # pairs of disjoint datatypes
+    value_range: dict[str, list[str]] = field(default_factory=dict)    # p -> datatypes of its range (dt-not-type)
+    one_of: dict[str, list[str]] = field(default_factory=dict)         # C -> its listed members (cls-oo)
     kb_mentioned: list[str] = field(default_factory=list)              # scene-namespace nodes the ontology names
     single_valued: list[str] = field(default_factory=list)
     declared_by: dict[str, list[str]] = field(default_factory=dict)    # hasValue R -> classes with C subClassOf R stated
@@ -148,10 +155,13 @@ class TBox:
             self.max_by_p[p].append(r)  # type: ignore[index]
             if c:
                 self.max_by_class[c].append(r)  # type: ignore[index]
+        # the allValuesFrom restrictions and ranges whose datatype dt-not-type checks a value against
+        self.value_every = {r for r, (_p, d) in self.every.items() if d in datatypes.SUPPORTED}
+        self.value_props = set(self.value_range) | {self.every[r][0] for r in self.value_every}
         # properties some rule reads beyond copying a triple to a super-property or inverse
         self.read_props = (set(self.domain) | set(self.range) | self.transitive_set | self.equality_set
                            | self.hv_props | set(self.some_by_p) | set(self.every_by_p) | self.irreflexive_set
-                           | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props)
+                           | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props | self.value_props)
         self.super_sets = {c: set(s) for c, s in self.supers.items()}
 
     def to_json(self) -> dict[str, object]:
@@ -207,6 +217,7 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     pdw: dict[str, set[str]] = defaultdict(set)
     different: dict[str, set[str]] = defaultdict(set)
     same_nodes: set[str] = set()
+    value_range: dict[str, set[str]] = defaultdict(set)
     symmetric = {INVERSE: inverses, DISJOINT: disjoint, COMPLEMENT: complement, PROP_DISJOINT: pdw}  # both ways
     for s, p, o in triples:
         if p in symmetric:
@@ -219,7 +230,10 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             superprops[s].add(o)
         elif p == DOMAIN:
             domain[s].add(o)
-        elif p == RANGE and not o.startswith(f"<{t.XSD}") and o != f"<{_R}Literal>":
+        elif p == RANGE and o in datatypes.SUPPORTED:  # a datatype: dt-not-type checks the values
+            if o != datatypes.LITERAL:
+                value_range[s].add(o)
+        elif p == RANGE and not o.startswith(f"<{t.XSD}"):
             rng[s].add(o)
         elif p == INTERSECTION:
             tb.intersections[s] = rdf_list(o)
@@ -235,6 +249,8 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             same_nodes.update((s, o))
         elif p == SINGLE_VALUED and t.value(o) is True:
             tb.single_valued.append(s)
+        elif p == ONE_OF:
+            tb.one_of[s] = rdf_list(o)
     for r, props in by_sp.items():
         kinds = types.get(r, set())
         listed = props.get(MEMBERS) or props.get(DISTINCT_MEMBERS)
@@ -276,8 +292,7 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
         if INV_FUNCTIONAL in kinds:
             tb.inv_functional.append(s)
             equality.add(s)
-        if OWL_CLASS in kinds and t.is_iri(s):
-            tb.classes.append(s)
+    tb.classes = sorted(_classes(triples, types, rdf_list))
     tb.literal_types, tb.datatype_disjoint = _literal_types()
     scene = f"<{t.KB}"
     tb.kb_mentioned = sorted({n for tr in triples for n in (tr[0], tr[2]) if n.startswith(scene)})
@@ -305,9 +320,35 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     tb.single_valued.sort()
     tb.symmetric.sort()
     tb.transitive.sort()
-    tb.classes.sort()
+    tb.value_range = {p: sorted(v) for p, v in value_range.items()}
     tb.index()
     return tb
+
+
+# Where a term is a class by what the vocabulary says of the statement it is in (RDFS: the domain
+# and range of rdfs:subClassOf are rdfs:Class; OWL 2's RDF mapping: those of owl:equivalentClass,
+# owl:disjointWith, owl:complementOf and the subject of owl:unionOf, owl:intersectionOf,
+# owl:oneOf, owl:hasKey), as Turtle users write a class: ``ex:Tumbler rdfs:subClassOf ioc:Cup .``
+_CLASS_SUBJECT = {SUBCLASS, EQUIVALENT, DISJOINT, COMPLEMENT, INTERSECTION, UNION, ONE_OF, HAS_KEY}
+_CLASS_OBJECT = {SUBCLASS, EQUIVALENT, DISJOINT, COMPLEMENT}
+_VOCABULARY = tuple(f"<{ns}" for ns in (t.RDF, t.RDFS, t.OWL, t.XSD))
+
+
+def _classes(triples: list[tuple[str, str, str]], types: dict[str, set[str]], rdf_list: Callable[[str], list[str]]) -> set[str]:
+    """The named classes: those typed owl:Class, and those a class axiom uses as a class (not
+    datatypes, nor the RDF, RDFS, OWL and XSD vocabulary, whose own classes are typed already).
+    owlrl's closure does not type the second kind (OWL 2 RL has no rule for it): they are named
+    here, in the TBox, for scene files to use, and the closure stays owlrl's."""
+    used: set[str] = set()
+    for s, p, o in triples:
+        if p in _CLASS_SUBJECT:
+            used.add(s)
+        if p in _CLASS_OBJECT:
+            used.add(o)
+        elif p in (INTERSECTION, UNION):
+            used.update(rdf_list(o))
+    typed = {s for s, kinds in types.items() if OWL_CLASS in kinds and t.is_iri(s)}
+    return typed | {c for c in used if t.is_iri(c) and not c.startswith(_VOCABULARY) and DATATYPE not in types.get(c, ())}
 
 
 def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
