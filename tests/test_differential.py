@@ -280,5 +280,4 @@ def test_a_class_used_undeclared_is_a_class_of_the_tbox():
     range are rdfs:Class), as do the other class axioms; datatypes and restrictions stay out."""
     _ours, _errors, closure = _pmk("ex:C0 rdfs:subClassOf ex:C1 . ex:C2 owl:disjointWith ex:C3 .\n"
                                    "ex:C4 owl:equivalentClass [ owl:onProperty ex:d2 ; owl:someValuesFrom xsd:decimal ] .\n", [])
-    assert {f"<{EX}C{k}>" for k in range(5)} <= set(closure.tbox.classes)
-    assert not [c for c in closure.tbox.classes if c.startswith(f"<{t.XSD}") or not t.is_iri(c)]
+    assert {f"<{EX}C{k}>" for k in range(5)} == set(closure.tbox.used_classes)

@@ -102,7 +102,8 @@ class TBox:
     kb_mentioned: list[str] = field(default_factory=list)              # scene-namespace nodes the ontology names
     single_valued: list[str] = field(default_factory=list)
     declared_by: dict[str, list[str]] = field(default_factory=dict)    # hasValue R -> classes with C subClassOf R stated
-    classes: list[str] = field(default_factory=list)
+    classes: list[str] = field(default_factory=list)                   # typed owl:Class
+    used_classes: list[str] = field(default_factory=list)              # not typed so, used as classes by class axioms
     labels: dict[str, list[str]] = field(default_factory=dict)
 
     # ---- derived indexes (not stored) -------------------------------------------------
@@ -292,7 +293,8 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
         if INV_FUNCTIONAL in kinds:
             tb.inv_functional.append(s)
             equality.add(s)
-    tb.classes = sorted(_classes(triples, types, rdf_list))
+    tb.classes = sorted(s for s, kinds in types.items() if OWL_CLASS in kinds and t.is_iri(s))
+    tb.used_classes = sorted(_used_classes(triples, types, rdf_list) - set(tb.classes))
     tb.literal_types, tb.datatype_disjoint = _literal_types()
     scene = f"<{t.KB}"
     tb.kb_mentioned = sorted({n for tr in triples for n in (tr[0], tr[2]) if n.startswith(scene)})
@@ -334,11 +336,10 @@ _CLASS_OBJECT = {SUBCLASS, EQUIVALENT, DISJOINT, COMPLEMENT}
 _VOCABULARY = tuple(f"<{ns}" for ns in (t.RDF, t.RDFS, t.OWL, t.XSD))
 
 
-def _classes(triples: list[tuple[str, str, str]], types: dict[str, set[str]], rdf_list: Callable[[str], list[str]]) -> set[str]:
-    """The named classes: those typed owl:Class, and those a class axiom uses as a class (not
-    datatypes, nor the RDF, RDFS, OWL and XSD vocabulary, whose own classes are typed already).
-    owlrl's closure does not type the second kind (OWL 2 RL has no rule for it): they are named
-    here, in the TBox, for scene files to use, and the closure stays owlrl's."""
+def _used_classes(triples: list[tuple[str, str, str]], types: dict[str, set[str]], rdf_list: Callable[[str], list[str]]) -> set[str]:
+    """The named classes a class axiom uses as classes (not datatypes, nor the RDF, RDFS, OWL and
+    XSD vocabulary). owlrl's closure does not type them owl:Class (OWL 2 RL has no rule for
+    it): they are named here, in the TBox, for scene files to use, and the closure stays owlrl's."""
     used: set[str] = set()
     for s, p, o in triples:
         if p in _CLASS_SUBJECT:
@@ -347,8 +348,7 @@ def _classes(triples: list[tuple[str, str, str]], types: dict[str, set[str]], rd
             used.add(o)
         elif p in (INTERSECTION, UNION):
             used.update(rdf_list(o))
-    typed = {s for s, kinds in types.items() if OWL_CLASS in kinds and t.is_iri(s)}
-    return typed | {c for c in used if t.is_iri(c) and not c.startswith(_VOCABULARY) and DATATYPE not in types.get(c, ())}
+    return {c for c in used if t.is_iri(c) and not c.startswith(_VOCABULARY) and DATATYPE not in types.get(c, ())}
 
 
 def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
