@@ -227,6 +227,16 @@ def test_a_value_outside_a_datatype_restriction_is_dt_not_type():
         assert _pmk(ontology, fine)[1] == []
 
 
+def test_a_range_types_a_literal_for_some_values_from_even_when_false():
+    """Found by the random test (2026-12-18): a range xsd:string types "2.5"^^xsd:decimal a
+    string (dt-not-type: false), and owlrl goes on: the subject has someValuesFrom xsd:string.
+    So does a range rdfs:Literal, which no literal's own datatype gives."""
+    for datatype in ("xsd:string", "rdfs:Literal"):
+        _same(f'ex:d2 rdfs:range {datatype} . ex:dt ex:dv "y"^^xsd:string , "0"^^xsd:decimal .\n'
+              f"ex:C0 owl:equivalentClass [ owl:onProperty ex:d2 ; owl:someValuesFrom {datatype} ] .\n",
+              [("kb:a3", "ex:d2", '"2.5"^^xsd:decimal')])
+
+
 def test_an_ontology_individual_outside_a_datatype_restriction_makes_the_ontology_inconsistent():
     _ours, errors, closure = _pmk(DATATYPE_CLASH + 'ex:i0 a ex:C0 ; ex:d2 "x"^^xsd:string .\n', [])
     assert [e.split(":")[0] for e in closure.errors] == ["dt-not-type"]

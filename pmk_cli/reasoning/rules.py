@@ -292,8 +292,8 @@ def _datatype(tb: TBox, f: Facts, s: str, p: str, value: str, d: str, why: str, 
         shown = shown.replace("{", "{{").replace("}", "}}")
         flag(Inconsistency("dt-not-type", (s, p, value, d),
                            f"{{0}}'s {{1}} value {shown} is not in the value space of {{3}} ({why})"))
-    elif d not in _literal_types(tb, value):
-        # owlrl types the literal d (generalised RDF): a someValuesFrom d on p reads it (cls-svf1)
+    if d in tb.read_classes and d not in _literal_types(tb, value):
+        # owlrl types the literal d (generalised RDF), false or not: a someValuesFrom d reads it (cls-svf1)
         add((value, TYPE, d))
 
 

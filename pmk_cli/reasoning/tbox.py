@@ -164,6 +164,10 @@ class TBox:
                            | self.hv_props | set(self.some_by_p) | set(self.every_by_p) | self.irreflexive_set
                            | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props | self.value_props)
         self.super_sets = {c: set(s) for c, s in self.supers.items()}
+        # the classes (a datatype among them) whose members some rule reads: a literal typed with
+        # another one by cls-avf or prp-rng is typed for nothing (generalised RDF, dropped)
+        self.read_classes = set(self.some_by_filler) | set(self.inter_by_member) | set(self.disjoint) | \
+            set(self.complement) | set(self.max_by_class) | {c for c, s in self.super_sets.items() if s - {c}}
 
     def to_json(self) -> dict[str, object]:
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
@@ -232,8 +236,7 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
         elif p == DOMAIN:
             domain[s].add(o)
         elif p == RANGE and o in datatypes.SUPPORTED:  # a datatype: dt-not-type checks the values
-            if o != datatypes.LITERAL:
-                value_range[s].add(o)
+            value_range[s].add(o)
         elif p == RANGE and not o.startswith(f"<{t.XSD}"):
             rng[s].add(o)
         elif p == INTERSECTION:
