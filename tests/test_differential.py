@@ -18,10 +18,10 @@ from hypothesis import strategies as st
 from owl_families import EX, HEAD, aboxes, ontologies
 from owl_reference import owlrl_closure, project
 
-from pmk_cli.reasoning import datatypes
 from pmk_cli.reasoning import ontology as onto
 from pmk_cli.reasoning.engine import MemoryContext, entail
 from pmk_cli.reasoning.shapes import entail_individuals
+from pmk_cli.reasoning.tbox import INTEGERS, value_in
 from pmk_cli.storage import terms as t
 
 EXAMPLES = int(os.environ.get("PMK_DIFF_EXAMPLES", "60"))
@@ -278,11 +278,11 @@ def test_the_datatype_map_holds_owlrls_subsumptions_and_disjointness(n):
     disjoint = {f"<{b if str(a) == decimal[1:-1] else a}>" for a, _p, b in OWLRL_Datatypes_Disjointness if decimal[1:-1] in (str(a), str(b))}
     for sub, supers in OWL_Datatype_Subsumptions.items():
         literal = f'"{n}"^^<{sub}>'
-        if datatypes.contains(f"<{sub}>", literal) is not True or f"<{sub}>" not in datatypes.INTEGERS:
+        if value_in(f"<{sub}>", literal) is not True or f"<{sub}>" not in INTEGERS:
             continue
-        assert all(datatypes.contains(f"<{d}>", literal) for d in supers), (n, sub)
-        assert not any(datatypes.contains(d, literal) for d in disjoint), (n, sub)
-    assert datatypes.contains(f"<{t.XSD}byte>", f'"{n}"^^<{t.XSD}integer>') == (-128 <= n <= 127)
+        assert all(value_in(f"<{d}>", literal) for d in supers), (n, sub)
+        assert not any(value_in(d, literal) for d in disjoint), (n, sub)
+    assert value_in(f"<{t.XSD}byte>", f'"{n}"^^<{t.XSD}integer>') == (-128 <= n <= 127)
 
 
 def test_a_class_used_undeclared_is_a_class_of_the_tbox():

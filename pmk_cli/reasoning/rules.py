@@ -7,7 +7,7 @@ once over the ontology when it is loaded (:mod:`ontology`); their results are th
 cls-oo has no premise but the TBox's ``c owl:oneOf (x1..xn)``: its types of the listed
 individuals are the ontology's closure's (:func:`schema.fast_closure`), which the rules here read
 as their context (a scene individual the same as a listed one gets them by eq-rep-s). dt-not-type
-checks a literal against the datatype cls-avf or prp-rng would type it with (:mod:`datatypes`).
+checks a literal against the datatype cls-avf or prp-rng would type it with (:func:`tbox.value_in`).
 
 Not implemented, as in owlrl's practice or by pmk's choice (docs/reasoning.md): eq-ref
 (``x sameAs x`` holds of everything and is not stored), eq-rep-p (properties are not
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from itertools import product
 from typing import TYPE_CHECKING
 
-from pmk_cli.reasoning import datatypes
+from pmk_cli.reasoning.tbox import value_in
 from pmk_cli.storage import terms as t
 
 if TYPE_CHECKING:
@@ -284,8 +284,8 @@ def _datatype(tb: TBox, f: Facts, s: str, p: str, value: str, d: str, why: str, 
     The W3C tables name the failure dt-not-type (``lt rdf:type dt`` is false when lt's value
     is not in dt's value space): neither cls-avf nor prp-rng has a false conclusion of its own.
     owlrl reports it as cax-dw, through the disjointness axioms of the datatypes its input uses;
-    the datatype map (:mod:`datatypes`) also sees values out of a datatype's interval or pattern."""
-    inside = datatypes.contains(d, value)
+    the datatype map (:func:`tbox.value_in`) also sees values out of a datatype's interval or pattern."""
+    inside = value_in(d, value)
     if inside is False:
         lexical, own, lang = t.literal_parts(value)
         shown = f"{lexical}@{lang}" if lang else f"{lexical} ({t.local_name(own) if own else 'string'})"

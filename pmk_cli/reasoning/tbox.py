@@ -7,11 +7,12 @@ individual are dictionary look-ups, not another pass over the whole ontology.
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation
 
-from pmk_cli.reasoning import datatypes
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend
 
@@ -157,7 +158,7 @@ class TBox:
             if c:
                 self.max_by_class[c].append(r)  # type: ignore[index]
         # the allValuesFrom restrictions and ranges whose datatype dt-not-type checks a value against
-        self.value_every = {r for r, (_p, d) in self.every.items() if d in datatypes.SUPPORTED}
+        self.value_every = {r for r, (_p, d) in self.every.items() if d in MAPPED}
         self.value_props = set(self.value_range) | {self.every[r][0] for r in self.value_every}
         # properties some rule reads beyond copying a triple to a super-property or inverse
         self.read_props = (set(self.domain) | set(self.range) | self.transitive_set | self.equality_set
@@ -235,7 +236,7 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             superprops[s].add(o)
         elif p == DOMAIN:
             domain[s].add(o)
-        elif p == RANGE and o in datatypes.SUPPORTED:  # a datatype: dt-not-type checks the values
+        elif p == RANGE and o in MAPPED:  # a datatype: dt-not-type checks the values
             value_range[s].add(o)
         elif p == RANGE and not o.startswith(f"<{t.XSD}"):
             rng[s].add(o)
@@ -370,3 +371,102 @@ def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
 def load_tbox(store: Backend) -> TBox:
     """The TBox compiled when the knowledge base's ontologies were last loaded."""
     return TBox.from_json(store.meta("tbox"))  # type: ignore[arg-type]
+
+
+# ---- the OWL 2 datatype map (W3C OWL 2 Structural Specification, section 4) ---------------
+# For rule dt-not-type: whether a literal's value is in a datatype's value space. The spaces fall
+# into pairwise disjoint families: the reals (owl:real, owl:rational, xsd:decimal, xsd:integer and
+# its subtypes, each an interval), xsd:double, xsd:float (OWL 2 makes these two and the reals three
+# disjoint spaces, though the numbers look alike), the strings (xsd:string and its subtypes, each a
+# lexical pattern; rdf:PlainLiteral also holds the language-tagged ones), xsd:boolean,
+# xsd:hexBinary, xsd:base64Binary, xsd:anyURI, the time instants (xsd:dateTimeStamp: those with a
+# time zone) and rdf:XMLLiteral; rdfs:Literal holds every value. owlrl checks less: only its
+# disjointness table's top datatypes, and only between datatypes its input's literals use.
+_X, _F = t.XSD, t.RDF
+LITERAL = f"<{_R}Literal>"
+PLAIN = f"<{_F}PlainLiteral>"
+
+# the integer datatypes, as intervals (None: unbounded)
+_INTERVALS: dict[str, tuple[int | None, int | None]] = {
+    "integer": (None, None), "nonNegativeInteger": (0, None), "positiveInteger": (1, None),
+    "nonPositiveInteger": (None, 0), "negativeInteger": (None, -1),
+    "long": (-2**63, 2**63 - 1), "int": (-2**31, 2**31 - 1), "short": (-2**15, 2**15 - 1), "byte": (-128, 127),
+    "unsignedLong": (0, 2**64 - 1), "unsignedInt": (0, 2**32 - 1), "unsignedShort": (0, 2**16 - 1), "unsignedByte": (0, 255),
+}
+INTEGERS = {f"<{_X}{n}>": bounds for n, bounds in _INTERVALS.items()}
+REALS = {f"<{_X}decimal>", f"<{_O}real>", f"<{_O}rational>"}
+# the string datatypes, as the patterns of their lexical forms (XML's names approximated by \w)
+_NAME = r"[^\W\d][\w.:-]*"
+STRINGS: dict[str, re.Pattern[str] | None] = {
+    f"<{_X}string>": None,
+    f"<{_X}normalizedString>": re.compile(r"[^\r\n\t]*"),
+    f"<{_X}token>": re.compile(r"(?:[^\s]+(?: [^\s]+)*)?"),
+    f"<{_X}language>": re.compile(r"[a-zA-Z]{1,8}(?:-[a-zA-Z0-9]{1,8})*"),
+    f"<{_X}Name>": re.compile(_NAME),
+    f"<{_X}NCName>": re.compile(_NAME.replace(":", "")),
+    f"<{_X}NMTOKEN>": re.compile(r"[\w.:-]+"),
+}
+_OTHERS = ("double", "float", "boolean", "hexBinary", "base64Binary", "anyURI", "dateTime")
+STAMP = f"<{_X}dateTimeStamp>"
+XML = f"<{_F}XMLLiteral>"
+_ZONE = re.compile(r"(?:Z|[+-]\d\d:\d\d)$")
+
+
+def datatype_family(datatype: str) -> str | None:
+    """The family of disjoint value spaces a datatype of the map belongs to, or None."""
+    if datatype in REALS or datatype in INTEGERS:
+        return "real"
+    if datatype in STRINGS or datatype == PLAIN:
+        return "string"
+    if datatype == STAMP:
+        return f"<{_X}dateTime>"
+    if datatype == XML or datatype in {f"<{_X}{n}>" for n in _OTHERS}:
+        return datatype
+    return None
+
+
+MAPPED = {*REALS, *INTEGERS, *STRINGS, PLAIN, STAMP, XML, LITERAL, *(f"<{_X}{n}>" for n in _OTHERS)}
+
+
+def value_in(datatype: str, literal: str) -> bool | None:
+    """Whether ``literal``'s value is in ``datatype``'s value space, its value being what its
+    datatype says (``"2.0"^^xsd:decimal`` is an xsd:integer, ``"300"^^xsd:int`` no xsd:byte; a
+    plain literal is a string, as RDF 1.1 reads it). None: the map does not say, of a datatype
+    outside it (a user's own, xsd:date) or of a literal its datatype does not accept
+    (``"abc"^^xsd:integer``: pmk does not report ill-typed literals; owlrl's check of them
+    rejects valid doubles, "0.0")."""
+    if datatype == LITERAL:
+        return True
+    target = datatype_family(datatype)
+    lexical, own, lang = t.literal_parts(literal)
+    if lang is not None:  # a language-tagged string: in rdf:PlainLiteral only
+        return None if target is None else datatype == PLAIN
+    own = own or f"<{_X}string>"
+    mine = datatype_family(own)
+    if target is None or mine is None:
+        return None
+    if mine != target:
+        return False
+    if target == "real":
+        return _in_reals(datatype, own, lexical)
+    if target == "string":
+        pattern = STRINGS.get(datatype)
+        return True if pattern is None else bool(pattern.fullmatch(lexical))
+    if datatype == STAMP and own != STAMP:
+        return bool(_ZONE.search(lexical.strip()))
+    return True
+
+
+def _in_reals(datatype: str, own: str, lexical: str) -> bool | None:
+    if datatype not in INTEGERS:
+        return True  # every value of a real datatype is a decimal's, a rational's, a real's
+    if own in INTEGERS and INTEGERS[datatype] == (None, None):
+        return True  # an integer datatype's literal is an integer
+    try:
+        number = Decimal(lexical.strip())
+    except InvalidOperation:
+        return None
+    if not number.is_finite() or number != number.to_integral_value():
+        return False if number.is_finite() else None
+    low, high = INTEGERS[datatype]
+    return (low is None or number >= low) and (high is None or number <= high)
