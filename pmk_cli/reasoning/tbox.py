@@ -7,9 +7,11 @@ individual are dictionary look-ups, not another pass over the whole ontology.
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation
 
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend
@@ -36,6 +38,10 @@ MAX_CARD = f"<{_O}maxCardinality>"
 MAX_QCARD = f"<{_O}maxQualifiedCardinality>"
 ON_CLASS = f"<{_O}onClass>"
 ON_DATARANGE = f"<{_O}onDataRange>"
+ONE_OF = f"<{_O}oneOf>"
+EQUIVALENT = f"<{_O}equivalentClass>"
+UNION = f"<{_O}unionOf>"
+DATATYPE = f"<{_R}Datatype>"
 SAME_AS = f"<{_O}sameAs>"
 DIFFERENT = f"<{_O}differentFrom>"
 MEMBERS = f"<{_O}members>"
@@ -92,10 +98,13 @@ class TBox:
     same_nodes: list[str] = field(default_factory=list)                # nodes the ontology states owl:sameAs of
     literal_types: dict[str, list[str]] = field(default_factory=dict)  # datatype -> the datatypes its literals have
     datatype_disjoint: list[list[str]] = field(default_factory=list)   # pairs of disjoint datatypes
+    value_range: dict[str, list[str]] = field(default_factory=dict)    # p -> datatypes of its range (dt-not-type)
+    one_of: dict[str, list[str]] = field(default_factory=dict)         # C -> its listed members (cls-oo)
     kb_mentioned: list[str] = field(default_factory=list)              # scene-namespace nodes the ontology names
     single_valued: list[str] = field(default_factory=list)
     declared_by: dict[str, list[str]] = field(default_factory=dict)    # hasValue R -> classes with C subClassOf R stated
-    classes: list[str] = field(default_factory=list)
+    classes: list[str] = field(default_factory=list)                   # typed owl:Class
+    used_classes: list[str] = field(default_factory=list)              # not typed so, used as classes by class axioms
     labels: dict[str, list[str]] = field(default_factory=dict)
 
     # ---- derived indexes (not stored) -------------------------------------------------
@@ -148,11 +157,18 @@ class TBox:
             self.max_by_p[p].append(r)  # type: ignore[index]
             if c:
                 self.max_by_class[c].append(r)  # type: ignore[index]
+        # the allValuesFrom restrictions and ranges whose datatype dt-not-type checks a value against
+        self.value_every = {r for r, (_p, d) in self.every.items() if d in MAPPED}
+        self.value_props = set(self.value_range) | {self.every[r][0] for r in self.value_every}
         # properties some rule reads beyond copying a triple to a super-property or inverse
         self.read_props = (set(self.domain) | set(self.range) | self.transitive_set | self.equality_set
                            | self.hv_props | set(self.some_by_p) | set(self.every_by_p) | self.irreflexive_set
-                           | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props)
+                           | self.asymmetric_set | set(self.prop_disjoint) | self.negative_props | self.value_props)
         self.super_sets = {c: set(s) for c, s in self.supers.items()}
+        # the classes (a datatype among them) whose members some rule reads: a literal typed with
+        # another one by cls-avf or prp-rng is typed for nothing (generalised RDF, dropped)
+        self.read_classes = set(self.some_by_filler) | set(self.inter_by_member) | set(self.disjoint) | \
+            set(self.complement) | set(self.max_by_class) | {c for c, s in self.super_sets.items() if s - {c}}
 
     def to_json(self) -> dict[str, object]:
         return {name: getattr(self, name) for name in self.__dataclass_fields__}
@@ -207,6 +223,7 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     pdw: dict[str, set[str]] = defaultdict(set)
     different: dict[str, set[str]] = defaultdict(set)
     same_nodes: set[str] = set()
+    value_range: dict[str, set[str]] = defaultdict(set)
     symmetric = {INVERSE: inverses, DISJOINT: disjoint, COMPLEMENT: complement, PROP_DISJOINT: pdw}  # both ways
     for s, p, o in triples:
         if p in symmetric:
@@ -219,7 +236,9 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             superprops[s].add(o)
         elif p == DOMAIN:
             domain[s].add(o)
-        elif p == RANGE and not o.startswith(f"<{t.XSD}") and o != f"<{_R}Literal>":
+        elif p == RANGE and o in MAPPED:  # a datatype: dt-not-type checks the values
+            value_range[s].add(o)
+        elif p == RANGE and not o.startswith(f"<{t.XSD}"):
             rng[s].add(o)
         elif p == INTERSECTION:
             tb.intersections[s] = rdf_list(o)
@@ -235,6 +254,8 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
             same_nodes.update((s, o))
         elif p == SINGLE_VALUED and t.value(o) is True:
             tb.single_valued.append(s)
+        elif p == ONE_OF:
+            tb.one_of[s] = rdf_list(o)
     for r, props in by_sp.items():
         kinds = types.get(r, set())
         listed = props.get(MEMBERS) or props.get(DISTINCT_MEMBERS)
@@ -276,8 +297,8 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
         if INV_FUNCTIONAL in kinds:
             tb.inv_functional.append(s)
             equality.add(s)
-        if OWL_CLASS in kinds and t.is_iri(s):
-            tb.classes.append(s)
+    tb.classes = sorted(s for s, kinds in types.items() if OWL_CLASS in kinds and t.is_iri(s))
+    tb.used_classes = sorted(_used_classes(triples, types, rdf_list) - set(tb.classes))
     tb.literal_types, tb.datatype_disjoint = _literal_types()
     scene = f"<{t.KB}"
     tb.kb_mentioned = sorted({n for tr in triples for n in (tr[0], tr[2]) if n.startswith(scene)})
@@ -305,9 +326,33 @@ def compile_tbox(closure: Iterable[tuple[str, str, str]], source: Iterable[tuple
     tb.single_valued.sort()
     tb.symmetric.sort()
     tb.transitive.sort()
-    tb.classes.sort()
+    tb.value_range = {p: sorted(v) for p, v in value_range.items()}
     tb.index()
     return tb
+
+
+# Where a term is a class by what the vocabulary says of the statement it is in (RDFS: the domain
+# and range of rdfs:subClassOf are rdfs:Class; OWL 2's RDF mapping: those of owl:equivalentClass,
+# owl:disjointWith, owl:complementOf and the subject of owl:unionOf, owl:intersectionOf,
+# owl:oneOf, owl:hasKey), as Turtle users write a class: ``ex:Tumbler rdfs:subClassOf ioc:Cup .``
+_CLASS_SUBJECT = {SUBCLASS, EQUIVALENT, DISJOINT, COMPLEMENT, INTERSECTION, UNION, ONE_OF, HAS_KEY}
+_CLASS_OBJECT = {SUBCLASS, EQUIVALENT, DISJOINT, COMPLEMENT}
+_VOCABULARY = tuple(f"<{ns}" for ns in (t.RDF, t.RDFS, t.OWL, t.XSD))
+
+
+def _used_classes(triples: list[tuple[str, str, str]], types: dict[str, set[str]], rdf_list: Callable[[str], list[str]]) -> set[str]:
+    """The named classes a class axiom uses as classes (not datatypes, nor the RDF, RDFS, OWL and
+    XSD vocabulary). owlrl's closure does not type them owl:Class (OWL 2 RL has no rule for
+    it): they are named here, in the TBox, for scene files to use, and the closure stays owlrl's."""
+    used: set[str] = set()
+    for s, p, o in triples:
+        if p in _CLASS_SUBJECT:
+            used.add(s)
+        if p in _CLASS_OBJECT:
+            used.add(o)
+        elif p in (INTERSECTION, UNION):
+            used.update(rdf_list(o))
+    return {c for c in used if t.is_iri(c) and not c.startswith(_VOCABULARY) and DATATYPE not in types.get(c, ())}
 
 
 def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
@@ -326,3 +371,102 @@ def _literal_types() -> tuple[dict[str, list[str]], list[list[str]]]:
 def load_tbox(store: Backend) -> TBox:
     """The TBox compiled when the knowledge base's ontologies were last loaded."""
     return TBox.from_json(store.meta("tbox"))  # type: ignore[arg-type]
+
+
+# ---- the OWL 2 datatype map (W3C OWL 2 Structural Specification, section 4) ---------------
+# For rule dt-not-type: whether a literal's value is in a datatype's value space. The spaces fall
+# into pairwise disjoint families: the reals (owl:real, owl:rational, xsd:decimal, xsd:integer and
+# its subtypes, each an interval), xsd:double, xsd:float (OWL 2 makes these two and the reals three
+# disjoint spaces, though the numbers look alike), the strings (xsd:string and its subtypes, each a
+# lexical pattern; rdf:PlainLiteral also holds the language-tagged ones), xsd:boolean,
+# xsd:hexBinary, xsd:base64Binary, xsd:anyURI, the time instants (xsd:dateTimeStamp: those with a
+# time zone) and rdf:XMLLiteral; rdfs:Literal holds every value. owlrl checks less: only its
+# disjointness table's top datatypes, and only between datatypes its input's literals use.
+_X, _F = t.XSD, t.RDF
+LITERAL = f"<{_R}Literal>"
+PLAIN = f"<{_F}PlainLiteral>"
+
+# the integer datatypes, as intervals (None: unbounded)
+_INTERVALS: dict[str, tuple[int | None, int | None]] = {
+    "integer": (None, None), "nonNegativeInteger": (0, None), "positiveInteger": (1, None),
+    "nonPositiveInteger": (None, 0), "negativeInteger": (None, -1),
+    "long": (-2**63, 2**63 - 1), "int": (-2**31, 2**31 - 1), "short": (-2**15, 2**15 - 1), "byte": (-128, 127),
+    "unsignedLong": (0, 2**64 - 1), "unsignedInt": (0, 2**32 - 1), "unsignedShort": (0, 2**16 - 1), "unsignedByte": (0, 255),
+}
+INTEGERS = {f"<{_X}{n}>": bounds for n, bounds in _INTERVALS.items()}
+REALS = {f"<{_X}decimal>", f"<{_O}real>", f"<{_O}rational>"}
+# the string datatypes, as the patterns of their lexical forms (XML's names approximated by \w)
+_NAME = r"[^\W\d][\w.:-]*"
+STRINGS: dict[str, re.Pattern[str] | None] = {
+    f"<{_X}string>": None,
+    f"<{_X}normalizedString>": re.compile(r"[^\r\n\t]*"),
+    f"<{_X}token>": re.compile(r"(?:[^\s]+(?: [^\s]+)*)?"),
+    f"<{_X}language>": re.compile(r"[a-zA-Z]{1,8}(?:-[a-zA-Z0-9]{1,8})*"),
+    f"<{_X}Name>": re.compile(_NAME),
+    f"<{_X}NCName>": re.compile(_NAME.replace(":", "")),
+    f"<{_X}NMTOKEN>": re.compile(r"[\w.:-]+"),
+}
+_OTHERS = ("double", "float", "boolean", "hexBinary", "base64Binary", "anyURI", "dateTime")
+STAMP = f"<{_X}dateTimeStamp>"
+XML = f"<{_F}XMLLiteral>"
+_ZONE = re.compile(r"(?:Z|[+-]\d\d:\d\d)$")
+
+
+def datatype_family(datatype: str) -> str | None:
+    """The family of disjoint value spaces a datatype of the map belongs to, or None."""
+    if datatype in REALS or datatype in INTEGERS:
+        return "real"
+    if datatype in STRINGS or datatype == PLAIN:
+        return "string"
+    if datatype == STAMP:
+        return f"<{_X}dateTime>"
+    if datatype == XML or datatype in {f"<{_X}{n}>" for n in _OTHERS}:
+        return datatype
+    return None
+
+
+MAPPED = {*REALS, *INTEGERS, *STRINGS, PLAIN, STAMP, XML, LITERAL, *(f"<{_X}{n}>" for n in _OTHERS)}
+
+
+def value_in(datatype: str, literal: str) -> bool | None:
+    """Whether ``literal``'s value is in ``datatype``'s value space, its value being what its
+    datatype says (``"2.0"^^xsd:decimal`` is an xsd:integer, ``"300"^^xsd:int`` no xsd:byte; a
+    plain literal is a string, as RDF 1.1 reads it). None: the map does not say, of a datatype
+    outside it (a user's own, xsd:date) or of a literal its datatype does not accept
+    (``"abc"^^xsd:integer``: pmk does not report ill-typed literals; owlrl's check of them
+    rejects valid doubles, "0.0")."""
+    if datatype == LITERAL:
+        return True
+    target = datatype_family(datatype)
+    lexical, own, lang = t.literal_parts(literal)
+    if lang is not None:  # a language-tagged string: in rdf:PlainLiteral only
+        return None if target is None else datatype == PLAIN
+    own = own or f"<{_X}string>"
+    mine = datatype_family(own)
+    if target is None or mine is None:
+        return None
+    if mine != target:
+        return False
+    if target == "real":
+        return _in_reals(datatype, own, lexical)
+    if target == "string":
+        pattern = STRINGS.get(datatype)
+        return True if pattern is None else bool(pattern.fullmatch(lexical))
+    if datatype == STAMP and own != STAMP:
+        return bool(_ZONE.search(lexical.strip()))
+    return True
+
+
+def _in_reals(datatype: str, own: str, lexical: str) -> bool | None:
+    if datatype not in INTEGERS:
+        return True  # every value of a real datatype is a decimal's, a rational's, a real's
+    if own in INTEGERS and INTEGERS[datatype] == (None, None):
+        return True  # an integer datatype's literal is an integer
+    try:
+        number = Decimal(lexical.strip())
+    except InvalidOperation:
+        return None
+    if not number.is_finite() or number != number.to_integral_value():
+        return False if number.is_finite() else None
+    low, high = INTEGERS[datatype]
+    return (low is None or number >= low) and (high is None or number <= high)
