@@ -81,6 +81,17 @@ def run(kb) -> Run:
     return Run(kb)
 
 
+def kbs_with_ontologies(tmp_path_factory, ontologies: dict[str, str]) -> dict[str, Path]:
+    """One KB per named ontology text (`pmk kb init --ontology`), each in a folder of its own."""
+    out = {}
+    for name, text in ontologies.items():
+        folder = tmp_path_factory.mktemp(name)
+        (folder / f"{name}.ttl").write_text(text)
+        out[name] = folder / "base.kb"
+        assert Run(out[name])("kb", "init", "--ontology", str(folder / f"{name}.ttl")).exit_code == 0
+    return out
+
+
 def golden(name: str):
     return json.loads((GOLDEN / name).read_text())
 

@@ -57,7 +57,12 @@ def arm(stage: str) -> None:
         raise SystemExit(f"unknown stage {stage}; stages: {', '.join(STAGES)}")
 
 
-if __name__ == "__main__":
-    arm(sys.argv[1])
+def run_armed(arm_at) -> None:
+    """`python SCRIPT STAGE pmk ARGS...`: arm STAGE, then run pmk with ARGS in this process."""
+    arm_at(sys.argv[1])
     sys.argv = sys.argv[2:]
     main()
+
+
+if __name__ == "__main__":
+    run_armed(arm)

@@ -8,11 +8,9 @@ answer not read).
 """
 
 import signal
-import sys
 
-from interrupting import signal_at
+from interrupting import run_armed, signal_at
 
-from pmk_cli.cli import main
 from pmk_cli.storage.remote import lease, store
 from pmk_cli.storage.remote.http import Endpoint
 
@@ -35,6 +33,4 @@ def arm(stage: str) -> None:
 
 
 if __name__ == "__main__":
-    arm(sys.argv[1])
-    sys.argv = sys.argv[2:]
-    main()
+    run_armed(arm)

@@ -15,7 +15,7 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from owl_reference import differences, kb_view
 
-from conftest import PREFIXES, Run
+from conftest import PREFIXES, Run, kbs_with_ontologies
 from pmk_cli.storage import terms as t
 
 EXAMPLES = int(os.environ.get("PMK_DIFF_KB_EXAMPLES", "1"))  # bench/differential.py runs more
@@ -61,13 +61,7 @@ IDS = ["u0", "u1", "u2", "u3"]
 @pytest.fixture(scope="module")
 def ontology_kbs(tmp_path_factory):
     """One KB per ontology, initialised once (owlrl's closure of the bundled ontology with it)."""
-    out = {}
-    for name, text in ONTOLOGIES.items():
-        folder = tmp_path_factory.mktemp(name)
-        (folder / f"{name}.ttl").write_text(text)
-        out[name] = folder / "base.kb"
-        assert Run(out[name])("kb", "init", "--ontology", str(folder / f"{name}.ttl")).exit_code == 0
-    return out
+    return kbs_with_ontologies(tmp_path_factory, ONTOLOGIES)
 
 
 def _object(oid: str, cls: str, slot: int, level: int, tag: int | None = None, filled: bool | None = None) -> dict:

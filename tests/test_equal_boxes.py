@@ -18,7 +18,7 @@ import pytest
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
-from conftest import PREFIXES, Run
+from conftest import PREFIXES, Run, kbs_with_ontologies
 from pmk_cli.situation.stored import differences
 from pmk_cli.storage import backends, dataset
 from pmk_cli.storage import terms as t
@@ -45,13 +45,7 @@ SLOTS = [PR2, (0.30, -0.20), (0.55, -0.20), (0.30, 0.30)]
 @pytest.fixture(scope="module")
 def base_kbs(tmp_path_factory) -> dict[str, Path]:
     """One KB per ontology with the case study's lab (PMK_LAB, conftest), made once."""
-    out = {}
-    for name, text in ONTOLOGIES.items():
-        folder = tmp_path_factory.mktemp(name)
-        (folder / f"{name}.ttl").write_text(text)
-        out[name] = folder / "base.kb"
-        assert Run(out[name])("kb", "init", "--ontology", str(folder / f"{name}.ttl")).exit_code == 0
-    return out
+    return kbs_with_ontologies(tmp_path_factory, ONTOLOGIES)
 
 
 def _object(oid: str, cls: str, slot: int, tag: int | None = None, z: float = 0.05,
