@@ -241,6 +241,11 @@ class RemoteStore(SQLiteStore):
 
         token = str(self.generation())
         keys = parts.dirty(self.conn)
+        if self.read_generation is None:
+            # a new KB: every part is new to the server, the rows written before this
+            # transaction began among them (create()'s schema version: without it, a machine
+            # with another cache, or none, read "schema None")
+            keys |= parts.all_keys(self.conn)
         data = parts.encoded(self.conn, keys)
         new = {k: parts.pieces(k, d) for k, d in data.items()}
         changed = {k for k in keys if [x for x, _ in new.get(k, [])] != self.pieces.get(k, [])}
