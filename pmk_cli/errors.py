@@ -76,11 +76,11 @@ class KBDamaged(KBError):
     """The knowledge base file is a damaged SQLite file (truncated, overwritten): `pmk kb
     check` answers "no" (exit 1) and every other command stops with exit 2."""
 
-    def __init__(self, path: object, detail: str) -> None:
+    def __init__(self, path: object, detail: str, hint: str | None = None, message: str | None = None) -> None:
         self.path, self.detail = path, detail
-        super().__init__(f"{path} is damaged ({detail})",
-                         hint=f"`pmk kb check --kb {path}` describes it; restore the last backup with "
-                              f"`pmk kb import BACKUP.nq --kb NEW.kb` (backups: `pmk kb export --out BACKUP.nq`)")
+        super().__init__(message or f"{path} is damaged ({detail})",
+                         hint=hint or f"`pmk kb check --kb {path}` describes it; restore the last backup with "
+                                      f"`pmk kb import BACKUP.nq --kb NEW.kb` (backups: `pmk kb export --out BACKUP.nq`)")
 
 
 class EnvironmentProblem(PmkError):

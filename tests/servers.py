@@ -4,9 +4,13 @@ after: Oxigraph server (PyPI `oxigraph`, in the test extra) and Virtuoso open so
 
 from __future__ import annotations
 
+import json
+import os
 import shutil
 import socket
 import subprocess
+import sys
+import tempfile
 import time
 import urllib.parse
 import urllib.request
@@ -58,6 +62,46 @@ print(backends.conflicts)
 """
 
 
+# What every machine's answers are compared by (Machine.answers).
+READS = [["list", "objects"], ["query", "spatial"], ["query", "features", "wineglass01"], ["reach", "wineglass01"],
+         ["feasible", "can01"], ["kb", "check"]]
+
+
+class Machine:
+    """pmk as run on one computer: its own cache directory (None: no local copy at all)."""
+
+    def __init__(self, root: Path | None, url: str, **env: str) -> None:
+        self.url = url
+        self.env = {**os.environ, **env}
+        if root is None:
+            self.env["PMK_KB_REPLICA"] = "off"
+        else:
+            root.mkdir(parents=True, exist_ok=True)
+            self.env["XDG_CACHE_HOME"] = str(root)
+
+    def __call__(self, *args: str) -> subprocess.CompletedProcess:
+        pmk = str(Path(sys.executable).with_name("pmk"))  # the installed command, run outside the source tree
+        return subprocess.run([pmk, *args, "--kb", self.url], capture_output=True, text=True, env=self.env, timeout=300,
+                              cwd=tempfile.gettempdir())
+
+    def answers(self) -> dict[str, object]:
+        out = {}
+        for args in READS:
+            done = self(*args, "--json")
+            assert done.returncode in (0, 1), (args, done.stderr)
+            out[" ".join(args)] = (done.returncode, without_kb(json.loads(done.stdout)))
+        return out
+
+
+def without_kb(data):
+    """An answer without what differs between two places of the same KB (its location, the time)."""
+    if isinstance(data, dict):
+        return {k: without_kb(v) for k, v in data.items() if k not in ("kb", "seconds")}
+    if isinstance(data, list):
+        return [without_kb(v) for v in data]
+    return data
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -79,8 +123,19 @@ def _wait(url: str, proc: subprocess.Popen, seconds: float) -> None:
 
 
 class Server:
-    def __init__(self, name: str, url: str, proc: subprocess.Popen) -> None:
+    def __init__(self, name: str, url: str, proc: subprocess.Popen, command: list[str] | None = None, cwd: Path | None = None) -> None:
         self.name, self.url, self.proc = name, url, proc
+        self.command, self.cwd = command, cwd
+
+    def crash_and_restart(self, down: float = 1.0) -> None:
+        """The server dies as a machine loses power (SIGKILL), and comes back on the same
+        port and database after ``down`` seconds."""
+        assert self.command is not None
+        self.proc.kill()
+        self.proc.wait()
+        time.sleep(down)
+        self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        _wait(self.url, self.proc, 120)
 
     def update(self, text: str) -> None:
         from pmk_cli.storage.remote.http import Endpoint
@@ -110,11 +165,11 @@ def oxigraph(root: Path) -> Server:
     if exe is None:
         raise FileNotFoundError("oxigraph (pip install oxigraph)")
     port = free_port()
-    proc = subprocess.Popen([exe, "serve", "--location", str(root / "oxigraph"), "--bind", f"127.0.0.1:{port}"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    command = [exe, "serve", "--location", str(root / "oxigraph"), "--bind", f"127.0.0.1:{port}"]
+    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}/query"
     _wait(url, proc, 20)
-    return Server("oxigraph", url, proc)
+    return Server("oxigraph", url, proc, command)
 
 
 def virtuoso(root: Path) -> Server:
@@ -126,11 +181,11 @@ def virtuoso(root: Path) -> Server:
     home.mkdir()
     isql, http = free_port(), free_port()
     (home / "virtuoso.ini").write_text(VIRTUOSO_INI.format(d=home, isql=isql, http=http))
-    proc = subprocess.Popen([exe, "+foreground", "+configfile", str(home / "virtuoso.ini")], cwd=home,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    command = [exe, "+foreground", "+configfile", str(home / "virtuoso.ini")]
+    proc = subprocess.Popen(command, cwd=home, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{http}/sparql"
     _wait(url, proc, 60)
     # anonymous SPARQL may update (a test server on loopback; see the README for /sparql-auth)
     subprocess.run([isql_exe, str(isql), "dba", "dba", 'exec=GRANT SPARQL_UPDATE TO "SPARQL";'],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
-    return Server("virtuoso", url, proc)
+    return Server("virtuoso", url, proc, command, home)

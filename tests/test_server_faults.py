@@ -154,6 +154,7 @@ def test_facts_another_client_wrote_are_reported_not_ignored(url, tmp_path):
                             "<http://example.org/robot2#mug9> a <https://w3id.org/pmk/ioc-lab#Cup> } }")
     checked = _pmk("kb", "check", "--kb", url)
     assert checked.returncode == 1
-    assert "https://w3id.org/pmk/graph/asserted holds 1 facts pmk did not write (about http://example.org/robot2#mug9)" in checked.stdout
+    assert ("https://w3id.org/pmk/graph/asserted holds 1 fact pmk did not write: <http://example.org/robot2#mug9> "
+            "<http://www.w3.org/1999/02/22-rdf-syntax-ns#type> <https://w3id.org/pmk/ioc-lab#Cup>") in checked.stdout
     assert _pmk("assert", _scene(tmp_path, "b", "servingTable"), "--kb", url).returncode == 0
     assert "mug9" in _pmk("kb", "check", "--kb", url).stdout

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from servers import WRITER
+from servers import WRITER, without_kb
 from typer.testing import CliRunner
 
 from conftest import Run
@@ -41,19 +41,11 @@ def answers(kb: str) -> dict[str, object]:
     for args in READS:
         result = runner.invoke(app, [*args, "--json", "--kb", kb], catch_exceptions=False)
         assert result.exit_code in (0, 1), (args, result.output)
-        out[" ".join(args)] = (result.exit_code, _without_kb(json.loads(result.stdout)))
+        out[" ".join(args)] = (result.exit_code, without_kb(json.loads(result.stdout)))
     for kind in (["pddl", "domain"], ["pddl", "problem", "--task", "serve", "--object", "wineglass01", "--to", "PR5"]):
         result = runner.invoke(app, [*kind, "--kb", kb], catch_exceptions=False)
         out[" ".join(kind)] = (result.exit_code, result.stdout)
     return out
-
-
-def _without_kb(data):
-    if isinstance(data, dict):
-        return {k: _without_kb(v) for k, v in data.items() if k not in ("kb", "seconds")}
-    if isinstance(data, list):
-        return [_without_kb(v) for v in data]
-    return data
 
 
 def _steps(scene_file) -> list[list[str]]:

@@ -7,51 +7,15 @@ from its first write, whatever path that write took (one commit request, staging
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import tempfile
-from pathlib import Path
 
 import pytest
+from servers import Machine
 
 from conftest import PMK
 
 OUT = tempfile.gettempdir()  # not the source tree: run as the installed pmk
-READS = [["list", "objects"], ["query", "spatial"], ["query", "features", "wineglass01"], ["reach", "wineglass01"],
-         ["feasible", "can01"], ["kb", "check"]]
-
-
-class Machine:
-    """pmk as run on one computer: its own cache directory (None: no local copy at all)."""
-
-    def __init__(self, root: Path | None, url: str, **env: str) -> None:
-        self.url = url
-        self.env = {**os.environ, **env}
-        if root is None:
-            self.env["PMK_KB_REPLICA"] = "off"
-        else:
-            root.mkdir(parents=True, exist_ok=True)
-            self.env["XDG_CACHE_HOME"] = str(root)
-
-    def __call__(self, *args: str) -> subprocess.CompletedProcess:
-        return subprocess.run([PMK, *args, "--kb", self.url], capture_output=True, text=True, env=self.env, timeout=300, cwd=OUT)
-
-    def answers(self) -> dict[str, object]:
-        out = {}
-        for args in READS:
-            done = self(*args, "--json")
-            assert done.returncode in (0, 1), (args, done.stderr)
-            out[" ".join(args)] = (done.returncode, _without_kb(json.loads(done.stdout)))
-        return out
-
-
-def _without_kb(data):
-    if isinstance(data, dict):
-        return {k: _without_kb(v) for k, v in data.items() if k not in ("kb", "seconds")}
-    if isinstance(data, list):
-        return [_without_kb(v) for v in data]
-    return data
-
 
 def _first_writes(scene_file) -> dict[str, tuple[list[str], dict[str, str]]]:
     return {

@@ -39,7 +39,7 @@ def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_ver
 
 query_app = typer.Typer(help="Ask the knowledge base: spatial facts, features, placement, constraints, perception, tasks, SPARQL.", no_args_is_help=True)
 ontology_app = typer.Typer(help="Inspect the loaded ontologies.", no_args_is_help=True)
-kb_app = typer.Typer(help="Manage the knowledge base: create, check, export, import.", no_args_is_help=True)
+kb_app = typer.Typer(help="Manage the knowledge base: create, check, repair, export, import.", no_args_is_help=True)
 app.add_typer(query_app, name="query")
 app.add_typer(ontology_app, name="ontology")
 app.add_typer(kb_app, name="kb")
@@ -373,6 +373,22 @@ def kb_check(kb: KbOpt = None):
     from pmk_cli.storage.integrity import check_kb
 
     return check_kb(kb, situation=differences)
+
+
+@kb_app.command("repair")
+@command
+def kb_repair(kb: KbOpt = None):
+    """Put back what pmk wrote that a server KB lost: parts of its state (from this machine's copy), facts other clients deleted.
+
+    A part of pmk's state is sent only when this machine's copy holds it exactly as committed
+    (the last writer's copy does); facts another client added are left as they are (pmk never
+    deletes them). `pmk kb check` names what is lost or foreign.
+
+    Example: pmk kb repair --kb http://127.0.0.1:7878/query
+    """
+    from pmk_cli.storage.integrity import repair_kb
+
+    return repair_kb(kb)
 
 
 @kb_app.command("export")

@@ -40,9 +40,12 @@ def check_kb(path: str | None, situation: Differences | None = None) -> Result:
         if not isinstance(known, KBDamaged):
             raise
         damaged = known
-    problems = [f"the file is damaged: {damaged.detail}",
-                f"restore the last backup: pmk kb import BACKUP.nq --kb NEW.kb (then point --kb or PMK_KB at NEW.kb; "
-                f"backups are made with `pmk kb export --kb {target} --out BACKUP.nq`)"]
+    if backends.is_remote(path):  # the server's own words: what is lost, and the repairs that lose nothing
+        problems = [damaged.detail, str(damaged.hint)]
+    else:
+        problems = [f"the file is damaged: {damaged.detail}",
+                    f"restore the last backup: pmk kb import BACKUP.nq --kb NEW.kb (then point --kb or PMK_KB at NEW.kb; "
+                    f"backups are made with `pmk kb export --kb {target} --out BACKUP.nq`)"]
     data = {"kb": str(target), "ok": False, "problems": problems, "consistent": None, "inconsistencies": None,
             "asserted": None, "triples": None}
     return Result(data, [Table(["check", "value"], [["problem", p] for p in problems], title=f"check of {target}")], answer=False)
@@ -50,7 +53,12 @@ def check_kb(path: str | None, situation: Differences | None = None) -> Result:
 
 def _check(target: object, store: Backend, situation: Differences | None) -> Result:
     problems: list[str] = []
+    outside = None
     try:
+        if hasattr(store, "outside"):
+            # a server KB: what plain clients changed beside pmk, first, so that every check
+            # below reads the copy of the generation it was compared at
+            outside = store.outside()
         integrity = store.integrity()
         if integrity != "ok":
             problems.append(f"SQLite integrity check: {integrity}")
@@ -80,14 +88,21 @@ def _check(target: object, store: Backend, situation: Differences | None) -> Res
             if stale:
                 problems.append(f"the stored situation is not what the stored facts give: {'; '.join(stale)} "
                                 "(`pmk kb export` then `pmk kb import` recomputes it)")
-        if hasattr(store, "outside"):  # a server KB: what plain clients wrote beside pmk
-            problems += store.outside()
+        lost = sorted(getattr(store, "lost", ()))
+        if lost:  # a server KB's parts the server lost and this machine's copy holds
+            problems.append(f"the server lost part{'s' if len(lost) > 1 else ''} {', '.join(lost)} of pmk's state; this machine's "
+                            f"copy holds {'them' if len(lost) > 1 else 'it'} as committed: `pmk kb repair --kb {target}` puts "
+                            f"{'them' if len(lost) > 1 else 'it'} back")
+        if outside is not None:
+            problems += outside.problems()
         found = inconsistencies(store)
     finally:
         store.close()
     ok = not problems and not found  # a KB with no model answers every question, wrongly: not ok either
     data = {"kb": str(target), "ok": ok, "problems": problems, "consistent": not found, "inconsistencies": found,
             "asserted": len(asserted), "triples": counts}
+    if outside is not None:
+        data["outside"] = outside.facts()
     rows_ = [["graph " + k, v] for k, v in counts.items()] + [["asserted individuals", len(asserted)]]
     rows_ += [["problem", p] for p in problems] or [["problems", "none"]]
     rows_ += [[f"inconsistent ({f['part']})", f["message"]] for f in found] or [["inconsistencies", "none"]]
@@ -119,3 +134,29 @@ def scene_findings(store: Backend) -> list[Finding]:
 def inconsistencies(store: Backend) -> list[Finding]:
     """Every inconsistency the knowledge base holds now: the ontology's, then the scenes'."""
     return ontology_findings(store) + scene_findings(store)
+
+
+def repair_kb(path: str | None) -> Result:
+    """`pmk kb repair`: what pmk wrote that a server lost, put back: the parts of its state,
+    from this machine's copy where it holds them as committed (a piece is named by its
+    content's digest, and the generation's manifest names every piece), and the facts of the
+    public graphs another client deleted. Nothing is guessed, and nothing is deleted."""
+    from pmk_cli.errors import UsageError
+
+    target = kb_path(path)
+    if not backends.is_remote(path):
+        raise UsageError(f"{target} is a file: `pmk kb repair` puts back parts a SPARQL server lost",
+                         hint=f"`pmk kb check --kb {target}` describes a file's damage; restore a backup with `pmk kb import`")
+    store = backends.open_write(path)
+    try:
+        parts, facts, foreign = store.repair()  # type: ignore[attr-defined]
+    finally:
+        store.close()
+    data = {"kb": str(target), "parts": parts, "facts": facts, "foreign": foreign}
+    rows = [["kb", str(target)],
+            ["parts of pmk's state put back", ", ".join(parts) or "none: the server holds every part"],
+            ["facts written back", ", ".join(f"{n} in {g}" for g, n in sorted(facts.items())) or "none: no fact pmk wrote is missing"]]
+    if foreign:
+        rows.append(["left as they are", ", ".join(f"{n} in {g}" for g, n in sorted(foreign.items())) +
+                     " (another client's facts: `pmk kb check` names them; pmk never deletes them)"])
+    return Result(data, [Table(["repair", "value"], rows, title=f"repair of {target}")])

@@ -39,6 +39,16 @@ _BOOLEAN = f"<{XSD}boolean>"
 _INTEGER = f"<{XSD}integer>"
 
 
+# RDF 1.1's skolem IRIs of pmk's blank nodes on a SPARQL server: written in several requests, a
+# node stays one node, and a later write can delete it
+GENID = "https://w3id.org/pmk/.well-known/genid/"
+
+
+def skolem(term: str) -> str:
+    """A blank node as its skolem IRI; any other term as it is."""
+    return f"<{GENID}{term[2:]}>" if term.startswith("_:") else term
+
+
 def iri(value: str) -> str:
     return f"<{value}>"
 

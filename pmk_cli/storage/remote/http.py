@@ -81,6 +81,11 @@ class Endpoint:
         answer = self.select(query)
         return [{k: v["value"] for k, v in b.items()} for b in answer.get("results", {}).get("bindings", [])]
 
+    def construct(self, query: str) -> bytes:
+        """A CONSTRUCT's graph as N-Triples (both Oxigraph and Virtuoso write every term in
+        full there; their tab-separated SELECT results do not)."""
+        return self._post(str(self.url), [("query", query)], "application/n-triples")
+
     def update(self, text: str) -> None:
         # the update as the request's body (SPARQL Protocol 2.2.2): URL-encoding a staging
         # batch of megabytes costs more than the server takes to apply it

@@ -19,6 +19,8 @@ import urllib.parse
 import zlib
 from collections.abc import Iterable
 
+from pmk_cli.errors import KBDamaged
+
 PART = "https://w3id.org/pmk/store/part/"
 PIECE = 256 * 1024  # characters of one literal (Virtuoso refuses requests over 10 MB)
 
@@ -128,7 +130,19 @@ def replace(conn: sqlite3.Connection, parts: dict[str, str | None], schema: str 
         for key in mine:
             data = parts[key]
             if data:
-                conn.executemany(f"INSERT INTO {schema}.{table} ({', '.join(columns)}) VALUES ({marks})", decode(data))
+                try:
+                    rows = decode(data)
+                    conn.executemany(f"INSERT INTO {schema}.{table} ({', '.join(columns)}) VALUES ({marks})", rows)
+                except (ValueError, TypeError, KeyError, zlib.error, sqlite3.Error) as exc:
+                    raise Undecodable(key, str(exc)) from None
+
+
+class Undecodable(Exception):
+    """A part whose text does not decode to rows of its table (written by something else)."""
+
+    def __init__(self, key: str, detail: str) -> None:
+        super().__init__(key, detail)
+        self.key, self.detail = key, detail
 
 
 def encode(rows: list[tuple]) -> str:
@@ -141,11 +155,37 @@ def decode(data: str) -> list[tuple]:
     return [tuple(base64.b64decode(v["b"]) if isinstance(v, dict) else v for v in row) for row in rows]
 
 
+def digest(piece: str) -> str:
+    return hashlib.sha1(piece.encode()).hexdigest()[:16]
+
+
 def pieces(key: str, data: str) -> list[tuple[str, str]]:
     """(IRI, text) of each piece of a part: ``PART<key>/<i>.<n>/<digest>``."""
     n = max(1, -(-len(data) // PIECE))
     cut = [data[i * PIECE:(i + 1) * PIECE] for i in range(n)]
-    return [(f"{PART}{key}/{i}.{n}/{hashlib.sha1(piece.encode()).hexdigest()[:16]}", piece) for i, piece in enumerate(cut)]
+    return [(f"{PART}{key}/{i}.{n}/{digest(piece)}", piece) for i, piece in enumerate(cut)]
+
+
+def manifest(generation: str, state: dict[str, list[str]]) -> str:
+    """The text of a generation's manifest: every part's pieces, as the commit that made the
+    generation left them, so that a reader tells a part lost on the server (deleted by another
+    client) from a part that does not exist: ``"<generation> <compressed JSON>"``."""
+    digests = {k: [x.rsplit("/", 1)[1] for x in iris] for k, iris in sorted(state.items())}
+    packed = base64.b64encode(zlib.compress(json.dumps(digests, separators=(",", ":")).encode(), 6)).decode()
+    return f"{generation} {packed}"
+
+
+def read_manifest(texts: list[str], generation: str, where: object) -> dict[str, list[str]] | None:
+    """The parts' piece IRIs that the manifest of ``generation`` names; None if none of
+    ``texts`` is of that generation (a KB written by a pmk before manifests)."""
+    mine = [t for t in texts if t.split(" ", 1)[0] == generation]
+    if not mine:
+        return None
+    try:
+        digests = json.loads(zlib.decompress(base64.b64decode(mine[0].split(" ", 1)[1], validate=True)))
+        return {k: [f"{PART}{k}/{i}.{len(ds)}/{d}" for i, d in enumerate(ds)] for k, ds in digests.items()}
+    except (ValueError, IndexError, TypeError, AttributeError, zlib.error) as exc:
+        raise KBDamaged(where, f"its manifest of generation {generation} does not decode: {exc}") from None
 
 
 def key_of_piece(iri: str) -> tuple[str, int]:

@@ -43,18 +43,34 @@ _kept: dict[Path, _Kept] = {}
 @dataclass(frozen=True)
 class Listing:
     generation: str | None
-    pieces: dict[str, list[str]]  # part key -> its pieces' IRIs, in order
+    pieces: dict[str, list[str]]  # part key -> its pieces' IRIs, in order, as the server holds them
+    # part key -> its pieces' IRIs as the writer of this generation committed them; None when
+    # the KB has no manifest of this generation (written by a pmk before manifests)
+    manifest: dict[str, list[str]] | None = None
+
+    def lost(self) -> dict[str, list[str]]:
+        """The parts whose pieces the manifest names and the server no longer holds."""
+        if self.manifest is None:
+            return {}
+        return {k: iris for k, iris in self.manifest.items() if self.pieces.get(k) != iris}
+
+    def state(self) -> dict[str, list[str]]:
+        """The pieces of the committed state: the manifest's, else what is listed."""
+        return self.manifest if self.manifest is not None else self.pieces
 
 
-def listing(endpoint: Endpoint, private: str, data: str, kb: str, generation: str) -> Listing:
-    rows = endpoint.rows(f"SELECT ?x ?gen WHERE {{ GRAPH <{private}> {{ {{ ?x {data} ?d }} UNION {{ {kb} {generation} ?gen }} }} }}")
+def listing(endpoint: Endpoint, private: str, data: str, kb: str, generation: str, manifest: str) -> Listing:
+    rows = endpoint.rows(f"SELECT ?x ?gen ?man WHERE {{ GRAPH <{private}> {{ {{ ?x {data} ?d }} UNION {{ {kb} {generation} ?gen }} "
+                         f"UNION {{ {kb} {manifest} ?man }} }} }}")
     found = next((r["gen"] for r in rows if "gen" in r), None)
     grouped: dict[str, list[tuple[int, str]]] = {}
     for r in rows:
         if "x" in r and r["x"].startswith(parts.PART):
             key, index = parts.key_of_piece(r["x"])
             grouped.setdefault(key, []).append((index, r["x"]))
-    return Listing(found, {k: [x for _, x in sorted(v)] for k, v in grouped.items()})
+    written = [r["man"] for r in rows if "man" in r]
+    return Listing(found, {k: [x for _, x in sorted(v)] for k, v in grouped.items()},
+                   parts.read_manifest(written, found, endpoint.url) if found is not None else None)
 
 
 def cache_file(url: str) -> Path | None:
@@ -113,33 +129,48 @@ def restore_kept(conn: sqlite3.Connection, url: str, generation: str) -> bool:
     return True
 
 
-def bring_up_to(conn: sqlite3.Connection, endpoint: Endpoint, private: str, data: str, listed: Listing) -> set[str] | None:
+def bring_up_to(conn: sqlite3.Connection, endpoint: Endpoint, private: str, data: str,
+                listed: Listing) -> tuple[set[str], dict[str, str]]:
     """Make ``conn`` hold the listed state: fetch the pieces of every part whose IRIs changed,
-    replace those parts, drop the parts the listing no longer has. The keys changed; None when
-    a listed piece is gone (a write replaced it meanwhile: list again)."""
+    replace those parts, drop the parts the state no longer has. The keys changed, and the
+    parts that could not be had, each with why (a piece gone: a write replaced it meanwhile,
+    or another client deleted it; a piece whose text is not its IRI's digest): then ``conn``
+    is left as it was."""
     import json
 
+    state = listed.state()
     have = held(conn)
-    changed = {k for k, iris in listed.pieces.items() if have.get(k) != iris}
-    gone = set(have) - set(listed.pieces)
-    wanted = [x for k in sorted(changed) for x in listed.pieces[k]]
+    changed = {k for k, iris in state.items() if have.get(k) != iris}
+    gone = set(have) - set(state)
+    wanted = [x for k in sorted(changed) for x in state[k]]
     texts: dict[str, str] = {}
     for at in range(0, len(wanted), FETCH):
         batch = wanted[at:at + FETCH]
         values = " ".join(f"<{x}>" for x in batch)
         for r in endpoint.rows(f"SELECT ?x ?d WHERE {{ VALUES ?x {{ {values} }} GRAPH <{private}> {{ ?x {data} ?d }} }}"):
             texts[r["x"]] = r["d"]
-    if any(x not in texts for x in wanted):
-        return None
-    new: dict[str, str | None] = {k: "".join(texts[x] for x in listed.pieces[k]) for k in changed}
+    bad: dict[str, str] = {}
+    for k in sorted(changed):
+        for x in state[k]:
+            if x not in texts:
+                bad.setdefault(k, "missing")
+            elif parts.digest(texts[x]) != x.rsplit("/", 1)[1]:
+                bad.setdefault(k, "altered (its text is not the one its name's digest gives)")
+    if bad:
+        return set(), bad
+    new: dict[str, str | None] = {k: "".join(texts[x] for x in state[k]) for k in changed}
     new |= {k: None for k in gone}
     if new:
         conn.execute("BEGIN")
-        parts.replace(conn, new)
-        conn.executemany("INSERT OR REPLACE INTO replica_pieces VALUES (?, ?)", [(k, json.dumps(listed.pieces[k])) for k in changed])
+        try:
+            parts.replace(conn, new)
+        except parts.Undecodable as exc:
+            conn.execute("ROLLBACK")
+            return set(), {exc.key: f"undecodable ({exc.detail})"}
+        conn.executemany("INSERT OR REPLACE INTO replica_pieces VALUES (?, ?)", [(k, json.dumps(state[k])) for k in changed])
         conn.executemany("DELETE FROM replica_pieces WHERE key = ?", [(k,) for k in gone])
         conn.execute("COMMIT")
-    return changed | gone
+    return changed | gone, {}
 
 
 def record(conn: sqlite3.Connection, pieces: dict[str, list[str]], keys: set[str]) -> None:

@@ -34,7 +34,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 from pmk_cli import commits
-from pmk_cli.errors import KBError
+from pmk_cli.errors import KBDamaged, KBError
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import KBAppeared, WriteConflict
 from pmk_cli.storage.remote import parts, replica
 from pmk_cli.storage.remote.http import Endpoint, ServerError
@@ -45,8 +46,8 @@ STORE = "https://w3id.org/pmk/store#"
 PRIVATE = "https://w3id.org/pmk/graph/pmk-private"
 STAGING = "https://w3id.org/pmk/graph/staging/"
 STAGED_P = "https://w3id.org/pmk/staged/"  # a staged triple's predicate: this + the real one's IRI
-GENID = "https://w3id.org/pmk/.well-known/genid/"
-KB_NODE, GENERATION, DATA, STAGED, LEASE = (f"<{STORE}{x}>" for x in ("kb", "generation", "data", "staging", "lease"))
+KB_NODE, GENERATION, DATA, STAGED, LEASE, MANIFEST = (
+    f"<{STORE}{x}>" for x in ("kb", "generation", "data", "staging", "lease", "manifest"))
 SETTLE_S = 15.0  # how long a write whose commit was cut off keeps asking the server what happened
 # Triples a commit request may carry itself; a refusal (Virtuoso: over 10 MB) lowers it for the
 # process. Staging costs the server two more passes over the triples (copy, drop): a first assert
@@ -71,6 +72,7 @@ class RemoteStore(SQLiteStore):
         self.seen = Seen()  # what the read that granted the lease saw
         self.restored = False  # the cached copy has been put in memory
         self.batch = 20000  # triples per staging request, cut while the server refuses
+        self.lost: set[str] = set()  # parts the server lost that this copy holds: the next write sends them
 
     # ---- opening -------------------------------------------------------------------------
     @classmethod
@@ -119,6 +121,14 @@ class RemoteStore(SQLiteStore):
         finally:
             store.end_write()
 
+    def _check_version(self) -> None:
+        if self.meta("schema_version") is None and self.generation() is not None:
+            # made by a pmk whose first write did not send the schema version (before
+            # 2026-12-23; server KBs began at schema 5): read as 5, and the next write sends it
+            self.lost.add("meta/schema_version")
+            return
+        super()._check_version()
+
     def begin_write(self) -> None:
         """Take the lease and bring the copy up to the server's state (a stream of writes
         calls it before each one, :meth:`end_write` after: other writers go between)."""
@@ -153,26 +163,43 @@ class RemoteStore(SQLiteStore):
         """Bring the in-memory copy to the server's state: the cached copy, then the parts
         that changed since (:mod:`replica`); False if the server has no KB. A read that
         straddles a commit is seen (a listed piece gone, or the meta's generation not the
-        listing's) and read again."""
+        listing's) and read again. A part the generation's manifest names that the server
+        no longer holds, or holds altered, is damage (KBDamaged), never answered around,
+        unless this copy holds it as the manifest names it: then the answer is whole, and the
+        next write (or `pmk kb repair`) puts it back."""
         base, changed = None, set()
+        suspect: tuple[str, dict[str, str]] | None = None
         for _ in range(attempts):
-            listed = replica.listing(self.endpoint, PRIVATE, DATA, KB_NODE, GENERATION)
+            listed = replica.listing(self.endpoint, PRIVATE, DATA, KB_NODE, GENERATION, MANIFEST)
             if listed.generation is None:
                 return False
             if not self.restored:
                 replica.restore(self.conn, self.endpoint.url)
                 self.restored = True
                 base = self.generation()
-            got = replica.bring_up_to(self.conn, self.endpoint, PRIVATE, DATA, listed)
-            if got is not None:
+            got, bad = replica.bring_up_to(self.conn, self.endpoint, PRIVATE, DATA, listed)
+            if bad:
+                if listed.manifest is not None and suspect == (listed.generation, bad):
+                    raise self._damaged(listed.generation, bad)  # twice the same, of one generation: not a write going on
+                suspect = (listed.generation, bad)
+            else:
                 changed |= got
                 if self.generation() == listed.generation:
                     self.read_generation = listed.generation
-                    self.pieces = dict(listed.pieces)
+                    self.pieces = dict(listed.state())
+                    self.lost = set(listed.lost())  # held here (else bad): sent again by the next write
                     replica.save(self.conn, self.endpoint.url, base, changed)
                     return True
             time.sleep(0.05)
         raise KBError(f"the knowledge base on {self.path} changed during every read", hint="try again when writers pause")
+
+    def _damaged(self, generation: str, bad: dict[str, str]) -> KBDamaged:
+        named = "; ".join(f"part {k} {why}" for k, why in sorted(bad.items())[:5]) + (f"; {len(bad) - 5} more" if len(bad) > 5 else "")
+        detail = f"{named} in pmk's private graph (generation {generation})"
+        return KBDamaged(self.path, f"damaged: {detail}", message=f"{self.path} is damaged: {detail}", hint=(
+            f"nothing was read or changed. On a machine whose copy holds it (the last writer's), `pmk kb repair --kb {self.path}` "
+            "puts it back; else restore a backup into an empty dataset (`pmk kb import BACKUP.nq --kb URL`). "
+            "Do not export and re-import this KB: that would make the loss permanent"))
 
     def _generation_on_server(self) -> str | None:
         rows = self.endpoint.rows(f"SELECT ?gen WHERE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?gen }} }}")
@@ -185,35 +212,34 @@ class RemoteStore(SQLiteStore):
     def integrity(self) -> str:
         return "ok"  # the copy was checked against the listing and the generation triple
 
-    def outside(self) -> list[str]:
-        """What other clients wrote into pmk's public graphs with plain SPARQL Update, which no
-        pmk command reasons over: each graph's count on the server against the count of what
-        pmk wrote there, and the subjects pmk never wrote (`pmk kb check`)."""
-        from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads
-        from pmk_cli.storage.protocol import GRAPH_IRI
+    def outside(self):
+        """What other clients added to or deleted from pmk's public graphs with plain SPARQL
+        Update, fact by fact, at one generation (:mod:`audit`, `pmk kb check`)."""
+        from pmk_cli.storage.remote.audit import audit
 
-        expected: dict[str, set[tuple[str, str, str]]] = {}
-        for quads in (row_quads, situation_quads):
-            for batch in quads(self):
-                for g, s, p, o in batch:
-                    expected.setdefault(g, set()).add((_skolem(s), p, _skolem(o)))
-        public = sorted({*GRAPH_IRI.values(), *DEFAULT})
-        values = " ".join(f"<{g}>" for g in public)
-        counts = {r["g"]: int(r["n"]) for r in self.endpoint.rows(
-            f"SELECT ?g (COUNT(*) AS ?n) WHERE {{ VALUES ?g {{ {values} }} GRAPH ?g {{ ?s ?p ?o }} }} GROUP BY ?g")}
-        found = []
-        for g in public:
-            have, wrote = counts.get(g, 0), len(expected.get(g, ()))
-            if have <= wrote:
-                continue
-            known = {x for s, _p, o in expected.get(g, ()) for x in (s, o)}
-            strangers = sorted(r["s"] for r in self.endpoint.rows(f"SELECT DISTINCT ?s WHERE {{ GRAPH <{g}> {{ ?s ?p ?o }} FILTER(isIRI(?s)) }}")
-                               if f"<{r['s']}>" not in known)
-            about = f" (about {', '.join(strangers[:5])}{', ...' if len(strangers) > 5 else ''})" if strangers else ""
-            found.append(f"{g} holds {have - wrote} facts pmk did not write{about}: another client's SPARQL Update, "
-                         "which no pmk command reasons over; assert them as a scene or an ontology file "
-                         "(docs/shared-kb.md, \"Other writers\")")
-        return found
+        return audit(self)
+
+    def repair(self) -> tuple[list[str], dict[str, int], dict[str, int]]:
+        """Put back what pmk wrote that the server lost, holding the lease: the parts of pmk's
+        state that this copy holds as the generation's manifest names them (so their content
+        is the committed one, by digest), by a write that changes nothing else; then the facts
+        of the public graphs that another client deleted. Facts another client added are
+        never deleted (they are its own). The parts put back, the facts written back per
+        graph, and the facts left that pmk did not write, per graph."""
+        from pmk_cli.storage.remote.audit import audit
+
+        lost = sorted(self.lost)
+        if lost:
+            with self.transaction():
+                pass
+        found = audit(self)  # exact: no writer commits while this one holds the lease
+        assert self.lease is not None and self.lease.claim is not None
+        where = f"GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} \"{self.read_generation}\" }} GRAPH <{PRIVATE}> {{ {self.lease.triple()} }}"
+        for g, triples in sorted(found.missing.items()):
+            for at in range(0, len(triples), 20000):
+                lines = " ".join(f"{s} {p} {o} ." for s, p, o in triples[at:at + 20000])
+                self.endpoint.update(f"INSERT {{ GRAPH <{g}> {{ {lines} }} }} WHERE {{ {where} }}")
+        return lost, {g: len(x) for g, x in found.missing.items()}, {g: len(x) for g, x in found.foreign.items()}
 
     # ---- writing -------------------------------------------------------------------------
     @contextmanager
@@ -225,6 +251,10 @@ class RemoteStore(SQLiteStore):
         parts.clean(self.conn)
         try:
             with super().transaction():
+                if "meta/schema_version" in self.lost:
+                    from pmk_cli.storage.sqlite import SCHEMA_VERSION
+
+                    self.set_meta("schema_version", SCHEMA_VERSION)
                 yield
             self._push(SQLiteStore(before, self.path, writable=False, lock=False))
         except BaseException:
@@ -246,9 +276,12 @@ class RemoteStore(SQLiteStore):
             # transaction began among them (create()'s schema version: without it, a machine
             # with another cache, or none, read "schema None")
             keys |= parts.all_keys(self.conn)
+        keys |= self.lost  # parts the server lost that this copy holds: sent again
         data = parts.encoded(self.conn, keys)
         new = {k: parts.pieces(k, d) for k, d in data.items()}
-        changed = {k for k in keys if [x for x, _ in new.get(k, [])] != self.pieces.get(k, [])}
+        changed = {k for k in keys if [x for x, _ in new.get(k, [])] != self.pieces.get(k, [])} | (self.lost & set(new))
+        state = {k: v for k, v in self.pieces.items() if k not in changed} | {k: [x for x, _ in new[k]] for k in changed if k in new}
+        manifest = literal(parts.manifest(token, state))
         dead = [x for k in sorted(changed) for x in self.pieces.get(k, [])]
         fresh = [(x, text) for k in sorted(changed) for x, text in new.get(k, [])]
         adds: dict[str, list[str]] = {PRIVATE: [f"<{x}> {DATA} \"{text}\" ." for x, text in fresh]} if fresh else {}
@@ -268,28 +301,23 @@ class RemoteStore(SQLiteStore):
             now = {q for quads in wholes for batch in quads(self) for q in batch}
             gone, added = old - now, now - old
         for graph, s, p, o in sorted(gone):
-            dels.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
+            dels.setdefault(graph, []).append(f"{t.skolem(s)} {p} {t.skolem(o)} .")
         for graph, s, p, o in sorted(added):
-            adds.setdefault(graph, []).append(f"{_skolem(s)} {p} {_skolem(o)} .")
+            adds.setdefault(graph, []).append(f"{t.skolem(s)} {p} {t.skolem(o)} .")
         assert self.lease is not None and self.lease.claim is not None
         self._sweep()
         size = sum(len(v) for v in adds.values()) + sum(len(v) for v in dels.values())
         limit = _inline_limit.get(str(self.endpoint.url), INLINE)
         won = None
         if size <= limit and sum(len(x) for v in adds.values() for x in v) < INLINE_CHARS:
-            won = self._apply(lambda: self._commit_inline(token, adds, dels, dead), token, refused_ok=True)
+            won = self._apply(lambda: self._commit_inline(token, adds, dels, dead, manifest), token, refused_ok=True)
             if won is None:  # refused as too big, and not applied: stage it
                 _inline_limit[str(self.endpoint.url)] = max(size // 2, 500)
         if won is None:
-            won = self._staged(token, adds, dels, dead)
+            won = self._staged(token, adds, dels, dead, manifest)
         if not won:
             raise WriteConflict(f"another process wrote to {self.path} first", hint="the write is redone on its state")
-        self.read_generation = token
-        for k in changed:
-            if k in new:
-                self.pieces[k] = [x for x, _ in new[k]]
-            else:
-                self.pieces.pop(k, None)
+        self.read_generation, self.pieces, self.lost = token, state, set()
         replica.record(self.conn, self.pieces, changed)
         replica.save(self.conn, self.endpoint.url, before.generation(), changed)
 
@@ -308,22 +336,27 @@ class RemoteStore(SQLiteStore):
     def _ours(self, token: str) -> str:
         return f"GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} \"{token}\" }}"
 
-    def _dead_pieces(self, token: str, dead: list[str]) -> list[str]:
+    def _private_ops(self, token: str, dead: list[str], manifest: str) -> list[str]:
+        """After the guard: the replaced parts' pieces go, and the new generation's manifest
+        takes the place of the old (each only where the guard made the generation this one)."""
+        ops = [f"DELETE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {MANIFEST} ?m }} }} WHERE {{ {self._ours(token)} "
+               f"GRAPH <{PRIVATE}> {{ {KB_NODE} {MANIFEST} ?m }} }}",
+               f"INSERT {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {MANIFEST} {manifest} }} }} WHERE {{ {self._ours(token)} }}"]
         if not dead:
-            return []
+            return ops
         values = " ".join(f"<{x}>" for x in dead)
         return [f"DELETE {{ GRAPH <{PRIVATE}> {{ ?x {DATA} ?d }} }} WHERE {{ {self._ours(token)} VALUES ?x {{ {values} }} "
-                f"GRAPH <{PRIVATE}> {{ ?x {DATA} ?d }} }}"]
+                f"GRAPH <{PRIVATE}> {{ ?x {DATA} ?d }} }}", *ops]
 
-    def _commit_inline(self, token: str, adds: dict, dels: dict, dead: list[str]) -> str:
+    def _commit_inline(self, token: str, adds: dict, dels: dict, dead: list[str], manifest: str) -> str:
         """The one request of a write small enough to carry its triples itself: nothing is staged."""
-        ops = self._guard(token) + self._dead_pieces(token, dead)
+        ops = self._guard(token) + self._private_ops(token, dead, manifest)
         ours = self._ours(token)
         ops += [f"DELETE {{ GRAPH <{g}> {{ {' '.join(lines)} }} }} WHERE {{ {ours} }}" for g, lines in sorted(dels.items()) if lines]
         ops += [f"INSERT {{ GRAPH <{g}> {{ {' '.join(lines)} }} }} WHERE {{ {ours} }}" for g, lines in sorted(adds.items()) if lines]
         return " ;\n".join(ops)
 
-    def _staged(self, token: str, adds: dict, dels: dict, dead: list[str]) -> bool:
+    def _staged(self, token: str, adds: dict, dels: dict, dead: list[str], manifest: str) -> bool:
         """Upload into staging graphs, under STAGED_P predicates, then commit by one request."""
         stage = f"{STAGING}{token}/"
         targets = sorted(set(adds) | set(dels))
@@ -335,7 +368,7 @@ class RemoteStore(SQLiteStore):
         try:
             self._upload(staged)
             ours = self._ours(token)
-            ops = self._guard(token) + self._dead_pieces(token, dead)
+            ops = self._guard(token) + self._private_ops(token, dead, manifest)
             # (one operation per graph and constant predicate instead of BIND is no faster: the
             # copy itself is the cost, 27 s for 377,000 triples on Virtuoso and Oxigraph alike)
             real = f'BIND(IRI(STRAFTER(STR(?q), "{STAGED_P}")) AS ?p)'
@@ -453,9 +486,3 @@ def _staged_line(line: str) -> str:
     s, rest = line.split(" ", 1)
     p, o = rest.split(" ", 1)
     return f"{s} <{STAGED_P}{p[1:-1]}> {o}"
-
-
-def _skolem(term: str) -> str:
-    """A blank node as an IRI (RDF 1.1's skolem IRIs): written in several requests, it stays
-    one node, and a later write can delete it."""
-    return f"<{GENID}{term[2:]}>" if term.startswith("_:") else term
