@@ -100,16 +100,20 @@ def _compare(store: RemoteStore, generation: str | None) -> Audit:
     graphs = sorted({*GRAPH_IRI.values(), *DEFAULT})
     for g in graphs:
         body = store.endpoint.construct(f"CONSTRUCT {{ ?s ?p ?o }} WHERE {{ GRAPH <{g}> {{ ?s ?p ?o }} }}")
-        have: dict[str, tuple[str, str, str]] = {}
+        have: dict[str, str] = {}  # key -> the line as the server wrote it
         for line in body.decode("utf-8", "replace").splitlines():
+            core = line[:-2]
+            if line.endswith(" .") and '"' not in core and "\t" not in core:  # IRIs, one space apart: the key itself
+                have[core] = core
+                continue
             triple = _triple(line)
             if triple is not None:
-                have[_key(*triple)] = triple
+                have[_key(*triple)] = line
         mine = expected.get(g, {})
         if len(have) < _count(store, g):
             found.truncated.append(g)
             continue
-        foreign = sorted(have[k] for k in have.keys() - mine.keys())
+        foreign = sorted(_triple(have[k] if have[k].endswith(".") else have[k] + " .") for k in have.keys() - mine.keys())
         missing = sorted(mine[k] for k in mine.keys() - have.keys())
         if foreign:
             found.foreign[g] = foreign
