@@ -173,11 +173,11 @@ def ontology_prefixes(store: Backend) -> dict[str, str]:
 
 
 def _declared_in(query: str) -> dict[str, str]:
-    return {m[0]: m[1] for m in re.findall(r"PREFIX\s+([A-Za-z][\w.-]*):\s*<([^>\s]*)>", query, re.I)}
+    return {m[0]: m[1] for m in re.findall(r"PREFIX\s+([A-Za-z][\w.-]*):\s*<([^>\s]*)>", query, re.IGNORECASE)}
 
 
 _UPDATE = re.compile(r"^\s*(?:(?:PREFIX\s+[\w.-]*:\s*<[^>]*>|BASE\s*<[^>]*>|#[^\n]*)\s*)*"
-                     r"(INSERT|DELETE|LOAD|CLEAR|DROP|CREATE|ADD|MOVE|COPY|WITH)\b", re.I)
+                     r"(INSERT|DELETE|LOAD|CLEAR|DROP|CREATE|ADD|MOVE|COPY|WITH)\b", re.IGNORECASE)
 
 
 def _read_only(query: str) -> None:
@@ -196,7 +196,7 @@ def _syntax_error(query: str, message: str, prefixes: dict[str, str]) -> UsageEr
     Oxigraph's parser reports where its longest attempt stopped, often tokens before the
     mistake, and lists expected characters as Unicode ranges; rdflib's SPARQL grammar (only
     imported for a query that failed) names the first token it cannot take, so its place is used."""
-    found = re.match(r"error at (\d+):(\d+): (.*)", message, re.S)
+    found = re.match(r"error at (\d+):(\d+): (.*)", message, re.DOTALL)
     lines = query.splitlines() or [""]
     if found and "Prefix not found" in found[3]:
         for number, text in enumerate(lines, 1):
@@ -275,7 +275,8 @@ def _on_server(path: KB, query: str, full_iris: bool) -> Result:
     names = answer.get("head", {}).get("vars", [])
     bindings = answer.get("results", {}).get("bindings", [])
     if "boolean" in answer or names == ["__ASK_RETVAL"]:  # Virtuoso answers ASK as a one-row SELECT
-        return _asked(bool(answer["boolean"]) if "boolean" in answer else bool(bindings) and bindings[0]["__ASK_RETVAL"]["value"] == "1")
+        asked = answer["boolean"] if "boolean" in answer else bool(bindings) and bindings[0].get("__ASK_RETVAL", {}).get("value") == "1"
+        return _asked(bool(asked))
     rows = [{k: (v["value"], v.get("type") == "uri", v.get("datatype")) for k, v in b.items() if k in names} for b in bindings]
     return _selected(names, rows, full_iris, _declared_in(query))
 
@@ -284,6 +285,6 @@ def _declared(query: str) -> str:
     """The query with the predeclared prefixes it uses and does not declare, for a server
     (which knows none of them): declared on the query's first line, so that line numbers in
     the server's errors stay the query's own."""
-    own = {m.lower() for m in re.findall(r"PREFIX\s+([\w.-]*):", query, re.I)}
+    own = {m.lower() for m in re.findall(r"PREFIX\s+([\w.-]*):", query, re.IGNORECASE)}
     used = [p for p in t.PREFIXES if p not in own and re.search(rf"(?<![\w<]){re.escape(p)}:", query)]
     return "".join(f"PREFIX {p}: <{t.PREFIXES[p]}> " for p in used) + query

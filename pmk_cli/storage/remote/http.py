@@ -5,12 +5,18 @@ What a knowledge base on a server (:mod:`remote`) needs of its endpoint: SELECT/
 Errors are :class:`KBError` naming the endpoint without its credentials and the HTTP status,
 so the CLI exits 2 with one line; credentials come from ``PMK_KB_USER``/``PMK_KB_PASSWORD``,
 the URL's user-info, or ``~/.netrc`` (Basic and Digest, whichever the server asks for).
+
+A request has one deadline, PMK_KB_TIMEOUT from its start, for all of it: connecting, sending,
+and every byte of the answer (:mod:`deadline`). A server that misbehaves (trickles, cuts
+its answer short, speaks another protocol, sends JSON that is not SPARQL results) is a
+KBError too, never an exception the CLI takes for a bug.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import re
 import urllib.parse
 from dataclasses import dataclass
 
@@ -27,9 +33,22 @@ class ServerURL(str):
     user: str | None
     password: str | None
 
-    def __new__(cls, url: str) -> ServerURL:
-        parts = urllib.parse.urlsplit(url)
-        host = parts.hostname or ""
+    def __new__(cls, url: str) -> ServerURL:  # noqa: PYI034 - never subclassed
+        try:
+            parts = urllib.parse.urlsplit(url)
+            port = parts.port  # parsed when asked for: out of range, or not a number, raises
+        except ValueError as exc:
+            why = str(exc)
+            raise _not_a_url(url, "the port must be a number from 1 to 65535" if "Port" in why else why[:1].lower() + why[1:]) from None
+        if parts.scheme.lower() not in ("http", "https"):
+            raise _not_a_url(url, "it does not start with http:// or https://")
+        if not parts.hostname:
+            raise _not_a_url(url, "it names no host")
+        if port == 0:
+            raise _not_a_url(url, "the port must be a number from 1 to 65535")
+        if re.search(r"[\x00-\x20\x7f]", url):  # http.client refuses them in a request
+            raise _not_a_url(url, "it has a space or a control character")
+        host = parts.hostname
         if ":" in host:
             host = f"[{host}]"
         netloc = host + (f":{parts.port}" if parts.port else "")
@@ -37,6 +56,15 @@ class ServerURL(str):
         self.user = urllib.parse.unquote(parts.username) if parts.username else None
         self.password = urllib.parse.unquote(parts.password) if parts.password else None
         return self
+
+
+def _not_a_url(url: str, why: str) -> KBError:
+    shown = re.sub(r"^([a-zA-Z][a-zA-Z0-9+.-]*://)[^/?#]*@", r"\1", url)  # never the password
+    if re.search(r"[\x00-\x1f\x7f]", shown):
+        shown = repr(shown)  # one line, whatever the URL holds
+    return KBError(f"{shown} is not a SPARQL server's URL: {why}",
+                   hint="give the server's SPARQL endpoint to --kb / PMK_KB (and PMK_UPDATE_URL), "
+                        "as http://host:port/path, e.g. http://127.0.0.1:7878/query")
 
 
 class ServerError(KBError):
@@ -62,7 +90,7 @@ class Endpoint:
     def at(cls, location: str) -> Endpoint:
         url = location if isinstance(location, ServerURL) else ServerURL(location)
         update = os.environ.get("PMK_UPDATE_URL") or (url[: -len("/query")] + "/update" if url.endswith("/query") else str(url))
-        return cls(url, update)
+        return cls(url, str(ServerURL(update)))  # checked now, not at the first write
 
     # ---- requests --------------------------------------------------------------------------
     def select(self, query: str, default_graphs: tuple[str, ...] = (), named_graphs: tuple[str, ...] = ()) -> dict:
@@ -71,10 +99,13 @@ class Endpoint:
             + [("named-graph-uri", g) for g in named_graphs]
         body = self._post(str(self.url), form, JSON_RESULTS)
         try:
-            return json.loads(body)
-        except ValueError:
+            answer = json.loads(body)
+        except (ValueError, RecursionError):  # not JSON (an HTML page), or nested past Python's stack
+            answer = None
+        if not _is_results(answer):
             raise KBError(f"the SPARQL server at {self.url} answered something that is not SPARQL JSON results",
-                          hint="check that --kb is the server's SPARQL query endpoint") from None
+                          hint="check that --kb is the server's SPARQL query endpoint")
+        return answer
 
     def rows(self, query: str) -> list[dict[str, str]]:
         """A SELECT's solutions, each variable bound to its value (IRI, literal's text)."""
@@ -89,38 +120,40 @@ class Endpoint:
     # ---- transport ---------------------------------------------------------------------
     def _post(self, target: str, form: list[tuple[str, str]] | bytes, accept: str,
               content_type: str = "application/x-www-form-urlencoded") -> bytes:
-        import socket
+        import http.client
         import urllib.error
         import urllib.request
+
+        from pmk_cli.storage.remote.deadline import Deadline
 
         data = form if isinstance(form, bytes) else urllib.parse.urlencode(form).encode()
         request = urllib.request.Request(target, data=data, headers={"Accept": accept, "Content-Type": content_type})
         shown = ServerURL(target)
         try:
-            with self._opener(target).open(request, timeout=TIMEOUT_S) as answer:
+            with self._opener(target, Deadline(TIMEOUT_S)).open(request, timeout=TIMEOUT_S) as answer:
                 return answer.read()
         except urllib.error.HTTPError as exc:
-            detail = _first_line(exc.read())
+            detail = _first_line(_error_body(exc))
             hint = {401: "give credentials: PMK_KB_USER / PMK_KB_PASSWORD or ~/.netrc",
                     403: "the server refused: give an account allowed to query and update"}.get(exc.code,
                     "check the URL (the SPARQL endpoint, e.g. http://host:7878/query) and the server's log")
             raise ServerError(f"the SPARQL server at {shown} answered HTTP {exc.code}" + (f": {detail}" if detail else ""),
                               hint, exc.code, detail) from None
-        except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as exc:
-            reason = getattr(exc, "reason", exc)
-            raise KBError(f"cannot reach the SPARQL server at {shown}: {reason}",
-                          hint="start the server, or point --kb / PMK_KB at one that runs "
-                               f"(timeout {TIMEOUT_S:g} s: PMK_KB_TIMEOUT)") from None
+        except (OSError, http.client.HTTPException) as exc:  # urllib wraps an OSError in URLError (.reason)
+            raise _failed(shown, getattr(exc, "reason", exc)) from None
 
-    def _opener(self, target: str):
+    def _opener(self, target: str, deadline):
         import urllib.request
 
+        from pmk_cli.storage.remote.deadline import handlers
+
+        timed = handlers(deadline)
         user, password = self._credentials()
         if user is None:
-            return urllib.request.build_opener()
+            return urllib.request.build_opener(*timed)
         manager = urllib.request.HTTPPasswordMgrWithDefaultRealm()
         manager.add_password(None, target, user, password or "")
-        return urllib.request.build_opener(urllib.request.HTTPBasicAuthHandler(manager),
+        return urllib.request.build_opener(*timed, urllib.request.HTTPBasicAuthHandler(manager),
                                            urllib.request.HTTPDigestAuthHandler(manager))
 
     def _credentials(self) -> tuple[str | None, str | None]:
@@ -135,6 +168,63 @@ class Endpoint:
         except (OSError, netrc.NetrcParseError):
             found = None
         return (found[0], found[2]) if found else (None, None)
+
+
+def _is_results(answer: object) -> bool:
+    """SPARQL 1.1 JSON results: a boolean (ASK), or bindings, each variable's term an object
+    with its value as text (an RDF-star triple term's value is an object)."""
+    if not isinstance(answer, dict):
+        return False
+    if "boolean" in answer:
+        return isinstance(answer["boolean"], bool)
+    head, results = answer.get("head", {}), answer.get("results")
+    names = head.get("vars", []) if isinstance(head, dict) else None
+    if not isinstance(names, list) or not all(type(n) is str for n in names) or not isinstance(results, dict):
+        return False
+    bindings = results.get("bindings")
+    if not isinstance(bindings, list):
+        return False
+    for b in bindings:  # plain loops: 27 ms for 100,000 bindings, a tenth of json.loads's time (all() took twice that)
+        if type(b) is not dict:
+            return False
+        for term in b.values():
+            if type(term) is not dict or (type(term.get("value")) is not str and term.get("type") != "triple"):
+                return False
+    return True
+
+
+def _failed(shown: ServerURL, reason: object) -> KBError:
+    """A request that got no usable answer, as what happened and what to do."""
+    import http.client
+
+    if isinstance(reason, TimeoutError):  # every wait is the deadline's (:mod:`deadline`): its time is up
+        return KBError(f"the SPARQL server at {shown} did not answer within {TIMEOUT_S:g} s",
+                       hint="check that the server runs and is not overloaded; to allow more time, raise PMK_KB_TIMEOUT "
+                            f"(now {TIMEOUT_S:g} s for the whole request, connecting to the answer's last byte)")
+    if isinstance(reason, http.client.HTTPException):
+        if isinstance(reason, http.client.RemoteDisconnected):
+            what = "it closed the connection without answering"
+        elif isinstance(reason, http.client.IncompleteRead):
+            more = f", {reason.expected} more expected" if reason.expected is not None else ""
+            what = f"its answer was cut short ({len(reason.partial)} bytes{more})"
+        elif isinstance(reason, http.client.BadStatusLine):
+            what = f"its answer is not HTTP (it began {str(reason)[:40]!r})"
+        else:
+            what = f"its answer is not valid HTTP ({type(reason).__name__}: {str(reason)[:80]})"
+        return KBError(f"the SPARQL server at {shown} gave no usable answer: {what}",
+                       hint="check that --kb is a SPARQL endpoint (e.g. http://host:7878/query), not another service, "
+                            "and look at the server's log")
+    return KBError(f"cannot reach the SPARQL server at {shown}: {reason}",
+                   hint=f"start the server, or point --kb / PMK_KB at one that runs (timeout {TIMEOUT_S:g} s: PMK_KB_TIMEOUT)")
+
+
+def _error_body(exc) -> bytes:
+    import http.client
+
+    try:
+        return exc.read()
+    except (OSError, http.client.HTTPException):  # the error's own body cut short, or past the deadline
+        return b""
 
 
 def _first_line(body: bytes) -> str:

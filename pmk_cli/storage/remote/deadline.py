@@ -1,0 +1,130 @@
+"""One deadline per request to a SPARQL server: connecting, sending and every byte of the
+answer, all of it within PMK_KB_TIMEOUT (:mod:`http`). Standard library only.
+
+urllib's timeout bounds each socket operation, not the request: a server that sends a byte
+every 2 s answers every read in time, and with PMK_KB_TIMEOUT=10 a command ran past 400 s
+(issue 34). So the connection's socket is seen through :class:`TimedSocket`, which gives each
+send and receive only the time left of the request. The connect gets the time left too, and
+a TLS handshake is bounded as a whole by that (CPython gives the handshake one deadline).
+When the time is up, the next wait raises TimeoutError, which :mod:`http` reports as the
+deadline's. Kept apart from :mod:`http` so that commands on a file KB never import urllib.
+"""
+
+from __future__ import annotations
+
+import http.client
+import io
+import socket
+import time
+import urllib.request
+
+
+class Deadline:
+    def __init__(self, seconds: float) -> None:
+        self.end = time.monotonic() + seconds
+
+    def left(self) -> float:
+        left = self.end - time.monotonic()
+        if left <= 0:
+            raise TimeoutError("the request's time is up")
+        return left
+
+
+def handlers(deadline: Deadline) -> list[urllib.request.BaseHandler]:
+    """urllib handlers whose connections keep ``deadline`` (they replace the default ones)."""
+    return [_HTTPHandler(deadline), *([_HTTPSHandler(deadline)] if _HTTPS is not None else [])]
+
+
+class TimedSocket:
+    """A connected socket whose every send and receive waits at most the deadline's time left."""
+
+    def __init__(self, sock: socket.socket, deadline: Deadline) -> None:
+        self.sock, self.deadline = sock, deadline
+        self.files, self.closing = 0, False
+
+    def __getattr__(self, name: str):  # the rest (fileno, setsockopt...) is the socket's own
+        return getattr(self.sock, name)
+
+    def sendall(self, data) -> None:
+        view, sent = memoryview(data).cast("B"), 0
+        while sent < len(view):  # send by send: an SSL socket's sendall gives each send the whole timeout
+            self.sock.settimeout(self.deadline.left())
+            sent += self.sock.send(view[sent:])
+
+    def makefile(self, mode: str = "rb", *args, **kwargs) -> io.BufferedReader:
+        """The answer as http.client reads it (status line, headers, body): through
+        :class:`_TimedReader`, each receive within the time left."""
+        self.files += 1
+        return io.BufferedReader(_TimedReader(self))
+
+    def close(self) -> None:
+        # as a socket does: urllib closes the connection before the answer's body is read
+        # through the file, so the socket closes with the last file
+        self.closing = True
+        if not self.files:
+            self.sock.close()
+
+    def file_closed(self) -> None:
+        self.files -= 1
+        if self.closing and not self.files:
+            self.sock.close()
+
+
+class _TimedReader(io.RawIOBase):
+    def __init__(self, timed: TimedSocket) -> None:
+        self.timed = timed
+
+    def readable(self) -> bool:
+        return True
+
+    def readinto(self, buffer) -> int:
+        self.timed.sock.settimeout(self.timed.deadline.left())
+        return self.timed.sock.recv_into(buffer)
+
+    def fileno(self) -> int:
+        return self.timed.sock.fileno()
+
+    def close(self) -> None:
+        if not self.closed:
+            super().close()
+            self.timed.file_closed()
+
+
+class _Timed:
+    """A connection that keeps its request's deadline (mixed into http.client's two)."""
+
+    def __init__(self, *args, deadline: Deadline, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.deadline = deadline
+
+    def connect(self) -> None:
+        self.timeout = self.deadline.left()
+        super().connect()  # type: ignore[misc]
+        self.sock = TimedSocket(self.sock, self.deadline)
+
+
+class _HTTPConnection(_Timed, http.client.HTTPConnection):
+    pass
+
+
+class _HTTPHandler(urllib.request.HTTPHandler):
+    def __init__(self, deadline: Deadline) -> None:
+        super().__init__()
+        self.deadline = deadline
+
+    def http_open(self, req):
+        return self.do_open(_HTTPConnection, req, deadline=self.deadline)
+
+
+_HTTPS = getattr(urllib.request, "HTTPSHandler", None)  # absent where Python was built without ssl
+if _HTTPS is not None:
+    class _HTTPSConnection(_Timed, http.client.HTTPSConnection):
+        pass
+
+    class _HTTPSHandler(_HTTPS):
+        def __init__(self, deadline: Deadline) -> None:
+            super().__init__()
+            self.deadline = deadline
+
+        def https_open(self, req):
+            return self.do_open(_HTTPSConnection, req, context=self._context, deadline=self.deadline)
