@@ -1,9 +1,11 @@
 """Real SPARQL 1.1 servers for the tests, each started on a free loopback port and stopped
 after: Oxigraph server (PyPI `oxigraph`, in the test extra) and Virtuoso open source (Debian
-`virtuoso-opensource`, which .ci/run installs; its tests skip where it is missing)."""
+`virtuoso-opensource`, which .ci/run installs; its tests skip where it is missing), with the
+test ini below or with the ini Debian ships (:func:`virtuoso` ``debian=True``)."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import socket
 import subprocess
@@ -14,6 +16,7 @@ from pathlib import Path
 
 from pmk_cli.storage.dataset import DEFAULT
 from pmk_cli.storage.protocol import GRAPH_IRI
+from pmk_cli.storage.remote import store as remote
 from pmk_cli.storage.remote.store import PRIVATE, STAGING
 
 VIRTUOSO_INI = """[Database]
@@ -58,6 +61,27 @@ print(backends.conflicts)
 """
 
 
+def leftovers(url: str) -> list[str]:
+    """What writers left of pmk's own on the server: lease claims, staging markers, staging graphs."""
+    from pmk_cli.storage.remote.http import Endpoint
+
+    endpoint = Endpoint.at(url)
+    graphs = [r["g"] for r in endpoint.rows(f'SELECT DISTINCT ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} '
+                                            f'FILTER(STRSTARTS(STR(?g), "{STAGING}")) }}')]
+    marks = [r["m"] for r in endpoint.rows(f"SELECT ?m WHERE {{ GRAPH <{PRIVATE}> {{ {remote.KB_NODE} ?p ?m "
+                                           f"VALUES ?p {{ {remote.STAGED} {remote.LEASE} }} }} }}")]
+    return graphs + marks
+
+
+def pmk_facts(url: str) -> int:
+    """How many triples the server holds in pmk's graphs (https://w3id.org/pmk/...)."""
+    from pmk_cli.storage.remote.http import Endpoint
+
+    rows = Endpoint.at(url).rows('SELECT (COUNT(*) AS ?n) WHERE { GRAPH ?g { ?s ?p ?o } '
+                                 'FILTER(STRSTARTS(STR(?g), "https://w3id.org/pmk/")) }')
+    return int(rows[0]["n"])
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -79,8 +103,16 @@ def _wait(url: str, proc: subprocess.Popen, seconds: float) -> None:
 
 
 class Server:
-    def __init__(self, name: str, url: str, proc: subprocess.Popen) -> None:
+    def __init__(self, name: str, url: str, proc: subprocess.Popen, sql: list[str] | None = None) -> None:
         self.name, self.url, self.proc = name, url, proc
+        self.isql = sql  # Virtuoso: the isql command line that logs in as dba (statements follow it)
+
+    def sql(self, *statements: str) -> None:
+        """Run SQL statements as Virtuoso's dba (its isql port, on loopback)."""
+        assert self.isql is not None, f"{self.name} has no SQL shell"
+        for statement in statements:
+            subprocess.run([*self.isql, f"exec={statement}"], check=True, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL, timeout=60)
 
     def update(self, text: str) -> None:
         from pmk_cli.storage.remote.http import Endpoint
@@ -117,20 +149,46 @@ def oxigraph(root: Path) -> Server:
     return Server("oxigraph", url, proc)
 
 
-def virtuoso(root: Path) -> Server:
+DEBIAN_INI = Path("/etc/virtuoso-opensource-7/virtuoso.ini")
+DEBIAN_DB = "/var/lib/virtuoso-opensource-7/db"
+# the set-up docs/shared-kb.md gives for anonymous writes through /sparql (loopback only)
+GRANT_UPDATE = 'GRANT SPARQL_UPDATE TO "SPARQL";'
+
+
+def debian_ini(home: Path, isql: int, http: int) -> str:
+    """Debian's /etc/virtuoso-opensource-7/virtuoso.ini as the package ships it, with only its
+    database folder and ports changed (HOME, loopback): what a user who installed the package
+    runs, its [SPARQL] and [Parameters] limits among it."""
+    text = DEBIAN_INI.read_text().replace(DEBIAN_DB, str(home))
+    for section, port in (("Parameters", isql), ("HTTPServer", http)):
+        text, n = re.subn(rf"(?ms)^(\[{section}\].*?^ServerPort\s*=\s*)\S+", rf"\g<1>127.0.0.1:{port}", text, count=1)
+        assert n == 1, f"no ServerPort in [{section}] of {DEBIAN_INI}"
+    return text
+
+
+def virtuoso(root: Path, debian: bool = False, setup: tuple[str, ...] = (GRANT_UPDATE,)) -> Server:
+    """Virtuoso on a fresh database in ROOT: the test ini (or Debian's, ``debian``), then the
+    SQL statements of ``setup`` run as dba (by default anonymous SPARQL may update: a test
+    server on loopback; docs/shared-kb.md, "Setting up a server")."""
     exe = shutil.which("virtuoso-t")
     isql_exe = shutil.which("isql-vt") or shutil.which("isql")
     if exe is None or isql_exe is None:
         raise FileNotFoundError("virtuoso-t (apt-get install virtuoso-opensource)")
+    if debian and not DEBIAN_INI.exists():
+        raise FileNotFoundError(f"{DEBIAN_INI} (apt-get install virtuoso-opensource)")
     home = root / "virtuoso"
     home.mkdir()
     isql, http = free_port(), free_port()
-    (home / "virtuoso.ini").write_text(VIRTUOSO_INI.format(d=home, isql=isql, http=http))
+    ini = debian_ini(home, isql, http) if debian else VIRTUOSO_INI.format(d=home, isql=isql, http=http)
+    (home / "virtuoso.ini").write_text(ini)
     proc = subprocess.Popen([exe, "+foreground", "+configfile", str(home / "virtuoso.ini")], cwd=home,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{http}/sparql"
-    _wait(url, proc, 60)
-    # anonymous SPARQL may update (a test server on loopback; see the README for /sparql-auth)
-    subprocess.run([isql_exe, str(isql), "dba", "dba", 'exec=GRANT SPARQL_UPDATE TO "SPARQL";'],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=60)
-    return Server("virtuoso", url, proc)
+    try:
+        _wait(url, proc, 60)
+        server = Server("virtuoso", url, proc, [isql_exe, f"127.0.0.1:{isql}", "dba", "dba"])
+        server.sql(*setup)
+    except BaseException:
+        proc.kill()
+        raise
+    return server

@@ -15,12 +15,12 @@ import time
 from pathlib import Path
 
 import pytest
+from servers import leftovers
 
 from conftest import Run
 from pmk_cli.errors import KBError
 from pmk_cli.storage.dataset import DEFAULT
 from pmk_cli.storage.protocol import GRAPH_IRI
-from pmk_cli.storage.remote import store as remote
 from pmk_cli.storage.remote.http import Endpoint
 
 HERE = Path(__file__).resolve().parent
@@ -52,14 +52,6 @@ def _plain_on(kb: str) -> list[tuple[str, str]]:
     return sorted((r["g"], r["t"]) for r in rows)
 
 
-def _leftovers(kb: str) -> list[str]:
-    endpoint = Endpoint.at(kb)
-    graphs = [r["g"] for r in endpoint.rows(f'SELECT DISTINCT ?g WHERE {{ GRAPH ?g {{ ?s ?p ?o }} '
-                                            f'FILTER(STRSTARTS(STR(?g), "{remote.STAGING}")) }}')]
-    marks = [r["m"] for r in endpoint.rows(f"SELECT ?m WHERE {{ GRAPH <{remote.PRIVATE}> {{ {remote.KB_NODE} {remote.STAGED} ?m }} }}")]
-    return graphs + marks
-
-
 @pytest.mark.parametrize("stage", ["leased", "staged", "committed"])
 def test_a_writer_killed_at_any_stage_leaves_a_kb_the_next_writer_uses_at_once(url, tmp_path, stage):
     assert _pmk("assert", _scene(tmp_path, "a", "mainTable"), "--kb", url).returncode == 0
@@ -76,7 +68,7 @@ def test_a_writer_killed_at_any_stage_leaves_a_kb_the_next_writer_uses_at_once(u
     again = _pmk("assert", _scene(tmp_path, "c", "mainTable"), "--kb", url)  # the next writer: not held for minutes
     assert again.returncode == 0, again.stderr
     assert time.monotonic() - start < 15
-    assert _leftovers(url) == []  # what the dead writer staged is gone
+    assert leftovers(url) == []  # what the dead writer staged is gone
     assert _plain_on(url) == before
     assert _pmk("kb", "check", "--kb", url).returncode == 0
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import urllib.parse
 from dataclasses import dataclass
 
@@ -18,6 +19,19 @@ from pmk_cli.errors import KBError
 
 TIMEOUT_S = float(os.environ.get("PMK_KB_TIMEOUT", "60"))
 JSON_RESULTS = "application/sparql-results+json"
+SETUP = 'docs/shared-kb.md, "Setting up a server"'
+# how to give pmk the right to update, for a refusal that names a missing permission
+VIRTUOSO_HINT = ('pmk must be allowed to update Virtuoso: as dba (`isql-vt 1111 dba PASSWORD`), '
+                 '`GRANT SPARQL_UPDATE TO "SPARQL";` lets /sparql update (a trusted network only), or give an '
+                 'account the SPARQL_UPDATE role and send the updates to /sparql-auth: PMK_UPDATE_URL=http://HOST:8890/sparql-auth '
+                 f'PMK_KB_USER=... PMK_KB_PASSWORD=... ({SETUP})')
+PERMISSION_HINT = ("pmk must be allowed to update the server: an account that may (PMK_KB_USER / PMK_KB_PASSWORD), "
+                   f"an update endpoint that is not read-only (Oxigraph: `oxigraph serve`, not serve-read-only; {SETUP})")
+# what servers say when the account may not do something: Virtuoso's "SR186:SECURITY: No permission
+# to execute procedure DB.DBA.SPARQL_INSERT_DICT_CONTENT", "No SPARQL_UPDATE permission to use RDF
+# loader", "SQ110:SECURITY: Permission denied for delete from DB.DBA.RDF_QUAD"; Fuseki's and
+# GraphDB's 403 "Forbidden"
+_PERMISSION = re.compile(r"SECURITY|permission|not allowed|forbidden|read-only|readonly|unauthori[sz]ed|access denied", re.IGNORECASE)
 
 
 class ServerURL(str):
@@ -45,6 +59,24 @@ class ServerError(KBError):
     def __init__(self, message: str, hint: str, status: int, detail: str) -> None:
         super().__init__(message, hint)
         self.status, self.detail = status, detail
+
+    @property
+    def permission(self) -> bool:
+        """The account may not do this (Virtuoso says so with HTTP 500)."""
+        return self.status in (401, 403) or bool(_PERMISSION.search(self.detail))
+
+    @property
+    def too_big(self) -> bool:
+        """Refused, possibly for its size: 413, Virtuoso's statement limits (400 SP030 "memory
+        exhausted", SP031 "generated SQL text has exceeded 10000 lines") and the bare 500 its
+        web server answers to a request of tens of MB; never a missing permission."""
+        return self.status in (400, 413, 500) and not self.permission
+
+    @property
+    def statement_limit(self) -> bool:
+        """Virtuoso's limits on one operation (SP030, SP031): ~1,400 triples with the ini Debian
+        ships, whatever their size in bytes (docs/shared-kb.md, "Setting up a server")."""
+        return bool(re.search(r"\bSP03[01]\b", self.detail))
 
 
 def is_server(location: object) -> bool:
@@ -101,11 +133,21 @@ class Endpoint:
                 return answer.read()
         except urllib.error.HTTPError as exc:
             detail = _first_line(exc.read())
-            hint = {401: "give credentials: PMK_KB_USER / PMK_KB_PASSWORD or ~/.netrc",
+            updating = content_type == "application/sparql-update"
+            hint = {401: "give credentials: PMK_KB_USER / PMK_KB_PASSWORD or ~/.netrc" + (f" ({SETUP})" if updating else ""),
                     403: "the server refused: give an account allowed to query and update"}.get(exc.code,
                     "check the URL (the SPARQL endpoint, e.g. http://host:7878/query) and the server's log")
-            raise ServerError(f"the SPARQL server at {shown} answered HTTP {exc.code}" + (f": {detail}" if detail else ""),
-                              hint, exc.code, detail) from None
+            message = f"the SPARQL server at {shown} answered HTTP {exc.code}" + (f": {detail}" if detail else "")
+            if updating and exc.code == 404:
+                hint = (f"updates go to {shown} (PMK_UPDATE_URL, else --kb with /query replaced by /update): point "
+                        "PMK_UPDATE_URL at the server's SPARQL update endpoint (Oxigraph http://HOST:7878/update, "
+                        f"Fuseki http://HOST:3030/DATASET/update, Virtuoso http://HOST:8890/sparql; {SETUP})")
+            error = ServerError(message, hint, exc.code, detail)
+            if updating and error.permission and exc.code != 401:
+                error = ServerError(f"the SPARQL server at {shown} refused to update: no permission (HTTP {exc.code}"
+                                    + (f": {detail})" if detail else ")"),
+                                    VIRTUOSO_HINT if "virtuoso" in detail.lower() else PERMISSION_HINT, exc.code, detail)
+            raise error from None
         except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as exc:
             reason = getattr(exc, "reason", exc)
             raise KBError(f"cannot reach the SPARQL server at {shown}: {reason}",

@@ -9,6 +9,12 @@ its claim, then reads every claim; one that sees another live claim withdraws an
 after a random pause, so at most one holds the lease. A claim is dead when its own time is
 older than the lease, or when it has not changed (renewals rewrite its time) for the lease's
 length as this machine's clock counts: clocks of different machines need not agree.
+
+A writer must be able to take back what it writes (its claim, a big write's staging): the
+first claim a process makes on a server is sent after a DELETE of itself, in one request, so
+that a server that takes inserts but refuses deletes (Virtuoso with EXECUTE grants and no
+SPARQL_UPDATE role: "No SPARQL_UPDATE permission to use RDF loader") refuses before anything
+of pmk is on it.
 """
 
 from __future__ import annotations
@@ -20,11 +26,28 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from pmk_cli.errors import Busy, KBError
+from pmk_cli.errors import Busy, KBError, PmkError
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S
-from pmk_cli.storage.remote.http import Endpoint
+from pmk_cli.storage.remote.http import Endpoint, ServerError
 
 LEASE_S = float(os.environ.get("PMK_KB_LEASE", "10"))
+_deletes_seen: set[str] = set()  # update URLs that took this process's DELETE (the first claim's check)
+
+
+def left_behind(exc: BaseException, things: list[str], refusal: KBError | None) -> None:
+    """Add to a write's error what it could not take back from the server, and why; said
+    truthfully, with who removes it."""
+    if not things or not isinstance(exc, PmkError):
+        return
+    if refusal is not None and refusal.message != exc.message:
+        why = refusal.message
+    else:
+        why = "the server refused that too" if refusal is None or isinstance(refusal, ServerError) else "the server was out of reach"
+    exc.message = f"{exc.message}; pmk could not remove what it had put on the server ({', '.join(things)}): {why}"
+    exc.args = (exc.message,)
+    exc.hint = ((exc.hint + "; ") if exc.hint else "") + (
+        "what was left is never read as knowledge, and the next pmk write that may delete on the server removes it "
+        f"(a lease claim once it is {LEASE_S:g} s old, PMK_KB_LEASE)")
 
 
 def literal(text: str) -> str:
@@ -90,12 +113,24 @@ class Lease:
                 self.endpoint.update(f"DELETE DATA {{ {self._graph(' . '.join(self.triple(c) for c in dead))} }}")
             if not live:
                 self.claim = self._claim_text()
-                self.endpoint.update(f"INSERT DATA {{ {self._graph(self.triple())} }}")
-                claims, seen = self._read()
-                if not [c for c in claims if c != self.claim and not self._dead(c)]:
-                    self._start_renewing()
-                    return seen
-                self.endpoint.update(f"DELETE DATA {{ {self._graph(self.triple())} }}")
+                mine = self._graph(self.triple())
+                check = "" if self.endpoint.update_url in _deletes_seen else f"DELETE DATA {{ {mine} }} ;\n"
+                try:
+                    self.endpoint.update(f"{check}INSERT DATA {{ {mine} }}")
+                except ServerError:
+                    self.claim = None  # refused: nothing of it applied
+                    raise
+                _deletes_seen.add(self.endpoint.update_url)
+                try:
+                    claims, seen = self._read()
+                    if not [c for c in claims if c != self.claim and not self._dead(c)]:
+                        self._start_renewing()
+                        return seen
+                    self.endpoint.update(f"DELETE DATA {{ {mine} }}")
+                except BaseException as exc:
+                    failed = self.release()
+                    left_behind(exc, ["its lease claim"] if failed else [], failed)
+                    raise
                 self.claim = None
             if time.monotonic() > deadline:
                 holder = live[0].split(" ", 2)[2] if live else "another writer"
@@ -126,8 +161,9 @@ class Lease:
                 except KBError:
                     pass  # the server is away: the commit's guard (the claim) decides
 
-    def release(self) -> None:
-        """Give the lease back (best effort: an unreachable server lets it expire)."""
+    def release(self) -> KBError | None:
+        """Give the lease back; the error if the claim could not be deleted (an unreachable
+        server lets it expire; the next writer deletes it)."""
         self.stop.set()
         with self.guard:
             claim, self.claim = self.claim, None
@@ -137,5 +173,6 @@ class Lease:
         if claim is not None:
             try:
                 self.endpoint.update(f"DELETE DATA {{ {self._graph(self.triple(claim))} }}")
-            except KBError:
-                pass
+            except KBError as exc:
+                return exc
+        return None

@@ -20,7 +20,7 @@ import zlib
 from collections.abc import Iterable
 
 PART = "https://w3id.org/pmk/store/part/"
-PIECE = 256 * 1024  # characters of one literal (Virtuoso refuses requests over 10 MB)
+PIECE = 256 * 1024  # characters of one literal (a few to a request: Virtuoso's web server refuses one of tens of MB)
 
 # table -> (its columns, the columns its part key is computed from)
 TABLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {

@@ -17,12 +17,14 @@ The server holds two things:
 the lease (:mod:`lease`) before it reads, so no other writer commits under it and nothing is
 redone; the body runs on the in-memory copy; at commit, what changed (the parts the write's
 rows touched, and the difference of the plain RDF) goes to the server in **one** update
-request, guarded by the generation triple and the writer's claim: it swaps the generation this
-write read for a new one, and every later operation of the request applies only where the new
-one holds. A write too big for one request is staged first, under predicates of its own
-(STAGED_P), so that no client ever reads a staged fact as a fact (Virtuoso's default graph is
-every graph). A failed or interrupted write leaves the server's KB as it was; the next writer
-drops what a crashed one staged.
+request, guarded by the generation triple and the writer's claim (:mod:`commit`). A write too
+big for one request is staged first, under predicates of its own (STAGED_P), so that no client
+ever reads a staged fact as a fact (Virtuoso's default graph is every graph).
+
+A failed or interrupted write leaves the server's KB as it was — a commit Virtuoso applied in
+part is taken back (:meth:`commit.Commit._undo`) — and nothing of pmk's own behind it (claim,
+staging) unless the server refused to take that back too, which the error then says
+(:meth:`RemoteStore._abandon`); the next writer drops what a crashed one staged.
 """
 
 from __future__ import annotations
@@ -33,30 +35,38 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-from pmk_cli import commits
 from pmk_cli.errors import KBError
 from pmk_cli.storage.protocol import KBAppeared, WriteConflict
 from pmk_cli.storage.remote import parts, replica
+from pmk_cli.storage.remote.commit import (  # noqa: F401 (the names of the server's graphs, used from here)
+    DATA,
+    GENERATION,
+    KB_NODE,
+    LEASE,
+    PENDING,
+    PRIVATE,
+    STAGED,
+    STAGED_P,
+    STAGING,
+    STATEMENT,
+    STORE,
+    Commit,
+)
 from pmk_cli.storage.remote.http import Endpoint, ServerError
-from pmk_cli.storage.remote.lease import Lease, Seen, literal
+from pmk_cli.storage.remote.lease import Lease, Seen, left_behind
 from pmk_cli.storage.sqlite import _DDL, SQLiteStore
 
-STORE = "https://w3id.org/pmk/store#"
-PRIVATE = "https://w3id.org/pmk/graph/pmk-private"
-STAGING = "https://w3id.org/pmk/graph/staging/"
-STAGED_P = "https://w3id.org/pmk/staged/"  # a staged triple's predicate: this + the real one's IRI
 GENID = "https://w3id.org/pmk/.well-known/genid/"
-KB_NODE, GENERATION, DATA, STAGED, LEASE = (f"<{STORE}{x}>" for x in ("kb", "generation", "data", "staging", "lease"))
-SETTLE_S = 15.0  # how long a write whose commit was cut off keeps asking the server what happened
-# Triples a commit request may carry itself; a refusal (Virtuoso: over 10 MB) lowers it for the
-# process. Staging costs the server two more passes over the triples (copy, drop): a first assert
-# of 1,000 objects (377,000 quads) on Oxigraph took 64 s staged, 27 s in one request.
+# Triples a commit request may carry itself; a refusal lowers it for the process (Virtuoso with
+# Debian's ini: ~1,400 triples per operation, SP031; docs/shared-kb.md). Staging costs the server
+# two more passes over the triples (copy, drop): a first assert of 1,000 objects (377,000 quads)
+# on Oxigraph took 64 s staged, 27 s in one request.
 INLINE = int(os.environ.get("PMK_KB_INLINE", "500000"))
 INLINE_CHARS = 64 * 1024 * 1024  # and characters
 _inline_limit: dict[str, int] = {}  # server URL -> the limit learned from a refusal
 
 
-class RemoteStore(SQLiteStore):
+class RemoteStore(Commit, SQLiteStore):
     """The knowledge base on a server, as an in-memory copy of its private graph."""
 
     def __init__(self, endpoint: Endpoint, writable: bool) -> None:
@@ -71,6 +81,9 @@ class RemoteStore(SQLiteStore):
         self.seen = Seen()  # what the read that granted the lease saw
         self.restored = False  # the cached copy has been put in memory
         self.batch = 20000  # triples per staging request, cut while the server refuses
+        self.left: list[str] = []  # what of this write the server would not take back (for the error)
+        self.refusal: KBError | None = None  # why
+        self.refused: ServerError | None = None  # the commit request the server refused as too big
 
     # ---- opening -------------------------------------------------------------------------
     @classmethod
@@ -94,7 +107,8 @@ class RemoteStore(SQLiteStore):
                 raise KBError(f"no pmk knowledge base on the SPARQL server at {store.path}",
                               hint=f"create it with `pmk assert SCENE.yaml --kb {store.path}` (or `pmk kb init --kb {store.path}`)")
             store._check_version()
-        except BaseException:
+        except BaseException as exc:
+            store._abandon(exc)
             store.close()
             raise
         return store
@@ -116,6 +130,9 @@ class RemoteStore(SQLiteStore):
                 yield store
             except WriteConflict:
                 raise KBAppeared(f"a knowledge base appeared on {store.path} while it was being created; nothing was changed") from None
+        except BaseException as exc:
+            store._abandon(exc)
+            raise
         finally:
             store.end_write()
 
@@ -125,6 +142,7 @@ class RemoteStore(SQLiteStore):
         if self.lease is None:
             self.lease = Lease(self.endpoint, PRIVATE, KB_NODE, LEASE, STAGED, GENERATION)
             self.seen = self.lease.acquire()
+        self._whole(self.seen.generation)
         if self.seen.generation is None:
             self.read_generation = None
             return
@@ -138,8 +156,24 @@ class RemoteStore(SQLiteStore):
 
     def end_write(self) -> None:
         if self.lease is not None:
-            self.lease.release()
+            self.lease.release()  # a claim it could not delete expires (PMK_KB_LEASE): the next writer deletes it
             self.lease = None
+
+    def _abandon(self, exc: BaseException) -> None:
+        """A write failed: give the lease back now, and add to its error what of it the
+        server kept (the claim, staging it would not let pmk delete)."""
+        failed = self.lease.release() if self.lease is not None else None
+        self.lease = None
+        left_behind(exc, self.left + (["its lease claim"] if failed else []), self.refusal or failed)
+        self.left, self.refusal = [], None
+
+    def _whole(self, generation: str | None) -> None:
+        """Refuse a KB whose last write failed part-way and could not be undone (:meth:`_undo`)."""
+        if generation is not None and generation.startswith(PENDING):
+            raise KBError(f"the knowledge base on {self.path} was left half-written: a write failed part-way on the server, "
+                          "which kept what it had applied, and undoing it failed too",
+                          hint="clear pmk's graphs on the server and import the last export (`pmk kb import BACKUP.nq "
+                               f"--kb {self.path}`; docs/shared-kb.md, \"Writes lose nothing\")")
 
     def close(self) -> None:
         self.end_write()
@@ -159,6 +193,7 @@ class RemoteStore(SQLiteStore):
             listed = replica.listing(self.endpoint, PRIVATE, DATA, KB_NODE, GENERATION)
             if listed.generation is None:
                 return False
+            self._whole(listed.generation)
             if not self.restored:
                 replica.restore(self.conn, self.endpoint.url)
                 self.restored = True
@@ -173,10 +208,6 @@ class RemoteStore(SQLiteStore):
                     return True
             time.sleep(0.05)
         raise KBError(f"the knowledge base on {self.path} changed during every read", hint="try again when writers pause")
-
-    def _generation_on_server(self) -> str | None:
-        rows = self.endpoint.rows(f"SELECT ?gen WHERE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?gen }} }}")
-        return rows[0]["gen"] if rows else None
 
     def version(self) -> object:
         """The server's generation: changes when any process anywhere commits."""
@@ -218,7 +249,11 @@ class RemoteStore(SQLiteStore):
     # ---- writing -------------------------------------------------------------------------
     @contextmanager
     def transaction(self) -> Iterator[None]:
-        self.begin_write()
+        try:
+            self.begin_write()
+        except BaseException as exc:
+            self._abandon(exc)
+            raise
         before = sqlite3.connect(":memory:", isolation_level=None)
         self.conn.backup(before)
         parts.track(self.conn)
@@ -227,9 +262,10 @@ class RemoteStore(SQLiteStore):
             with super().transaction():
                 yield
             self._push(SQLiteStore(before, self.path, writable=False, lock=False))
-        except BaseException:
+        except BaseException as exc:
             before.backup(self.conn)  # the copy stays the server's state (a stream writes on)
             replica.prepare(self.conn)
+            self._abandon(exc)  # the next write of a stream takes the lease again
             raise
         finally:
             before.close()
@@ -277,9 +313,11 @@ class RemoteStore(SQLiteStore):
         limit = _inline_limit.get(str(self.endpoint.url), INLINE)
         won = None
         if size <= limit and sum(len(x) for v in adds.values() for x in v) < INLINE_CHARS:
-            won = self._apply(lambda: self._commit_inline(token, adds, dels, dead), token, refused_ok=True)
+            won = self._apply(lambda: self._commit_inline(token, adds, dels, dead), token,
+                              lambda: self._undo_inline(adds, dels), self._finish(token, dead)[1], refused_ok=True)
             if won is None:  # refused as too big, and not applied: stage it
-                _inline_limit[str(self.endpoint.url)] = max(size // 2, 500)
+                assert self.refused is not None
+                _inline_limit[str(self.endpoint.url)] = STATEMENT if self.refused.statement_limit else max(size // 2, 500)
         if won is None:
             won = self._staged(token, adds, dels, dead)
         if not won:
@@ -292,168 +330,6 @@ class RemoteStore(SQLiteStore):
                 self.pieces.pop(k, None)
         replica.record(self.conn, self.pieces, changed)
         replica.save(self.conn, self.endpoint.url, before.generation(), changed)
-
-    def _guard(self, token: str) -> list[str]:
-        """The request's first operation: the generation this write read becomes its own, if
-        the server still has it and this writer's claim is still there (a writer whose lease
-        was taken as dead, or fenced after a cut-off commit, applies nothing)."""
-        assert self.lease is not None
-        ours = f"GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} \"{token}\" }}"
-        claim = f"GRAPH <{PRIVATE}> {{ {self.lease.triple()} }}"
-        if self.read_generation is None:
-            return [f"INSERT {{ {ours} }} WHERE {{ {claim} FILTER NOT EXISTS {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?any }} }} }}"]
-        read = f"GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} \"{self.read_generation}\" }}"
-        return [f"DELETE {{ {read} }} INSERT {{ {ours} }} WHERE {{ {read} {claim} }}"]
-
-    def _ours(self, token: str) -> str:
-        return f"GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} \"{token}\" }}"
-
-    def _dead_pieces(self, token: str, dead: list[str]) -> list[str]:
-        if not dead:
-            return []
-        values = " ".join(f"<{x}>" for x in dead)
-        return [f"DELETE {{ GRAPH <{PRIVATE}> {{ ?x {DATA} ?d }} }} WHERE {{ {self._ours(token)} VALUES ?x {{ {values} }} "
-                f"GRAPH <{PRIVATE}> {{ ?x {DATA} ?d }} }}"]
-
-    def _commit_inline(self, token: str, adds: dict, dels: dict, dead: list[str]) -> str:
-        """The one request of a write small enough to carry its triples itself: nothing is staged."""
-        ops = self._guard(token) + self._dead_pieces(token, dead)
-        ours = self._ours(token)
-        ops += [f"DELETE {{ GRAPH <{g}> {{ {' '.join(lines)} }} }} WHERE {{ {ours} }}" for g, lines in sorted(dels.items()) if lines]
-        ops += [f"INSERT {{ GRAPH <{g}> {{ {' '.join(lines)} }} }} WHERE {{ {ours} }}" for g, lines in sorted(adds.items()) if lines]
-        return " ;\n".join(ops)
-
-    def _staged(self, token: str, adds: dict, dels: dict, dead: list[str]) -> bool:
-        """Upload into staging graphs, under STAGED_P predicates, then commit by one request."""
-        stage = f"{STAGING}{token}/"
-        targets = sorted(set(adds) | set(dels))
-        slot = {g: i for i, g in enumerate(targets)}
-        staged = {f"{stage}add/{slot[g]}": [_staged_line(x) for x in lines] for g, lines in adds.items() if lines}
-        staged |= {f"{stage}del/{slot[g]}": [_staged_line(x) for x in lines] for g, lines in dels.items() if lines}
-        marker = literal(" ".join([token, f"{time.time():.0f}", *staged]))
-        self.endpoint.update(f"INSERT DATA {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {STAGED} {marker} }} }}")
-        try:
-            self._upload(staged)
-            ours = self._ours(token)
-            ops = self._guard(token) + self._dead_pieces(token, dead)
-            # (one operation per graph and constant predicate instead of BIND is no faster: the
-            # copy itself is the cost, 27 s for 377,000 triples on Virtuoso and Oxigraph alike)
-            real = f'BIND(IRI(STRAFTER(STR(?q), "{STAGED_P}")) AS ?p)'
-            ops += [f"DELETE {{ GRAPH <{g}> {{ ?s ?p ?o }} }} WHERE {{ {ours} GRAPH <{stage}del/{i}> {{ ?s ?q ?o }} {real} }}"
-                    for i, g in enumerate(targets) if dels.get(g)]
-            ops += [f"INSERT {{ GRAPH <{g}> {{ ?s ?p ?o }} }} WHERE {{ {ours} GRAPH <{stage}add/{i}> {{ ?s ?q ?o }} {real} }}"
-                    for i, g in enumerate(targets) if adds.get(g)]
-            return bool(self._apply(lambda: " ;\n".join(ops), token))
-        finally:
-            self._drop_staging(marker, list(staged))
-
-    def _apply(self, request, token: str, refused_ok: bool = False) -> bool | None:
-        """Send the one request that commits; True when this write's generation is the
-        server's after it, False when another writer's is (nothing applied), None when the
-        server refused the request (``refused_ok``: too big; nothing applied).
-
-        From the moment it is sent until the server's generation is read back, the outcome is
-        unknown to this process (:mod:`commits`). A request cut off on the way (the
-        connection dropped, the server killed) is settled: the writer's claim is deleted, so
-        the request can no longer apply if it is still on its way, and the generation read back
-        says which state the KB is in; an error is never reported for a write that was
-        applied, nor success for one that was not."""
-        assert self.lease is not None
-        with self.lease.guard:  # the claim the request names stays as it is until it is answered
-            text = request()
-            commits.record(self.path, commits.Outcome.unknown)
-            try:
-                self.endpoint.update(text)
-            except ServerError as exc:  # the server answered: it refused the request, applied nothing
-                if self._generation_on_server() == token:
-                    commits.record(self.path, commits.Outcome.committed)
-                    return True
-                commits.record(self.path, None)
-                if refused_ok and exc.status in (400, 413, 500):
-                    return None
-                raise
-            except KBError as exc:
-                now = self._settle()
-                if now is _UNKNOWN:
-                    raise KBError(f"{exc.message}; the write was being committed, and whether the server applied it is unknown",
-                                  hint=f"when the server answers again, `pmk list objects --kb {self.path}` shows whether it did; "
-                                       "asserting the same input again is safe either way") from None
-                if now != token:
-                    commits.record(self.path, None)
-                    raise KBError(f"{exc.message}; the write was not applied: the knowledge base is as it was",
-                                  hint=exc.hint) from None
-                commits.record(self.path, commits.Outcome.committed)
-                return True
-        won = self._generation_on_server() == token
-        commits.record(self.path, commits.Outcome.committed if won else None)
-        return won
-
-    def _settle(self) -> object:
-        """After a commit request was cut off: fence it (delete this writer's claim, which the
-        request's guard requires), then read the generation; _UNKNOWN if the server does not
-        answer within SETTLE_S."""
-        assert self.lease is not None
-        claim = self.lease.triple()
-        deadline, pause = time.monotonic() + SETTLE_S, 0.2
-        while True:
-            try:
-                self.endpoint.update(f"DELETE DATA {{ GRAPH <{PRIVATE}> {{ {claim} }} }}")
-                self.lease.claim = None  # fenced: this writer holds no lease any more
-                return self._generation_on_server()
-            except KBError:
-                if time.monotonic() > deadline:
-                    return _UNKNOWN
-                time.sleep(pause)
-                pause = min(pause * 2, 2.0)
-
-    def _upload(self, staged: dict[str, list[str]]) -> None:
-        """INSERT DATA into the staging graphs, in requests the server accepts: the batch is
-        cut while the server refuses one as too big (Virtuoso: ~1,200 triples, 10 MB)."""
-        queue = [(graph, lines[at:at + 1000]) for graph, lines in staged.items() for at in range(0, len(lines), 1000)]
-        at = 0
-        while at < len(queue):
-            size, request, count = 0, [], 0
-            while at < len(queue) and (not request or (count + len(queue[at][1]) <= self.batch and size < 2_000_000)):
-                graph, lines = queue[at]
-                text = "\n".join(lines)
-                request.append(f"GRAPH <{graph}> {{ {text} }}")
-                size += len(text)
-                count += len(lines)
-                at += 1
-            try:
-                self.endpoint.update("INSERT DATA { " + "\n".join(request) + " }")
-            except ServerError:
-                if self.batch <= 1000:
-                    raise
-                self.batch //= 4
-                at -= len(request)
-
-    def _drop_staging(self, marker: str, graphs: list[str]) -> None:
-        ops = [f"DROP SILENT GRAPH <{g}>" for g in graphs]
-        ops.append(f"DELETE DATA {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {STAGED} {marker} }} }}")
-        try:
-            self.endpoint.update(" ;\n".join(ops))
-        except KBError:
-            pass  # dropped by the next writer (:meth:`_sweep`)
-
-    def _sweep(self) -> None:
-        """Drop what writers that died left staged: while this one holds the lease, every
-        staging marker is of a writer that no longer runs (only the lease's holder stages)."""
-        for text in self.seen.staging:
-            graphs = text.split(" ")[2:]  # token, time, the staging graphs
-            self._drop_staging(literal(text), graphs)
-        self.seen.staging = []
-
-
-_UNKNOWN = object()
-
-
-def _staged_line(line: str) -> str:
-    """``s <p> o .`` as staged: ``s <STAGED_P p> o .`` (never read as the fact it stages)."""
-    s, rest = line.split(" ", 1)
-    p, o = rest.split(" ", 1)
-    return f"{s} <{STAGED_P}{p[1:-1]}> {o}"
-
 
 def _skolem(term: str) -> str:
     """A blank node as an IRI (RDF 1.1's skolem IRIs): written in several requests, it stays
