@@ -189,11 +189,16 @@ class Commit:
         try:
             self.endpoint.update(cleanup)
         except KBError as exc:
-            commits.record(self.path, commits.Outcome.committed)
-            raise KBError(f"{failure.message}; the write was applied, but its last step, deleting the generation it replaced, "
-                          f"failed too: {exc.message}",
-                          hint=f"{exc.hint}; until it is repaired the knowledge base on {self.path} cannot be read "
-                               "(docs/shared-kb.md, \"Writes lose nothing\")") from None
+            raise self._stuck(failure, "the write was applied, but its last step, deleting the generation it replaced, "
+                                       "failed too", exc, commits.Outcome.committed) from None
+
+    def _stuck(self, failure: KBError, happened: str, exc: KBError, outcome: commits.Outcome) -> KBError:
+        """The error of a failed commit that pmk could not finish or take back: the KB stays
+        unreadable until it is repaired."""
+        commits.record(self.path, outcome)
+        return KBError(f"{failure.message}; {happened}: {exc.message}",
+                       hint=f"{exc.hint}; until it is repaired the knowledge base on {self.path} cannot be read "
+                            "(docs/shared-kb.md, \"Writes lose nothing\")")
 
     def _undo(self, failure: KBError, token: str, requests: list[str]) -> None:
         """The commit request failed after its guard: the server kept the operations that ran
@@ -207,11 +212,8 @@ class Commit:
             for text in [*requests, back]:
                 self.endpoint.update(text)
         except KBError as exc:
-            commits.record(self.path, commits.Outcome.unknown)
-            raise KBError(f"{failure.message}; the server had applied part of the write (it keeps what a request did before "
-                          f"it failed), and undoing it failed too: {exc.message}",
-                          hint=f"{exc.hint}; until it is repaired the knowledge base on {self.path} cannot be read "
-                               "(docs/shared-kb.md, \"Writes lose nothing\")") from None
+            raise self._stuck(failure, "the server had applied part of the write (it keeps what a request did before "
+                                       "it failed), and undoing it failed too", exc, commits.Outcome.unknown) from None
         failure.message = (f"{failure.message}; the server had applied part of the write (it keeps what a request did "
                            "before it failed), and pmk took it back: the knowledge base is as it was")
         failure.args = (failure.message,)
