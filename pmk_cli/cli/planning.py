@@ -146,7 +146,9 @@ def plan(
     tolerance: Annotated[Optional[float], typer.Option(help="A target scene's tolerance on each box centre, m [default: 0.03].")] = None,
     match: Annotated[Optional[Match], typer.Option(help="class: interchangeable objects (same classes and size, no tagged region) trade goal positions; identity: each name its own object [default: a goal file's match:, else identity; a target scene: class].")] = None,
     robot: RobotOpt = None,
-    planner: Annotated[Planner, typer.Option(help="pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\").")] = Planner.pyperplan,
+    planner: Annotated[Optional[Planner], typer.Option(help="A task plan's planner: pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\") [default: pyperplan]. A goal is planned by pmk's own search.")] = None,
+    angle_tolerance: Annotated[Optional[float], typer.Option("--angle-tolerance", metavar="RAD", help="A target scene's tolerance on each box's orientation, up to its symmetries [default: 0.2].")] = None,
+    timeout: Annotated[float, typer.Option(metavar="SECONDS", help="A goal search that runs longer is cut off (exit 1, saying so).")] = 60.0,
     kb: KbOpt = None,
 ):
     """Plan from the current situation with a real planner (exit 1: no plan, and why): a task
@@ -154,7 +156,7 @@ def plan(
 
     Each step says which arm, from where to where, and how (grasp part, push; a goal's places: the position).
 
-    Example: pmk plan serve wineglass01 --to PR5; pmk plan --goal tidy.yaml
+    Example: pmk plan serve wineglass01 --to PR5; pmk plan --goal tidy.yaml; pmk plan --goal target-scene.yaml --angle-tolerance 0.3
     """
     from pmk_cli.errors import UsageError
 
@@ -163,15 +165,17 @@ def plan(
             raise UsageError("--goal FILE plans to the goal alone: leave out TASK, OBJ and --to")
         from pmk_cli.planning.plan import plan_goal
 
-        return plan_goal(kb, goal, robot, planner.value, tolerance, match.value if match else None)
-    if tolerance is not None or match is not None:
-        raise UsageError("--tolerance and --match are a goal's: use them with --goal FILE", hint="pmk plan --goal target.yaml --match class")
+        return plan_goal(kb, goal, robot, planner.value if planner else None, tolerance, match.value if match else None,
+                         angle_tolerance, timeout)
+    if tolerance is not None or match is not None or angle_tolerance is not None:
+        raise UsageError("--tolerance, --angle-tolerance and --match are a goal's: use them with --goal FILE",
+                         hint="pmk plan --goal target.yaml --match class")
     if not task or not obj or not to:
         raise missing(ctx, "missing argument 'TASK'" if not task else "missing argument 'OBJ'" if not obj else
                       "missing option '--to' (or plan to a goal: --goal FILE)")
     from pmk_cli.planning.plan import plan as run
 
-    return run(kb, task, obj, to, robot, planner.value)
+    return run(kb, task, obj, to, robot, planner.value if planner else "pyperplan")
 
 
 pddl_app = typer.Typer(help="PDDL for external planners: the domain, and the problem of the current situation.", no_args_is_help=True)

@@ -22,6 +22,7 @@ from pmk_cli.planning.pddl import (
 from pmk_cli.planning.planners import PLANNERS
 
 OPTIMAL_UP_TO = 3  # objects in a goal problem that pyperplan plans optimally (A*); more: greedy with h_FF
+DEFAULT_TIMEOUT = 60.0  # s: a goal search that runs longer is cut off, and says so
 from pmk_cli.results import Result, Table, Vector
 from pmk_cli.storage.reader import KB, opened
 from pmk_cli.world.model import Robot, World, metres
@@ -191,15 +192,15 @@ def _detail(step: dict[str, object]) -> str | None:
     return None
 
 
-def _goal(source: str | bytes, tolerance: float | None, match: str | None) -> Goal:
+def _goal(source: str | bytes, tolerance: float | None, match: str | None, angle: float | None = None) -> Goal:
     """The goal of a file ('-': standard input), or of a document given as bytes (pmk serve's)."""
     from pmk_cli.perception.scene import read_bytes
-    from pmk_cli.planning.goals.reading import DEFAULT_TOLERANCE, read_goal
+    from pmk_cli.planning.goals.reading import DEFAULT_ANGLE, DEFAULT_TOLERANCE, read_goal
 
     if isinstance(source, bytes):
-        goal = read_goal("<request>", source, tolerance or DEFAULT_TOLERANCE)
+        goal = read_goal("<request>", source, tolerance or DEFAULT_TOLERANCE, angle or DEFAULT_ANGLE)
     else:
-        goal = read_goal("<stdin>" if source == "-" else source, read_bytes(source), tolerance or DEFAULT_TOLERANCE)
+        goal = read_goal("<stdin>" if source == "-" else source, read_bytes(source), tolerance or DEFAULT_TOLERANCE, angle or DEFAULT_ANGLE)
     if match:
         goal.match = match
     return goal
@@ -227,53 +228,82 @@ def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolera
     return Result(data, [], text=text)
 
 
-def plan_goal(path: KB, source: str | bytes, robot: str | None = None, planner: str = "pyperplan", tolerance: float | None = None,
-              match: str | None = None) -> Result:
+def plan_goal(path: KB, source: str | bytes, robot: str | None = None, planner: str | None = None, tolerance: float | None = None,
+              match: str | None = None, angle: float | None = None, timeout: float = DEFAULT_TIMEOUT) -> Result:
     """`pmk plan --goal FILE`: a goal file or a target scene (docs/goals.md), planned from the
-    current situation; the plan replayed on the boxes before it is printed."""
-    from pmk_cli.planning.goals.build import build
+    current situation by the rearrangement search (:mod:`goals.search`); the plan replayed on
+    the boxes before it is printed."""
     from pmk_cli.planning.goals.replay import replay
-    from pmk_cli.planning.goals.why import reason_none
+    from pmk_cli.planning.goals.search import Search
+    from pmk_cli.planning.goals.wants import initial, wanted
 
-    if planner not in PLANNERS:
-        raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
-    goal = _goal(source, tolerance, match)
+    if planner not in (None, "pmk"):
+        raise UsageError(f"--planner {planner} plans tasks (TASK OBJ --to REGION); a goal is planned by pmk's rearrangement search, "
+                         "which knows turns, regrasps and objects set aside",
+                         hint="leave out --planner; `pmk pddl problem --goal FILE` gives the goal's PDDL problem for a planner of your own")
+    goal = _goal(source, tolerance, match, angle)
     with opened(path) as reader:
         world = World.of(reader)
-        ops = operators(world)
-        gp = build(world, goal, robot)
-        data: dict[str, object] = {"task": "goal", "goal": gp.read, "robot": gp.problem.robot}
-        if gp.matched:
-            data["matched"] = gp.matched
-        if gp.reasons:
-            data.update({"planner": planner, "plan": [], "reasons": gp.reasons})
-            return Result(data, [Table(["no plan: why"], [[r] for r in gp.reasons], title="goal")], answer=False)
+        rob = world.robot(robot)
+        start_state, sizes, symmetry = initial(world)
+        wants = wanted(world, goal, start_state, sizes, symmetry)
+        regions = {r.id: r for r in world.regions()}
+        data: dict[str, object] = {"task": "goal", "goal": wants.read, "robot": rob.id, "planner": "pmk"}
+        if wants.matched:
+            data["matched"] = wants.matched
+        if wants.reasons:
+            data.update({"plan": [], "reasons": wants.reasons})
+            return Result(data, [Table(["no plan: why"], [[r] for r in wants.reasons], title="goal")], answer=False)
         start = time.perf_counter()
-        small = len(gp.problem.objects["movable"]) <= OPTIMAL_UP_TO
-        todo = any(g[0] == "at" for g in gp.problem.goal)  # else every item holds (the goal is hand-empty, true now)
-        if not todo:
-            raw: list[tuple[str, ...]] | None = []
-        else:
-            raw = PLANNERS[planner](domain_text(ops), gp.problem.text(), optimal=small)  # type: ignore[call-arg]
+        search = Search(world, rob, start_state.copy(), wants.wants, set(goal.keep), sizes, symmetry, regions, time.monotonic() + timeout)
+        outcome = search.run()
         seconds = time.perf_counter() - start
-        name = "fast-downward" if planner == "fd" else planner
-        data.update({"planner": name, "seconds": round(seconds, 4)})
-        if raw is None:
-            data.update({"plan": [], "reasons": reason_none(world, gp)})
-            return Result(data, [Table(["no plan: why"], [[r] for r in data["reasons"]], title="goal")], answer=False)  # type: ignore[union-attr]
-        ids = [tuple([s[0], *(gp.problem.names.get(a, a) for a in s[1:])]) for s in raw]
-        wrong = simulate(ops, gp.problem.init, gp.problem.goal, ids)
-        steps, unsound = replay(world, gp, raw)
-        if wrong or unsound:
-            raise InternalError(f"the {name} plan for the goal does not replay: {wrong or unsound[0]}")
-    data["plan"] = [{"action": s.action, "arm": s.arm, "object": s.object, "from": s.frm, "to": s.to,
-                     **({"position": [round(v, 6) for v in s.position]} if s.position else {}),
-                     "pddl": f"({' '.join(r)})"} for s, r in zip(steps, raw)]
-    title = f"goal: {len(goal.items)} item{'s' if len(goal.items) != 1 else ''} ({name}, {seconds:.2f} s)"
-    matched = [Table(["goal's name", "object that takes its place"], sorted(gp.matched.items()),
-                     title="interchangeable objects matched (--match identity: each name its own object)")] if gp.matched else []
-    if not raw:
+        data["seconds"] = round(seconds, 4)
+        if outcome.reasons:
+            data.update({"plan": [], "reasons": outcome.reasons, **({"cut_off": True} if outcome.cut_off else {})})
+            title = f"goal: no plan{' within --timeout ' + format(timeout, 'g') + ' s' if outcome.cut_off else ''}"
+            return Result(data, [Table(["no plan: why"], [[r] for r in outcome.reasons], title=title)], answer=False)
+        wrong = replay(world, rob, start_state, wants.wants, outcome.steps, symmetry, regions)
+        if wrong:
+            raise InternalError(f"the plan for the goal does not replay: {wrong[0]}")
+    steps = outcome.steps
+    data["plan"] = [_goal_step(s) for s in steps]
+    title = f"goal: {len(goal.items)} item{'s' if len(goal.items) != 1 else ''} ({len(steps)} steps, {seconds:.2f} s)"
+    matched = [Table(["goal's name", "object that takes its place"], sorted(wants.matched.items()),
+                     title="interchangeable objects matched (--match identity: each name its own object)")] if wants.matched else []
+    if not steps:
         data["note"] = "the goal already holds; nothing to do"
         return Result(data, [Table(["plan"], [[data["note"]]], title=title), *matched], answer=True)
-    rows = [[k, s.action, s.arm, s.object, s.frm, s.to, Vector(s.position) if s.position else None] for k, s in enumerate(steps, 1)]
-    return Result(data, [Table(["#", "action", "arm", "object", "from", "to", "position"], rows, title=title), *matched], answer=True)
+    rows = [[k, s.action, s.arm, s.object, s.frm, s.to, Vector(s.position) if s.position else None,
+             _turned(s.orientation) if s.orientation else None, _how(s)] for k, s in enumerate(steps, 1)]
+    table = Table(["#", "action", "arm", "object", "from", "to", "position", "rpy", "how"], rows, title=title)
+    return Result(data, [table, *matched], answer=True)
+
+
+def _goal_step(s) -> dict[str, object]:
+    out: dict[str, object] = {"action": s.action, "arm": s.arm, "object": s.object, "from": s.frm, "to": s.to}
+    if s.position is not None:
+        out["position"] = [round(v, 6) for v in s.position]
+        out["orientation"] = [round(v, 6) for v in s.orientation]
+    if s.grip is not None:
+        out["grasp"] = s.grip.as_json()
+    if s.why != "goal":
+        out["why"] = s.why
+    return out
+
+
+def _turned(q) -> Vector:
+    """An orientation as roll, pitch, yaw (rad), for reading."""
+    import math
+
+    x, y, z, w = q
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return Vector([round(v, 2) + 0.0 for v in (roll, pitch, yaw)])
+
+
+def _how(s) -> str | None:
+    if s.grip is not None:
+        return f"{s.grip.part} across its {'xyz'[s.grip.axis]}" + (f" ({s.why})" if s.why != "goal" else "")
+    return s.why if s.why != "goal" else None

@@ -117,3 +117,19 @@ def pack_inside(container: Extent, halves: list[Vec3]) -> list[Vec3] | None:
         x += 2 * half[0] + GAP / 2
         row = max(row, 2 * half[1])
     return out
+
+
+def path_free(start: Extent, frm: Vec3, to: Vec3, others: dict[str, Extent], step: float = 0.01) -> str | None:
+    """What a box pushed along the straight segment from ``frm`` to ``to`` would pass through
+    (the first of ``others`` it overlaps, sampled every ``step`` m, ends included); None when
+    the path is free. The pushed box's support is not among ``others``."""
+    length = max(abs(b - a) for a, b in zip(frm, to))
+    n = max(1, int(length / step) + 1)
+    for k in range(n + 1):
+        f = k / n
+        d = tuple((b - a) * f for a, b in zip(frm, to))
+        moved = Extent(tuple(lo + dd for lo, dd in zip(start.lo, d)), tuple(hi + dd for hi, dd in zip(start.hi, d)))  # type: ignore[arg-type]
+        for name, ext in sorted(others.items()):
+            if moved.overlaps(ext):
+                return name
+    return None

@@ -16,7 +16,9 @@ from pmk_cli.perception import scene as scenes
 RELATIONS = ("on", "inside")
 MATCHES = ("identity", "class")  # each name its own object; or interchangeable objects matched
 DEFAULT_TOLERANCE = 0.03
+DEFAULT_ANGLE = 0.2  # rad: an orientation goal's tolerance (goal-format.md)
 TOLERANCE = bounds.Bound("a goal's tolerance", "m", 0.001, 1.0)
+ANGLE_TOLERANCE = bounds.Bound("a goal's angle tolerance", "rad", 0.001, 3.1416)
 HINT = "fix the listed items; the goal format is docs/goals.md in pmk's repository"
 
 
@@ -29,6 +31,8 @@ class Item:
     target: str | None = None  # what it is on or inside, or the region
     position: tuple[float, float, float] | None = None  # world frame (a scene goal's, after its frame)
     tolerance: float = DEFAULT_TOLERANCE
+    orientation: tuple[float, float, float, float] | None = None  # world frame; None: the object keeps its own
+    angle_tolerance: float = DEFAULT_ANGLE
     where: str = ""  # goal[2], for messages
     line: int | None = None  # of the item in the goal file
 
@@ -38,7 +42,10 @@ class Item:
             return [self.object, self.kind, self.target]
         if self.kind == "region":
             return {"object": self.object, "region": self.target}
-        return {"object": self.object, "position": list(self.position or ()), "tolerance": self.tolerance}
+        out = {"object": self.object, "position": list(self.position or ()), "tolerance": self.tolerance}
+        if self.orientation is not None:
+            out |= {"orientation": list(self.orientation), "angle_tolerance": self.angle_tolerance}
+        return out
 
     def describe(self) -> str:
         if self.kind in RELATIONS:
@@ -46,7 +53,8 @@ class Item:
         if self.kind == "region":
             return f"{self.object} in {self.target}"
         x, y, z = self.position or (0, 0, 0)
-        return f"{self.object} at ({x:.2f}, {y:.2f}, {z:.2f}) within {self.tolerance:g} m"
+        turned = f", turned as asked within {self.angle_tolerance:g} rad" if self.orientation is not None else ""
+        return f"{self.object} at ({x:.2f}, {y:.2f}, {z:.2f}) within {self.tolerance:g} m{turned}"
 
 
 @dataclass
@@ -62,13 +70,15 @@ class Goal:
         return list(dict.fromkeys(i.object for i in self.items))
 
 
-def read_goal(file: str, data: bytes, tolerance: float = DEFAULT_TOLERANCE) -> Goal:
-    """A goal file, or a scene file as the target scene; InputError listing every problem."""
+def read_goal(file: str, data: bytes, tolerance: float = DEFAULT_TOLERANCE, angle: float = DEFAULT_ANGLE) -> Goal:
+    """A goal file, or a scene file as the target scene; InputError listing every problem. A
+    target scene's orientations are goals too (within ``angle``, up to the boxes' symmetries)."""
     head = data[:4096]
     if b"pmk-goal" not in head:  # a scene: scene-format.md's checks, then its objects are the goal
         sc = scenes.parse_scene(file, data)
-        return Goal(file, scene=sc, match="class", items=[Item("position", o.id, position=o.position, tolerance=tolerance, where=f"objects[{o.index}]")
-                                           for o in sc.objects])
+        return Goal(file, scene=sc, match="class", items=[Item("position", o.id, position=o.position, tolerance=tolerance,
+                                                               orientation=o.orientation, angle_tolerance=angle, where=f"objects[{o.index}]")
+                                                          for o in sc.objects])
     doc = load(file, data)
     if doc.problems:
         raise InputError(doc.problems, hint=HINT)
@@ -114,22 +124,27 @@ def _read(doc: Document) -> Goal:
                 else:
                     goal.items.append(Item(str(item[1]), a, b, where=where, line=line))
         elif isinstance(item, dict):
-            keys(doc, path, item, ("object", "region", "position", "tolerance"))
+            keys(doc, path, item, ("object", "region", "position", "tolerance", "rpy", "orientation", "angle_tolerance"))
             obj = name(doc, (*path, "object"), item.get("object")) if "object" in item else None
             if "object" not in item:
                 doc.bad(path, "missing: object, what must end there")
             if ("region" in item) == ("position" in item):
                 doc.bad(path, "give region (a placement region) or position ([x, y, z], the box centre), one of them")
                 continue
+            turned = [k for k in ("rpy", "orientation", "angle_tolerance") if k in item]
             if "region" in item:
+                if turned:
+                    doc.bad((*path, turned[0]), "an orientation goes with a position ({object, position, rpy}), not a region")
                 region = name(doc, (*path, "region"), item["region"])
                 if obj and region:
                     goal.items.append(Item("region", obj, region, where=where, line=line))
             else:
                 position = vector(doc, (*path, "position"), item["position"], 3, bounds.POSITION)
                 tol = number(doc, (*path, "tolerance"), item["tolerance"], TOLERANCE) if "tolerance" in item else DEFAULT_TOLERANCE
-                if obj and position and tol is not None:
-                    goal.items.append(Item("position", obj, position=position, tolerance=tol, where=where, line=line))  # type: ignore[arg-type]
+                q, angle = _orientation(doc, path, item)
+                if obj and position and tol is not None and angle is not None:
+                    goal.items.append(Item("position", obj, position=position, tolerance=tol, orientation=q,  # type: ignore[arg-type]
+                                           angle_tolerance=angle, where=where, line=line))
         else:
             doc.bad(path, f"an item is [object, on|inside, what] or {{object, region}} or {{object, position}}, got {kind(item)}")
     keep = data.get("keep", [])
@@ -141,6 +156,33 @@ def _read(doc: Document) -> Goal:
             goal.keep_lines.append(doc.line(path))
     _contradictions(doc, goal)
     return goal
+
+
+def _orientation(doc: Document, path: tuple, item: dict) -> tuple[tuple[float, float, float, float] | None, float | None]:
+    """A position item's orientation (rpy, radians, or a quaternion x, y, z, w) and its angle
+    tolerance; (None, default) when it gives none: the object keeps the orientation it has."""
+    from pmk_cli.situation.geometry import quat_from_rpy
+
+    angle = number(doc, (*path, "angle_tolerance"), item["angle_tolerance"], ANGLE_TOLERANCE) if "angle_tolerance" in item \
+        else DEFAULT_ANGLE
+    if "rpy" in item and "orientation" in item:
+        doc.bad((*path, "orientation"), "give rpy or orientation, not both")
+        return None, angle
+    if "rpy" in item:
+        rpy = vector(doc, (*path, "rpy"), item["rpy"], 3, bounds.ANGLE)
+        return (quat_from_rpy(*rpy) if rpy else None), angle  # type: ignore[misc]
+    if "orientation" in item:
+        q = vector(doc, (*path, "orientation"), item["orientation"], 4, bounds.QUATERNION)
+        if q is None:
+            return None, angle
+        norm = sum(v * v for v in q) ** 0.5
+        if abs(norm - 1) > 1e-3:
+            doc.bad((*path, "orientation"), f"a quaternion [x, y, z, w] of norm 1 (within 0.001), got norm {norm:.6g}")
+            return None, angle
+        return tuple(v / norm for v in q), angle  # type: ignore[return-value]
+    if "angle_tolerance" in item:
+        doc.bad((*path, "angle_tolerance"), "an angle tolerance needs an orientation: rpy or orientation")
+    return None, angle
 
 
 def _path(item: Item) -> tuple[object, ...]:
@@ -155,11 +197,14 @@ def _contradictions(doc: Document, goal: Goal) -> None:
         by_object.setdefault(item.object, []).append(item)
     for obj, items in by_object.items():
         places = [i for i in items if i.kind in ("region", "position")] + [i for i in items if i.kind in RELATIONS]
-        supports = {i.target for i in items if i.kind in RELATIONS}
+        relations = [i for i in items if i.kind in RELATIONS]
         regions = {i.target for i in items if i.kind == "region"}
-        if len(regions) > 1 or len(supports) > 1 and all(i.kind == "inside" for i in items if i.kind in RELATIONS) and len(
-                [i for i in items if i.kind == "inside"]) > 1:
+        if len(regions) > 1:
             doc.bad(_path(places[-1]), f"{obj} cannot end in two places: {', '.join(i.describe() for i in places)}")
+        # an object rests on or in one thing: on two things, or on one and inside another, cannot both hold
+        if len({(i.kind, i.target) for i in relations}) > 1:
+            doc.bad(_path(relations[-1]), f"{obj} cannot be {' and '.join(i.kind + ' ' + str(i.target) for i in relations)}: "
+                                          "it rests on or in one thing")
         points = [i for i in items if i.kind == "position"]
         for k, a in enumerate(points):
             for b in points[k + 1:]:
