@@ -219,12 +219,16 @@ def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolera
                       [Table(["no problem: why"], [[r] for r in gp.reasons], title="goal")], answer=False)
     problem, merged = gp.problem, gp.problem.notes["merged"]
     where: dict[str, dict[str, list[float]]] = {}
+    turned: dict[str, dict[str, list[float]]] = {}
     for lid, loc in sorted(gp.locations.items()):
         for obj, p in loc.poses.items():
             where.setdefault(merged[lid], {})[obj] = [round(v, 6) for v in p]  # type: ignore[index]
+            q = loc.turned.get(obj) or gp.boxes[obj].orientation
+            turned.setdefault(merged[lid], {})[obj] = [round(v, 6) for v in q]
     text = problem.text()
     data = {"problem": text, "task": "goal", "goal": gp.read, "robot": problem.robot, "init": [list(f) for f in problem.init],
-            "goal_facts": [list(g) for g in problem.goal], "locations": where, **({"matched": gp.matched} if gp.matched else {})}
+            "goal_facts": [list(g) for g in problem.goal], "locations": where, "orientations": turned,
+            **({"matched": gp.matched} if gp.matched else {})}
     return Result(data, [], text=text)
 
 

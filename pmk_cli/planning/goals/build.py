@@ -1,38 +1,31 @@
-"""`pmk plan --goal FILE`: from the knowledge base's situation to a goal (docs/goals.md).
+"""`pmk pddl problem --goal FILE`: a goal as a PDDL problem of the ontology's own domain (pick,
+place, push, place-on, pick-off, put-in), for a planner of the user's own (docs/goals.md).
 
-The goal becomes a PDDL problem of the ontology's own domain (pick, place, push, place-on,
-pick-off, put-in): every object the goal or the way to it involves, at a location (a placement
-region, where it stands now, its goal slot, a free spot pmk chose on a reachable surface);
+The goal objects' goal slots are :mod:`wants`' resting places (the ones pmk's own search plans
+to, turned as the goal asks); every object the goal or the way to it involves is at a location
+(a placement region, where it stands now, its goal slot, a free spot on a reachable surface);
 locations whose boxes would overlap are one location, so two objects never share a space; what
-stands on an object moves first (clear), an object goes on another only where that one
-stands. Everything else in the knowledge base stays out of the problem, as an obstacle for
-the free spots. The planner's plan is replayed twice: against the domain (:func:`pddl.simulate`)
-and on the boxes, each step checked by the functions the commands use (reach, grasp,
-payload, push force) and for freedom and support, and the final situation recomputed from the
-placed boxes must satisfy every goal item (:mod:`replay`). The problem's facts are stated by
-:mod:`encode`; why there is no plan, by :mod:`why`.
+stands on an object moves first (clear), an object goes on another only where that one stands.
+Everything else in the knowledge base stays out of the problem, as an obstacle for the free
+spots. The problem's facts are stated by :mod:`encode`. The domain has no turns: a goal that
+needs an object turned over says so in its locations' orientations, and a regrasp is for the
+user's planner to add.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from pmk_cli.errors import InputError, NotFoundError, PmkError, UsageError
-from pmk_cli.errors import Problem as Trouble
 from pmk_cli.planning.feasibility import can_hold
 from pmk_cli.planning.goals.encode import Location, encode
-from pmk_cli.planning.goals.matching import Stranger, match, renamed, stand_ins
-from pmk_cli.planning.goals.places import EPS, Extent, free_spots, pack_inside, resting_support
-from pmk_cli.planning.goals.reading import Goal, Item
-from pmk_cli.planning.pddl import MOVABLE, Problem
+from pmk_cli.planning.goals.places import EPS, Extent, free_spots, pack_inside
+from pmk_cli.planning.goals.reading import Goal
+from pmk_cli.planning.pddl import Problem
 from pmk_cli.situation.geometry import Vec3
-from pmk_cli.situation.layout import boxes, frame_pose
-from pmk_cli.situation.relations import Box, relations
-from pmk_cli.storage import terms as t
+from pmk_cli.situation.relations import Box
 from pmk_cli.world.model import World
 from pmk_cli.world.objects import occupants, target
 
-CONTAINER = t.pmk("Container")
 SPOTS = 2  # free spots per object that may have to make way
 
 
@@ -48,149 +41,38 @@ class GoalProblem:
     extents: dict[str, Extent] = field(default_factory=dict)  # every box's, now
 
 
-def _names(world: World, goal: Goal, items: list[Item]) -> None:
-    """Every name the goal uses is known, and each is what the item needs; every problem at
-    once, with its line, exit 2 otherwise."""
-    problems: list[Trouble] = []
-
-    def check(item: Item | None, where: str, line: int | None, ask) -> None:
-        try:
-            ask()
-        except PmkError as exc:
-            problems.append(Trouble(goal.file, f"line {line}" if line else "", where, exc.message + (f" ({exc.hint})" if exc.hint else "")))
-
-    def region(item: Item) -> None:
-        if world.region(world.resolve(item.target, "region")) is None:  # type: ignore[arg-type]
-            raise UsageError(f"'{item.target}' is not a placement region", hint="`pmk list regions` lists them")
-
-    for item in items:
-        check(item, item.where, item.line, lambda: world.object_term(item.object))
-        if item.kind == "region":
-            check(item, item.where, item.line, lambda: region(item))
-        elif item.kind in ("on", "inside"):
-            check(item, item.where, item.line, lambda: world.resolve(item.target, "object"))  # type: ignore[arg-type]
-    for k, ident in enumerate(goal.keep):
-        check(None, f"keep[{k}]", (goal.keep_lines + [None] * len(goal.keep))[k], lambda: world.object_term(ident))
-    if problems:
-        raise InputError(problems, hint="names are the knowledge base's: `pmk list objects`, `pmk list regions`")
-
-
-def snap(items: list[Item], extent: dict[str, Extent], half: dict[str, Vec3], containers: set[str]) \
-        -> tuple[dict[str, tuple[str, str, Vec3]], list[str]]:
-    """Each position item's resting place (support, "on"|"inside", centre), lowest first, so
-    that a position on another goal position rests on that one's box there; and why an item
-    has none. An object with a position goal supports nothing where it stands now."""
-    positions = sorted((i for i in items if i.kind == "position" and i.object in half),
-                       key=lambda i: i.position[2] - half[i.object][2])  # type: ignore[index]
-    supports = {k: e for k, e in extent.items() if k not in {i.object for i in positions}}
-    out, reasons = {}, []
-    for item in positions:
-        rest = resting_support(item.position, half[item.object], supports, item.tolerance, containers)  # type: ignore[arg-type]
-        if rest is None:
-            x, y, z = item.position  # type: ignore[misc]
-            near = resting_support(item.position, half[item.object], supports, 10.0, containers)  # type: ignore[arg-type]
-            where = f"; the nearest resting place is on {near[0]} at z = {near[2][2]:.3f}, beyond the tolerance of {item.tolerance:g} m" \
-                if near else "; nothing is under it"
-            reasons.append(f"{item.describe()}: nothing to rest on there ({item.object}'s box would float at ({x:.2f}, {y:.2f}, {z:.2f}){where})")
-            continue
-        out[item.object] = rest
-        supports[item.object] = Extent.at(rest[2], half[item.object])
-    return out, reasons
-
-
-def scene_items(world: World, goal: Goal, furniture: dict[str, Box], everything: dict[str, Box], extent, half, containers) \
-        -> tuple[list[Item], dict[str, str], list[object]]:
-    """A target scene's goal: each object's box centre (in the world frame), and the scene's
-    on and inside relations among its objects and the furniture (docs/goals.md); with the
-    interchangeable objects matched to the positions first, so that the relations follow, and
-    the relations read on the boxes at their resting places (where the plan puts them), not
-    on the millimetres a simulator left them floating."""
-    sc = goal.scene
-    assert sc is not None
-    pose = frame_pose(world.view, sc.frame)
-    if pose is False:
-        raise UsageError(f"unknown frame '{sc.frame}' in the target scene", hint="use 'world' or a sensor's id")
-    from pmk_cli.situation.geometry import compose
-
-    items, target_boxes, names, strangers, problems = [], [], [], [], []
-    for o, item in zip(sc.objects, goal.items):
-        centre, q = compose(pose, (o.position, o.orientation)) if pose else (o.position, o.orientation)
-        try:
-            term = world.object_term(o.id)
-        except NotFoundError as exc:
-            if goal.match == "class" and o.cls:  # a simulator's name: one of the KB's objects of its class stands in
-                strangers.append(Stranger(o.id, o.cls, centre, q, o.size, item.where))
-                continue
-            problems.append(Trouble(goal.file, item.where, "id", f"{exc.message}; a name the KB does not know needs `class:` "
-                                                                   "to be matched to one of its objects (with --match class)"))
-            continue
-        items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, where=item.where))
-        target_boxes.append(Box(o.id, centre, o.size or world.view.size(term), q))  # type: ignore[arg-type]
-        names.append(o.id)
-    stand, troubles = stand_ins(world, strangers, set(names), everything, goal.keep)
-    for s in (s for s in strangers if s.name in stand):
-        items.append(Item("position", stand[s.name], position=s.centre, tolerance=goal.items[0].tolerance, where=s.where))
-        target_boxes.append(Box(stand[s.name], s.centre, s.size or everything[stand[s.name]].size, s.orientation))
-        names.append(s.name)
-    problems += [Trouble(goal.file, where, "class", message) for where, message in troubles]
-    if problems:
-        raise InputError(problems, hint="the target scene's objects are the knowledge base's (`pmk list objects`), or of its classes")
-    mapping = match(world, items, everything, goal.keep, scene=True) if goal.match == "class" else {}
-    read = [{**i.text(), "object": n} for i, n in zip(items, names)]  # type: ignore[dict-item]
-    items = renamed(items, mapping)
-    mapping = {n: i.object for n, i in zip(names, items) if n != i.object}  # the scene's name -> the object at its place
-    rest, _ = snap(items, extent, half, containers)  # the reasons come again from build()
-    target_boxes = [Box(i.object, rest[i.object][2] if i.object in rest else b.center, b.size, b.orientation)
-                    for i, b in zip(items, target_boxes)]  # one per position item, in its order
-    listed = {b.id for b in target_boxes}
-    for fact in relations(target_boxes + [b for b in furniture.values() if b.id not in listed]):
-        if fact.relation in ("on", "inside") and fact.subject in listed:
-            items.append(Item(fact.relation, fact.subject, fact.object, where="the target scene"))
-    named = {o: n for n, o in mapping.items()}  # the relations as the scene names its objects
-    read += [[named.get(i.object, i.object), i.kind, named.get(i.target, i.target)] for i in items if i.kind in ("on", "inside")]
-    return items, mapping, read
-
-
 def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProblem:
+    from pmk_cli.planning.goals.state import half_of
+    from pmk_cli.planning.goals.wants import holds as want_holds
+    from pmk_cli.planning.goals.wants import initial, wanted
+
     robot = world.robot(robot_name)
-    _names(world, goal, [] if goal.scene is not None else goal.items)  # a target scene's own: scene_items()
-    everything = {b.id: b for b in boxes(world.store)}
-    members = {cls: {s for _, s in world.store.subjects(t.TYPE, cls)} for cls in (MOVABLE, CONTAINER)}  # one query each, not one per box
-    movable = {i for i in everything if world.resolve(i) in members[MOVABLE]}
+    state, sizes, symmetry = initial(world)
+    wants = wanted(world, goal, state, sizes, symmetry)  # the goal's items, names checked, a target scene's made
+    everything = dict(state.boxes)
+    movable, containers = state.movable, state.containers
     furniture = {i: b for i, b in everything.items() if i not in movable}
-    extent = {i: Extent.of(b) for i, b in everything.items()}
+    extent = dict(state.extents)
     half: dict[str, Vec3] = {i: tuple((h - lo) / 2 for lo, h in zip(e.lo, e.hi)) for i, e in extent.items()}  # type: ignore[misc]
-    containers = {i for i in everything if world.resolve(i) in members[CONTAINER]}
-    mapping: dict[str, str] = {}
-    read = [i.text() for i in goal.items]
-    if goal.scene is not None:
-        goal.items, mapping, read = scene_items(world, goal, furniture, everything, extent, half, containers)
-    elif goal.match == "class":
-        mapping = match(world, goal.items, everything, goal.keep, scene=False)
-        goal.items = renamed(goal.items, mapping)
-    missing = sorted({i.object for i in goal.items} - set(everything))
-    if missing:
-        raise NotFoundError(f"{', '.join(missing)} has no pose and size in the knowledge base: the goal cannot place it",
-                            hint="assert a scene that puts it somewhere first")
     regions = {r.id: r for r in world.regions()}
     occupied = occupants(world)
-    rests, reasons = snap(goal.items, extent, half, containers)
+    reasons = list(wants.reasons)
+    mapping, read = wants.matched, wants.read
+    rests = {o: (w.support, w.how, w.centre) for o, w in wants.wants.items() if w.centre is not None and w.support}
     locations: dict[str, Location] = {}
     goal_at: dict[str, str] = {}  # object -> its goal location id
-    holds: set[str] = set()
+    holds: set[str] = {o for o, w in wants.wants.items() if want_holds(w, state.boxes, state, symmetry.get(o, "box"), regions)}
+    turned = {o: w.orientation for o, w in wants.wants.items() if w.orientation is not None and o not in holds}
 
     # ---- goal slots ----------------------------------------------------------------------
-    want: dict[str, list[Item]] = {}
-    for item in goal.items:
-        want.setdefault(item.object, []).append(item)
     inside_of: dict[str, list[str]] = {}
-    for obj, items in sorted(want.items()):
+    for obj, w in sorted(wants.wants.items()):
+        items = w.items
         region = next((i.target for i in items if i.kind == "region"), None)
         position = next((i for i in items if i.kind == "position"), None)
         on = next((i.target for i in items if i.kind == "on"), None)
         into = next((i.target for i in items if i.kind == "inside"), None)
-        if _holds(obj, items, everything, regions, occupied):
-            holds.add(obj)
+        if obj in holds:
             continue
         if into and not (region or position):  # a position says where inside; a target scene's always does
             inside_of.setdefault(into, []).append(obj)
@@ -204,6 +86,9 @@ def build(world: World, goal: Goal, robot_name: str | None = None) -> GoalProble
                 continue  # snap() said why
             support, how, centre = rests[obj]
             loc = Location(f"goal-{obj}", "goal", {obj: centre}, surface=support)
+            if obj in turned:  # its box there is turned as the goal asks
+                loc.turned[obj] = turned[obj]  # type: ignore[assignment]
+                loc.halves[obj] = half_of(sizes[obj], turned[obj])  # type: ignore[arg-type]
             if support in movable:
                 loc.kind = "stacked" if how == "on" else "inside"
                 loc.base = (support, "")
@@ -346,22 +231,6 @@ def _current(world, everything, movable, extent, regions, occupied, wanted: set[
         if loc.base:
             loc.base = (loc.base[0], out[loc.base[0]].id)
     return out
-
-
-def _holds(obj: str, items: list[Item], everything: dict[str, Box], regions, occupied) -> bool:
-    """Every item about ``obj`` holds already (then it is left where it is)."""
-    for item in items:
-        if item.kind == "region":
-            if obj not in occupied.get(item.target, []):
-                return False
-        elif item.kind == "position":
-            if max(abs(a - b) for a, b in zip(everything[obj].center, item.position)) > item.tolerance:  # type: ignore[arg-type]
-                return False
-        else:
-            facts = {(f.subject, f.relation, f.object) for f in relations([everything[obj], everything[item.target]])}
-            if (obj, item.kind, item.target) not in facts:
-                return False
-    return True
 
 
 def _blocks(other, obj, goal_at, locations, extent, half, occupied) -> bool:

@@ -24,6 +24,8 @@ class Location:
     region: str | None = None
     base: tuple[str, str] | None = None  # (base object, the location it stands at) for stacked / inside
     surface: str | None = None  # what it rests on (for messages, replay)
+    turned: dict[str, tuple[float, float, float, float]] = field(default_factory=dict)  # object -> its goal orientation there
+    halves: dict[str, Vec3] = field(default_factory=dict)  # object -> its box's half extents there, where turned
 
 
 
@@ -91,7 +93,7 @@ def _blocked_by_others(loc_name, locations, name, everything, half, objs, region
         if loc.region and any(o in outside for o in occupied.get(loc.region, [])):
             return True
         for o, p in loc.poses.items():
-            mine = Extent.at(p, half[o])
+            mine = Extent.at(p, loc.halves.get(o, half[o]))
             support = loc.surface
             if any(mine.overlaps(extent[i]) for i in outside if i != support and i != (loc.base or ("", ""))[0]):
                 return True
@@ -110,7 +112,7 @@ def _merge(locations: dict[str, Location], half, regions) -> dict[str, str]:
         return x
 
     def extents(loc: Location, leave_out: str | None) -> list[Extent]:
-        out = [Extent.at(p, half[o]) for o, p in loc.poses.items() if o != leave_out]
+        out = [Extent.at(p, loc.halves.get(o, half[o])) for o, p in loc.poses.items() if o != leave_out]
         if loc.region and regions[loc.region].z is not None:
             r = regions[loc.region]
             out.append(Extent((r.min_x, r.min_y, r.z), (r.max_x, r.max_y, r.z + 0.05)))
