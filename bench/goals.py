@@ -1,17 +1,16 @@
 """Goal planning benchmarks (not tests): `pmk plan --goal` on generated tidy-ups of the example
-tidy lab (examples/tidy-lab.yaml), and what objects the goal does not involve cost, side by side
-with the case study alone.
+tidy lab (examples/tidy-lab.yaml), on pairs of tests/data/tidy-pairs, and what objects the goal
+does not involve cost, side by side with the case study alone.
 
-    python bench/goals.py            # 5-, 10-, 20-object goals; Fast Downward rows with the fd extra
+    python bench/goals.py            # 5-, 10-, 20-object goals, five tidy pairs, 1,000 bystanders
     python bench/goals.py --quick    # no 20-object rows, no 1,000-object KB
 
 Rows: "tidy N" moves N mugs from the front half of the table to places on the back half;
-"cycle N" sends each mug to the next one's place (every move needs one parked first: a buffer
-found among the free spots). Times are the planner call ("seconds" in the JSON) and the whole
-command (wall), medians of 3.
+"cycle N" sends each mug to the next one's place (one waits on a free spot first); "laid on
+its side" also turns each mug (a turn about its grasp's axis). Times are the search ("seconds"
+in the JSON) and the whole command (wall), medians of 3.
 """
 
-import importlib.util
 import json
 import os
 import statistics
@@ -63,17 +62,28 @@ def goal_file(tmp: Path, name: str, items: list[dict]) -> Path:
 
 def goal_rows(tmp: Path, sizes: list[int]) -> list[tuple[str, float, float, int]]:
     rows = []
-    planners = ["pyperplan"] + (["fd"] if all(importlib.util.find_spec(m) for m in ("unified_planning", "up_fast_downward")) else [])
     for n in sizes:
         kb = tidy_kb(tmp, n)
         start = [[XS[k % 5], FRONT[k // 5], 0.05] for k in range(n)]
         tidy = goal_file(tmp, f"tidy{n}", [{"object": f"m{k}", "position": [XS[k % 5], BACK[k // 5], 0.05]} for k in range(n)])
         cycle = goal_file(tmp, f"cycle{n}", [{"object": f"m{k}", "position": start[(k + 1) % n]} for k in range(n)])
-        for planner in planners:
-            if planner == "fd" and n > 10:
-                continue  # minutes, not seconds: see docs/goals.md
-            rows.append((f"tidy {n} ({planner})", *timed(["plan", "--goal", str(tidy), "--planner", planner, "--kb", str(kb)])))
-        rows.append((f"cycle {n} (pyperplan)", *timed(["plan", "--goal", str(cycle), "--kb", str(kb)])))
+        # each mug laid on its side at its place: a turn about the grasp's axis (mugs are 0.08 x 0.08 x 0.10)
+        turned = goal_file(tmp, f"turned{n}", [{"object": f"m{k}", "position": [XS[k % 5], BACK[k // 5], 0.04],
+                                                "rpy": [1.5708, 0, 0]} for k in range(n)])
+        rows.append((f"tidy {n}", *timed(["plan", "--goal", str(tidy), "--kb", str(kb)])))
+        rows.append((f"cycle {n}", *timed(["plan", "--goal", str(cycle), "--kb", str(kb)])))
+        rows.append((f"tidy {n}, each laid on its side", *timed(["plan", "--goal", str(turned), "--kb", str(kb)])))
+    return rows
+
+
+def pair_rows(tmp: Path) -> list[tuple[str, float, float, int]]:
+    """tests/data/tidy-pairs: 44 initial -> target pairs of household objects (1 to 12 items)."""
+    pairs = ROOT / "tests" / "data" / "tidy-pairs" / "pairs"
+    rows = []
+    for name in ("p05_shampoo_stand", "p24_books_holder", "p34_bowl_in_plate_footprint", "p43_goal10", "p44_goal12"):
+        kb = tmp / f"{name}.kb"
+        assert pmk(["assert", str(pairs / name / "initial.yaml"), "--kb", str(kb)]).returncode == 0
+        rows.append((name, *timed(["plan", "--goal", str(pairs / name / "target.yaml"), "--kb", str(kb)])))
     return rows
 
 
@@ -99,9 +109,9 @@ def beside_rows(tmp: Path) -> list[tuple[str, float, float, int]]:
 def main() -> None:
     quick = "--quick" in sys.argv
     with tempfile.TemporaryDirectory() as tmp:
-        rows = goal_rows(Path(tmp), [5, 10] if quick else [5, 10, 20])
+        rows = goal_rows(Path(tmp), [5, 10] if quick else [5, 10, 20]) + pair_rows(Path(tmp))
         beside = [] if quick else beside_rows(Path(tmp))
-    print(f"{'goal':44} {'planner s':>10} {'wall s':>8} {'steps':>6}")
+    print(f"{'goal':44} {'search s':>10} {'wall s':>8} {'steps':>6}")
     for name, secs, wall, steps in rows:
         print(f"{name:44} {secs:10.3f} {wall:8.2f} {steps:6d}")
     if beside:

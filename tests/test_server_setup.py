@@ -139,7 +139,12 @@ def _answering(monkeypatch, refuse, body: bytes = b"Virtuoso 42000 Error SR186:S
 
 
 def _commit(text: str) -> bool:
-    return " ;\n" in text and "https://w3id.org/pmk/store#generation" in text and text.startswith(("INSERT {", "DELETE {"))
+    """A commit request: its first operation, the guard, swaps the generation for a pending one
+    (or, on a new KB, puts one in where there is none); an undo's operations only read it."""
+    first = text.split(" ;\n", 1)[0]
+    generation = f"GRAPH <{remote.PRIVATE}> {{ {remote.KB_NODE} {remote.GENERATION}"
+    return " ;\n" in text and (first.startswith(f"DELETE {{ {generation}") or
+                                 first.startswith("INSERT {") and "FILTER NOT EXISTS" in first)
 
 
 @pytest.mark.parametrize("staged", [False, True])

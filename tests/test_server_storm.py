@@ -92,7 +92,8 @@ def _snapshots(url: str, stop: threading.Event, seen: list, bad: list) -> None:
     anything under a staging predicate outside the staging graphs."""
     endpoint = Endpoint.at(url)
     query = (f'SELECT ?g ?s ?o ?p WHERE {{ GRAPH ?g {{ ?s ?p ?o }} FILTER(?p = <{ON}> && CONTAINS(STR(?s), "c") '
-             f'|| STRSTARTS(STR(?p), "{remote.STAGED_P}") && !STRSTARTS(STR(?g), "{remote.STAGING}")) }}')
+             f'|| STRSTARTS(STR(?p), "{remote.STAGED_P}") && !STRSTARTS(STR(?g), "{remote.STAGING}") '
+             f'|| ?p = {remote.GENERATION}) }}')
     while not stop.is_set():
         try:
             rows = endpoint.rows(query)
@@ -101,12 +102,15 @@ def _snapshots(url: str, stop: threading.Event, seen: list, bad: list) -> None:
             continue
         seen.append(len(rows))
         ons: dict[tuple[str, str], set[str]] = {}
+        generation = sorted(r["o"] for r in rows if r["p"] == remote.GENERATION[1:-1])  # said with a finding: which state it was
         for r in rows:
+            if r["p"] == remote.GENERATION[1:-1]:
+                continue
             if r["p"] != ON:
                 bad.append(("a staged fact outside staging", r))
             elif "/graph/" in r["g"] and "pmk-private" not in r["g"]:
                 ons.setdefault((r["g"], r["s"]), set()).add(r["o"])
-        bad.extend(("on two tables at once", k, v) for k, v in ons.items() if len(v) > 1)
+        bad.extend(("on two tables at once", k, v, generation) for k, v in ons.items() if len(v) > 1)
         time.sleep(0.05)
 
 

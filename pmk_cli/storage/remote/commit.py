@@ -107,7 +107,9 @@ class Commit:
         to what the KB holds: sending them again is harmless). A triple another client wrote
         that the commit added too is deleted with it."""
         out = [f"DELETE DATA {{ GRAPH <{g}> {{ {' '.join(batch)} }} }}" for g, lines in sorted(adds.items()) for batch in _batches(lines)]
-        return out + [f"INSERT DATA {{ GRAPH <{g}> {{ {' '.join(batch)} }} }}" for g, lines in sorted(dels.items()) for batch in _batches(lines)]
+        out += [f"INSERT DATA {{ GRAPH <{g}> {{ {' '.join(batch)} }} }}" for g, lines in sorted(dels.items()) for batch in _batches(lines)]
+        # a small undo in one request: a plain client sees the write taken back at once
+        return [" ;\n".join(out)] if out and sum(len(v) for v in (*adds.values(), *dels.values())) <= STATEMENT else out
 
     def _staged(self, token: str, adds: dict, dels: dict, dead: list[str], manifest: str) -> bool:
         """Upload into staging graphs, under STAGED_P predicates, then commit by one request."""
@@ -127,8 +129,11 @@ class Commit:
             copy = [(f"GRAPH <{g}> {{ ?s ?p ?o }}", f"{ours} GRAPH <{stage}{kind}/{i}> {{ ?s ?q ?o }} {real}", kind)
                     for kind, changes in (("del", dels), ("add", adds)) for i, g in enumerate(targets) if changes.get(g)]
             ops = [f"{'DELETE' if kind == 'del' else 'INSERT'} {{ {target} }} WHERE {{ {where} }}" for target, where, kind in copy]
-            # undone: what was added deleted, what was deleted put back, from the staging graphs
-            undo = [f"{'INSERT' if kind == 'del' else 'DELETE'} {{ {target} }} WHERE {{ {where} }}" for target, where, kind in copy]
+            # undone: what was added deleted, then what was deleted put back, from the staging
+            # graphs, in one request: a plain client never sees the old fact and the new at once
+            # (a cup on two tables), as separate requests in the other order let it
+            undo = [" ;\n".join(f"{'INSERT' if kind == 'del' else 'DELETE'} {{ {target} }} WHERE {{ {where} }}"
+                                for target, where, kind in sorted(copy, key=lambda c: c[2] != "add"))]
             finish = self._finish(token, dead, manifest)
             # the guard names the claim as it is when the request is sent (_apply holds the
             # lease's guard from then on: a renewal in between had made it name a stale one)
