@@ -7,7 +7,9 @@ variables its pmk:precondition and pmk:effect literals use, typed by name (VAR_T
 problem's facts are pmk's own answers, from the functions the commands use: reach (of
 regions, and of each object where it stands: an object no placement region holds has a
 location of its own, start-<id>), can_hold / can_push (feasibility), occupancy, tagged regions,
-and regions sharing a surface (adjacent: where a push can slide an object).
+regions sharing a surface (adjacent: where a push can slide an object), and, per object, the
+pushes whose whole way is free (path-free: the object's box slid from where it stands to
+where the push leaves it passes through no other box but its surface, :mod:`pushes`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.pushes import PATH_FREE, push_paths, uses_paths
 from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, point
 from pmk_cli.results import Result
 from pmk_cli.situation.query import stored_facts
@@ -102,7 +105,8 @@ def domain_text(ops: list[Operator]) -> str:
     for op in ops:
         for lit in op.pre + op.eff:
             predicates.setdefault(lit.name, lit.args)
-    preds = "\n".join(f"    ({n}{''.join(f' ?{PDDL_VAR.get(a, a)} - {VAR_TYPES[a]}' for a in args)})" for n, args in sorted(predicates.items()))
+    preds = "\n".join(f"    ({n}{''.join(f' ?{PDDL_VAR.get(a, a)} - {VAR_TYPES[a]}' for a in args)})"
+                      for n, args in sorted(predicates.items()))
     actions = "\n".join(op.pddl() for op in ops)
     return (f"(define (domain {DOMAIN})\n  (:requirements :strips :typing)\n  (:types {TYPES})\n"
             f"  (:predicates\n{preds})\n{actions})\n")
@@ -264,21 +268,28 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
                 init.append(("graspable", thing.id, arm.id))
             if can_push(thing, arm).feasible:
                 init.append(("pushable", thing.id, arm.id))
+    movable_ids = [t.local_name(m) for m in movables]
+    at = {f[1]: f[2] for f in init if f[0] == "at"}
+    paths = push_paths(world, r, movable_ids, at, regions, occupied_by)
+    per_object = uses_paths(operators(world))
+    blocked_pairs = {(p.frm, p.to) for p in paths if not p.free}
     for g in regions:
         init.append(("surface", g.id))  # every location of this problem lies on a surface (place, not place-on)
         if not occupied_by.get(g.id):
             init.append(("free", g.id))
         for h in regions:
-            if g.id != h.id and g.surface and g.surface == h.surface:
+            if g.id != h.id and g.surface and g.surface == h.surface and (per_object or (g.id, h.id) not in blocked_pairs):
                 init.append(("adjacent", g.id, h.id))
+    if per_object:
+        init.extend((PATH_FREE, p.object, p.frm, p.to) for p in paths if p.free)
     for m in movables:
         for g in world.tagged_regions(m):
             init.append(("tagged", t.local_name(m), g.id))
-    movable_ids = [t.local_name(m) for m in movables]
     objects = {"arm": [a.id for a in r.arms], "movable": movable_ids,
                "location": sorted({g.id for g in regions} | set(places))}
     problem = Problem(task_id, r.id, objects, sorted(set(init)), [("at", goal_obj, goal_region)],
-                      notes={"unplaced": unplaced, "occupied_by": occupied_by}, places=places)
+                      notes={"unplaced": unplaced, "occupied_by": occupied_by, "pushes": paths, "per_object": per_object},
+                      places=places)
     ids = [i for ids in objects.values() for i in ids]
     clash = sorted({i for i in ids if [j.lower() for j in ids].count(i.lower()) > 1})
     if clash:

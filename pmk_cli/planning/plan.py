@@ -20,12 +20,13 @@ from pmk_cli.planning.pddl import (
     simulate,
 )
 from pmk_cli.planning.planners import PLANNERS
-
-OPTIMAL_UP_TO = 3  # objects in a goal problem that pyperplan plans optimally (A*); more: greedy with h_FF
+from pmk_cli.planning.pushes import PATH_FREE, PushPath
 from pmk_cli.results import Result, Table, Vector
 from pmk_cli.storage.reader import KB, opened
 from pmk_cli.world.model import Robot, World, metres
 from pmk_cli.world.objects import target
+
+OPTIMAL_UP_TO = 3  # objects in a goal problem that pyperplan plans optimally (A*); more: greedy with h_FF
 
 
 def _steps(world: World, problem: Problem, raw: list[tuple[str, ...]], ops) -> list[dict[str, object]]:
@@ -53,7 +54,8 @@ def _steps(world: World, problem: Problem, raw: list[tuple[str, ...]], ops) -> l
             check = can_push(obj, arm)
             entry["push"] = {"regions": [r.label for r in obj.push], "friction": obj.friction, "mass": obj.mass,
                              "force": check.force,
-                             "max_force": arm.gripper.max_push_force if arm.gripper else None}
+                             "max_force": arm.gripper.max_push_force if arm.gripper else None,
+                             "path": "free"}  # the problem offers only pushes whose whole way is free (pushes.push_paths)
         out.append(entry)
     return out
 
@@ -97,13 +99,39 @@ def _nowhere(problem: Problem, robot: Robot, blocker: str) -> str | None:
         elif ("free", region) not in facts:
             why.append(f"{region} (occupied by {', '.join(occupied.get(region, [])) or 'something'})")  # type: ignore[union-attr]
         elif any(("reaches", a, region) in facts for a in pickers) or \
-                any(("reaches", a, region) in facts and ("adjacent", at, region) in facts for a in pushers):
+                any(("reaches", a, region) in facts and _push_offered(problem, blocker, at, region) for a in pushers):
             return None
         elif pickers:
             why.append(f"{region} (free, but no arm that can pick it up reaches {region})")
+        elif (path := _path(problem, blocker, at, region)) is not None and not path.free:  # beside it, but the way is not free
+            why.append(f"{region} (free, but {path.why(problem.place(at))}, and it can only be pushed)")
         else:
             why.append(f"{region} (free, but not beside it on its surface, and it can only be pushed)")
     return f"can be {'picked' if pickers else 'pushed'} but has nowhere to go: its placement regions are {', '.join(why)}"
+
+
+def _path(problem: Problem, obj: str, frm: str | None, to: str) -> PushPath | None:
+    return next((p for p in problem.notes.get("pushes", []) if (p.object, p.frm, p.to) == (obj, frm, to)), None)  # type: ignore[union-attr]
+
+
+def _push_offered(problem: Problem, obj: str, frm: str | None, to: str) -> bool:
+    """Whether the problem lets ``obj`` be pushed from ``frm`` to ``to``: the two share a
+    surface and, per object, its path is free (or, for a domain without path-free, every
+    candidate's path between them is)."""
+    facts = set(problem.init)
+    if ("adjacent", frm, to) not in facts:
+        return False
+    return not problem.notes.get("per_object", True) or (PATH_FREE, obj, frm, to) in facts
+
+
+def _pushed_through(problem: Problem, obj: str) -> list[str]:
+    """The pushes of ``obj`` from where it stands that are not offered because something is in
+    their way: the one to the asked region first."""
+    at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == obj), None)
+    goal = problem.goal[0][2]
+    blocked = [p for p in problem.notes.get("pushes", []) if p.object == obj and p.frm == at and not p.free]  # type: ignore[union-attr]
+    blocked.sort(key=lambda p: (p.to != goal, p.to))
+    return [p.why(problem.place(at)) for p in blocked]
 
 
 def explain(world: World, problem: Problem) -> list[str]:
@@ -133,7 +161,8 @@ def explain(world: World, problem: Problem) -> list[str]:
             why = _blocked(world, robot, other) or _nowhere(problem, robot, other)
             if why:
                 reasons.append(f"{goal} is occupied by {other}, which {why}")
-    if not reasons:  # the asked region could be cleared: what blocks the way there (a hand-over's region)
+    if not reasons:  # the asked region could be cleared: a push with something in its way, what blocks the way there (a hand-over's region)
+        reasons.extend(_pushed_through(problem, obj))
         for region in tagged:
             for other in occupied.get(region, []) if region != goal else []:  # type: ignore[union-attr]
                 if other != obj:
@@ -205,7 +234,8 @@ def _goal(source: str | bytes, tolerance: float | None, match: str | None) -> Go
     return goal
 
 
-def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolerance: float | None = None, match: str | None = None) -> Result:
+def goal_problem(path: KB, source: str | bytes, robot: str | None = None, tolerance: float | None = None,
+                 match: str | None = None) -> Result:
     """`pmk pddl problem --goal FILE`: the goal's PDDL problem, for the domain `pmk pddl domain`
     prints; the JSON adds where each location is (the box centre each object would have there)."""
     from pmk_cli.planning.goals.build import build

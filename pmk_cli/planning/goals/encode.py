@@ -10,8 +10,10 @@ from dataclasses import dataclass, field
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals.places import Extent
 from pmk_cli.planning.goals.reading import Goal
-from pmk_cli.planning.pddl import Problem
+from pmk_cli.planning.pddl import Problem, operators
+from pmk_cli.planning.pushes import PATH_FREE, PushPath, path_of, resting_centre, uses_paths
 from pmk_cli.situation.geometry import Vec3
+from pmk_cli.situation.relations import Box
 from pmk_cli.world.model import Robot
 from pmk_cli.world.objects import target
 
@@ -69,16 +71,22 @@ def encode(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], lo
             init.add(("stacked" if loc.kind == "stacked" else "within", name[lid], loc.base[0], name[loc.base[1]]))
         elif not loc.base:
             init.add(("surface", name[lid]))
-    for a in locations.values():
-        for b in locations.values():
-            if a.region and b.region and a.id != b.id and a.surface and a.surface == b.surface:
-                init.add(("adjacent", name[a.id], name[b.id]))
+    pairs = {(name[a.id], name[b.id]): (a, b) for a in locations.values() for b in locations.values()
+             if a.region and b.region and a.id != b.id and a.surface and a.surface == b.surface and name[a.id] != name[b.id]}
+    paths = _push_paths(init, pairs, locations, name, where, everything, half, regions)
+    per_object = uses_paths(operators(world))
+    blocked_pairs = {(p.frm, p.to) for p in paths if not p.free}
+    for pair in pairs:
+        if per_object or pair not in blocked_pairs:
+            init.add(("adjacent", *pair))
+    if per_object:
+        init |= {(PATH_FREE, p.object, p.frm, p.to) for p in paths if p.free}
     goals = [("at", o, name[g]) for o, g in sorted(goal_at.items()) if o not in holds]
     ids = sorted(set(name.values()))
     problem = Problem("goal", robot.id, {"arm": [a.id for a in robot.arms], "movable": objs, "location": ids},
                       sorted(init), goals or [("hand-empty", robot.arms[0].id)] if robot.arms else goals)
     problem.names = {i.lower(): i for i in [*problem.objects["arm"], *objs, *ids]}
-    problem.notes = {"merged": name}
+    problem.notes = {"merged": name, "pushes": paths, "per_object": per_object}
     return problem
 
 
@@ -129,3 +137,54 @@ def _merge(locations: dict[str, Location], half, regions) -> dict[str, str]:
                     parent[max(ra, rb, key=lambda r: (locations[r].kind != "region", r))] = min(
                         ra, rb, key=lambda r: (locations[r].kind != "region", r))
     return {lid: find(lid) for lid in locations}
+
+
+def place_in(locations: dict[str, Location], merged: dict[str, str], regions, space: str, obj: str, half: Vec3) \
+        -> tuple[Location, Vec3] | None:
+    """Where a place or push into the PDDL location ``space`` leaves ``obj``: its pose in a
+    location of that space that has one for it, else centred on the space's region, resting on
+    its surface. None when the space has neither (the replay's and the push paths' one rule)."""
+    candidates = [loc for lid, loc in locations.items() if merged[lid] == space]
+    for loc in candidates:
+        if obj in loc.poses:
+            return loc, loc.poses[obj]
+    for loc in candidates:
+        if loc.region and regions[loc.region].centre:
+            centre = resting_centre(regions[loc.region], half)
+            if centre is not None:
+                return loc, centre
+    return None
+
+
+def _push_paths(init, pairs, locations, name, where, everything, half, regions) -> list[PushPath]:
+    """Every push a mover could make between two region spaces on one surface (pushable by an
+    arm, tagged for the space it goes to, standing in the one it leaves or tagged for it), each
+    with what is in its way: its box slid from where it stands (or where a place leaves it) to
+    where the push leaves it, against the boxes of the current situation less its surface's
+    and what must have left (whatever stands in the space it goes to, and in the one it leaves
+    when it is only put there later), and against the box every other mover would have at each
+    other location it may be put at first (every object of the problem is always at one of its
+    locations, so a push is never offered through what the plan may put on its way)."""
+    pushers = sorted({f[1] for f in init if f[0] == "pushable"})
+    tagged = {(f[1], f[2]) for f in init if f[0] == "tagged"}
+    movers = sorted({f[1] for f in init if f[0] == "at"} & {o for o, _ in tagged})
+    boxes = list(everything.values())
+    spaces = sorted(set(name.values()))
+    out = []
+    for o in pushers:
+        for (frm, to), (a, _b) in sorted(pairs.items()):
+            if (o, to) not in tagged or (where[o] != frm and (o, frm) not in tagged):
+                continue
+            placed = place_in(locations, name, regions, frm, o, half[o])
+            end = place_in(locations, name, regions, to, o, half[o])
+            if end is None or (placed is None and where[o] != frm):
+                out.append(PushPath(o, frm, to, unknown=f"{a.surface} has no pose and size: its height is unknown"))
+                continue
+            starts = ([everything[o].center] if where[o] == frm else []) + ([placed[1]] if placed else [])
+            leave = {x for x, w in where.items() if w == to or (where[o] != frm and w == frm)}
+            later = [(x, space, Box(x, spot[1], everything[x].size, everything[x].orientation))
+                     for x in movers if x != o for space in spaces
+                     if space not in (frm, to) and (x, space) in tagged
+                     for spot in [place_in(locations, name, regions, space, x, half[x])] if spot is not None]
+            out.append(path_of(everything[o], starts, end[1], frm, to, a.surface, boxes, leave, later))
+    return out

@@ -1,10 +1,11 @@
 """A goal plan replayed on the boxes: every step checked, for the situation at that step, by the
 functions the commands use (an arm reaches both ends: :meth:`Arm.reaches`; it can hold the
 object: grasp width and payload, :func:`can_hold`; or push it: :func:`can_push`), the placed
-box free (no other box overlaps it but its support) and supported (resting on a top, or inside
-a container); then the final situation, recomputed from the placed boxes with the relations
-`pmk query spatial` uses, must satisfy every goal item. A failure is a bug in pmk, never an
-answer: the plan is not printed."""
+box free (no other box overlaps it but its support; a pushed box, all along its way:
+:func:`sweep.in_the_way`) and supported (resting on a top, or inside a container); then the
+final situation, recomputed from the placed boxes with the relations `pmk query spatial`
+uses, must satisfy every goal item. A failure is a bug in pmk, never an answer: the plan is
+not printed."""
 
 from __future__ import annotations
 
@@ -12,10 +13,12 @@ from dataclasses import dataclass, replace
 
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals.build import GoalProblem, Location
+from pmk_cli.planning.goals.encode import place_in
 from pmk_cli.planning.goals.places import EPS, Extent, half_size
 from pmk_cli.planning.pddl import operators
 from pmk_cli.situation.geometry import Vec3
 from pmk_cli.situation.relations import relations
+from pmk_cli.situation.sweep import in_the_way
 from pmk_cli.world.model import World
 from pmk_cli.world.objects import target
 
@@ -62,6 +65,11 @@ def replay(world: World, gp: GoalProblem, raw: list[tuple[str, ...]]) -> tuple[l
                 wrong.append(f"step {k}: {arm.id} does not reach {centre} ({space})")
             if step[0] == "push" and not can_push(thing, arm).feasible:
                 wrong.append(f"step {k}: {arm.id} cannot push {obj}")
+            if step[0] == "push":  # the whole way, against the boxes as the earlier steps left them
+                support = loc.surface if not loc.base else loc.base[0]
+                through = in_the_way(boxes[obj], here, centre, list(boxes.values()), support)
+                if through:
+                    wrong.append(f"step {k}: the push of {obj} to {_point(centre)} would pass through {', '.join(through)}")
             moved = replace(boxes[obj], center=centre)
             mine = Extent.of(moved)
             support = loc.surface if not loc.base else loc.base[0]
@@ -81,17 +89,10 @@ def replay(world: World, gp: GoalProblem, raw: list[tuple[str, ...]]) -> tuple[l
 
 
 def _place(gp: GoalProblem, regions, space: str, obj: str, boxes) -> tuple[Location, Vec3]:
-    merged = gp.problem.notes["merged"]
-    candidates = [loc for lid, loc in gp.locations.items() if merged[lid] == space]
-    for loc in candidates:
-        if obj in loc.poses:
-            return loc, loc.poses[obj]
-    for loc in candidates:
-        if loc.region and regions[loc.region].centre:
-            r = regions[loc.region]
-            half = half_size(boxes[obj])
-            return loc, (r.centre[0], r.centre[1], r.z + half[2] + 0.0)
-    raise KeyError(f"{obj} has no place in {space}")
+    found = place_in(gp.locations, gp.problem.notes["merged"], regions, space, obj, half_size(boxes[obj]))
+    if found is None:
+        raise KeyError(f"{obj} has no place in {space}")
+    return found
 
 
 def _supported(mine: Extent, support: Extent, kind: str) -> bool:
@@ -121,7 +122,8 @@ def _unmet(gp: GoalProblem, boxes, regions) -> list[str]:
             if (obj, "on", r.surface) not in facts or not (min(e.hi[0], r.max_x) - max(e.lo[0], r.min_x) > EPS and
                                                             min(e.hi[1], r.max_y) - max(e.lo[1], r.min_y) > EPS):
                 out.append(f"the goal item {item.describe()} does not hold at the end")
-        elif item.position and max(abs(a - b) for a, b in zip(boxes[obj].center, item.position)) > item.tolerance + 1e-9:  # snap() keeps a resting place within it
+        # snap() keeps a resting place within the tolerance
+        elif item.position and max(abs(a - b) for a, b in zip(boxes[obj].center, item.position)) > item.tolerance + 1e-9:
             out.append(f"the goal item {item.describe()} does not hold at the end ({obj} at {_point(boxes[obj].center)})")
     return out
 

@@ -32,9 +32,15 @@ def reason_none(world: World, gp: GoalProblem) -> list[str]:
             widths = [g.width for g in thing.grasp if g.width is not None]
             apertures = [a.gripper.max_aperture for a in robot.arms if a.gripper and a.gripper.max_aperture is not None]
             if widths and apertures and min(widths) > max(apertures):
-                out.append(f"{item.describe()}: {obj} ({min(widths):.2f} m wide) fits no gripper of {robot.id} (max {max(apertures):.2f} m)")
+                out.append(f"{item.describe()}: {obj} ({min(widths):.2f} m wide) fits no gripper of {robot.id} "
+                           f"(max {max(apertures):.2f} m)")
             else:
-                out.append(f"{item.describe()}: {obj} can be held by no arm of {robot.id} ({'; '.join(dict.fromkeys(r for h in holds for r in h.reasons))})")
+                why = "; ".join(dict.fromkeys(r for h in holds for r in h.reasons))
+                out.append(f"{item.describe()}: {obj} can be held by no arm of {robot.id} ({why})")
+            # it may still be pushed: then what is in the way of its pushes from where it is is a reason too
+            now = next((f[2] for f in facts if f[0] == "at" and f[1] == obj), None)
+            out.extend(f"{item.describe()}: {p.why()}" for p in problem.notes.get("pushes", [])  # type: ignore[union-attr]
+                       if p.object == obj and p.frm == now and not p.free)
             continue
         at = next((f[2] for f in facts if f[0] == "at" and f[1] == obj), None)
         goal_loc = next((g[2] for g in problem.goal if g[1] == obj), None)
@@ -53,6 +59,7 @@ def reason_none(world: World, gp: GoalProblem) -> list[str]:
                     out.append(f"{item.describe()}: the place is taken by {other}, which can be neither picked nor pushed ({why})")
             if not there:
                 out.append(f"{item.describe()}: the place is taken by an object outside the goal's reach (an obstacle that stays)")
-    if not out:
+    if not out:  # a push that something is in the way of may be why: say so first
+        out.extend(p.why() for p in problem.notes.get("pushes", []) if not p.free)  # type: ignore[union-attr]
         out.append(f"no sequence of {', '.join(describe_operators(world))} reaches every goal item from the current situation")
     return out
