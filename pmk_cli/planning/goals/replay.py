@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import orient
-from pmk_cli.planning.goals.places import path_free
 from pmk_cli.planning.goals.search import Step
 from pmk_cli.planning.goals.state import State, supported
+from pmk_cli.situation.sweep import in_the_way
 from pmk_cli.planning.goals.wants import Want, holds
 from pmk_cli.world.model import Robot, World
 from pmk_cli.world.objects import target
@@ -61,10 +61,9 @@ def replay(world: World, robot: Robot, start: State, wants: dict[str, Want], ste
             if not arm.reaches(box.center):
                 wrong.append(f"step {k}: {arm.id} does not reach {s.object} at {box.center}")
             under = state.support(s.object)
-            others = {i: e for i, e in state.extents.items() if i not in (s.object, under[0] if under else "")}
-            blocked = path_free(state.extents[s.object], box.center, s.position, others)
+            blocked = in_the_way(box, box.center, s.position, list(state.boxes.values()), under[0] if under else None)
             if blocked:
-                wrong.append(f"step {k}: the push of {s.object} passes through {blocked}")
+                wrong.append(f"step {k}: the push of {s.object} passes through {', '.join(blocked)}")
         if not arm.reaches(s.position):
             wrong.append(f"step {k}: {arm.id} does not reach {s.position}")
         state.move(s.object, s.position, s.orientation)

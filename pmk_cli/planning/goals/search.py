@@ -24,10 +24,11 @@ from dataclasses import dataclass, field
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import orient
 from pmk_cli.planning.goals.orient import Grip
-from pmk_cli.planning.goals.places import EPS, GAP, Extent, path_free
+from pmk_cli.planning.goals.places import EPS, GAP, Extent
 from pmk_cli.planning.goals.state import State, half_of
 from pmk_cli.planning.goals.wants import Want, holds
 from pmk_cli.situation.geometry import Quat, Vec3
+from pmk_cli.situation.sweep import in_the_way
 from pmk_cli.world.model import Arm, Robot, World
 from pmk_cli.world.objects import target
 
@@ -278,10 +279,9 @@ class Search:
         for arm in self.robot.arms:
             if not can_push(thing, arm).feasible or not arm.reaches(now.center) or not arm.reaches(centre):
                 continue
-            others = {i: e for i, e in self.state.extents.items() if i not in (obj, support)}
-            blocked = path_free(self.state.extents[obj], now.center, centre, others)
+            blocked = in_the_way(now, now.center, centre, list(self.state.boxes.values()), support)
             if blocked:
-                self.why[obj] = f"{obj}: it can only be pushed, and the push to {_point(centre)} would pass through {blocked}"
+                self.why[obj] = f"{obj}: it can only be pushed, and the push to {_point(centre)} would pass through {', '.join(blocked)}"
                 continue
             frm = self._where(obj)
             self.state.move(obj, centre, now.orientation)
