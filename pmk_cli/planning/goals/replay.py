@@ -14,8 +14,8 @@ from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import orient
 from pmk_cli.planning.goals.search import Step
 from pmk_cli.planning.goals.state import State, supported
-from pmk_cli.situation.sweep import in_the_way
 from pmk_cli.planning.goals.wants import Want, holds
+from pmk_cli.situation.sweep import in_the_way
 from pmk_cli.world.model import Robot, World
 from pmk_cli.world.objects import target
 
