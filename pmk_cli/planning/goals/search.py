@@ -135,9 +135,14 @@ class Search:
         avoid = self._reserved(obj)
         reach = self._reach_test(obj)
         found = None
-        if w.region:
+        if w.region:  # the region's centre, as a task plan places there; else a free spot centred in it
             r = self.regions[w.region]
-            spots = self.state.free_spots(r.surface, half, self._centre_of(r), 1, reach, avoid, (r.min_x, r.max_x, r.min_y, r.max_y))
+            middle = self.state.resting_centre(r.surface, "on", *self._centre_of(r)[:2], half)
+            ext = Extent.at(middle, half)
+            if reach(middle) and not self.state.overlapping(ext, {obj, r.surface}) and not any(ext.overlaps(e) for e in avoid):
+                spots = [middle]
+            else:
+                spots = self.state.free_spots(r.surface, half, self._centre_of(r), 1, reach, avoid, (r.min_x, r.max_x, r.min_y, r.max_y))
             found = (spots[0], q, r.surface, "on") if spots else None
         elif w.support and w.how == "inside":
             found = self._pack(obj, w.support, q, avoid)
@@ -195,7 +200,10 @@ class Search:
         return ((region.min_x + region.max_x) / 2, (region.min_y + region.max_y) / 2, region.z or 0.0)
 
     def _reach_test(self, obj: str):
-        arms = self._holders(obj)
+        """Whether an arm that can move ``obj`` reaches a point: one that can hold it, else one
+        that can push it."""
+        thing = target(self.world, obj)
+        arms = self._holders(obj) or [a for a in self.robot.arms if can_push(thing, a).feasible]
         return lambda p: any(a.reaches(p) for a in arms)
 
     # ---- moving ---------------------------------------------------------------------------
@@ -281,7 +289,8 @@ class Search:
                 continue
             blocked = in_the_way(now, now.center, centre, list(self.state.boxes.values()), support)
             if blocked:
-                self.why[obj] = f"{obj}: it can only be pushed, and the push to {_point(centre)} would pass through {', '.join(blocked)}"
+                to = self.wants[obj].region if obj in self.wants and self.wants[obj].region else support
+                self.why[obj] = f"the push of {obj} from {self._where(obj)} to {to} would pass through {', '.join(blocked)}"
                 continue
             frm = self._where(obj)
             self.state.move(obj, centre, now.orientation)

@@ -100,15 +100,17 @@ class State:
 
     def free_spots(self, surface: str, half: Vec3, near: Vec3, count: int, ok, avoid: list[Extent] = (),  # type: ignore[assignment]
                    within: tuple[float, float, float, float] | None = None) -> list[Vec3]:
-        """Up to ``count`` resting centres on ``surface``'s top (within a rectangle x0, x1, y0,
-        y1 if given), nearest ``near`` first, clear by GAP of every box and of ``avoid``, where
-        ``ok`` holds (an arm reaches it)."""
-        from pmk_cli.planning.goals.places import free_spots
+        """Up to ``count`` resting centres on ``surface``'s top (centred within a rectangle x0,
+        x1, y0, y1 if given: a box in a region overlaps it, relations.md), nearest ``near`` first,
+        clear by GAP of every box and of ``avoid``, where ``ok`` holds (an arm reaches it)."""
+        from pmk_cli.planning.goals.places import GAP, free_spots
 
         top = self.extents[surface]
         if within is not None:
             x0, x1, y0, y1 = within
-            top = Extent((max(top.lo[0], x0), max(top.lo[1], y0), top.lo[2]), (min(top.hi[0], x1), min(top.hi[1], y1), top.hi[2]))
+            dx, dy = half[0] + GAP / 2, half[1] + GAP / 2  # free_spots keeps the box that far in
+            top = Extent((max(top.lo[0], x0 - dx), max(top.lo[1], y0 - dy), top.lo[2]),
+                         (min(top.hi[0], x1 + dx), min(top.hi[1], y1 + dy), top.hi[2]))
         taken = [e for i, e in self.extents.items() if i != surface] + list(avoid)
         return free_spots(top, half, taken, near, count, ok)
 
