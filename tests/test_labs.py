@@ -254,3 +254,104 @@ def test_the_server_asserts_with_a_lab(tmp_path, monkeypatch):
     answer = server.handle(json.dumps({"id": 2, "query": "reach", "args": {"object": "bottle01"}}))
     assert answer["result"]["arms"] == ["panda_arm"]
     server.close()
+
+
+# ---- symmetry and a grasp part's closing axis (the planner that turns objects over) -----------
+def _target(kb: Path, obj: str):
+    from pmk_cli.storage.reader import opened
+    from pmk_cli.world.model import World
+    from pmk_cli.world.objects import target
+
+    with opened(str(kb)) as reader:
+        return target(World.of(reader), obj)
+
+
+def _shelf_lab(folder: Path, bottle: str) -> Path:
+    """examples/shelf-lab.yaml and its scene in ``folder``, with the Bottle class's lines ``bottle``
+    (grasp and what follows) and a subclass that says nothing of its own."""
+    text = (EXAMPLES / "shelf-lab.yaml").read_text()
+    old = "    grasp: [{part: neck, width: 0.03, approach: side}]\n"
+    assert old in text
+    text = text.replace(old, bottle + "  WineBottle: {parent: Bottle}\n")
+    (folder / "shelf-lab.yaml").write_text(text)
+    scene = (EXAMPLES / "shelf-scene.yaml").read_text() + "  - {id: bottle02, class: WineBottle, pose: {position: [0.38, -0.32, 0.125]}}\n"
+    (folder / "shelf-scene.yaml").write_text(scene)
+    return folder / "shelf-lab.yaml"
+
+
+def test_symmetry_and_closing_axis_are_compiled_read_and_exported(tmp_path, monkeypatch):
+    monkeypatch.delenv("PMK_LAB")
+    lab = _shelf_lab(tmp_path, "    grasp: [{part: neck, width: 0.03, approach: side, axis: x}]\n    symmetry: cylinder\n")
+    assert _pmk("lab", "check", str(lab)).exit_code == 0
+    turtle = _pmk("lab", "compile", str(lab)).stdout
+    assert "owl:onProperty pmk:symmetry ;\n    owl:hasValue \"cylinder\" ." in turtle and 'pmk:closingAxis "x"' in turtle
+    kb = tmp_path / "k.kb"
+    assert Run(kb)("assert", str(tmp_path / "shelf-scene.yaml")).exit_code == 0
+    for obj in ("bottle01", "bottle02"):  # the class's and its subclass's members
+        got = _target(kb, obj)
+        assert got.symmetry == "cylinder" and [(g.label, g.axis) for g in got.grasp] == [("neck", "x")], got
+    exported = Run(kb)("lab", "export")
+    assert exported.exit_code == 0 and "symmetry: cylinder" in exported.stdout and "axis: x" in exported.stdout
+    again = tmp_path / "again"
+    again.mkdir()
+    (again / "exported.yaml").write_text(exported.stdout)
+    assert _pmk("lab", "check", str(again / "exported.yaml")).exit_code == 0  # the export is a lab file pmk accepts
+    scene = (tmp_path / "shelf-scene.yaml").read_text().replace("lab: shelf-lab.yaml", "lab: exported.yaml")
+    (again / "shelf-scene.yaml").write_text(scene)
+    assert Run(again / "k.kb")("assert", str(again / "shelf-scene.yaml")).exit_code == 0
+    assert _target(again / "k.kb", "bottle02") == _target(kb, "bottle02")
+
+
+def test_a_lab_saying_cylinder_changes_the_target_with_no_code_change(tmp_path, monkeypatch):
+    """Box unless the KB says otherwise: the same object, its class's lab file edited."""
+    monkeypatch.delenv("PMK_LAB")
+    lab = _shelf_lab(tmp_path, "    grasp: [{part: neck, width: 0.03, approach: side}]\n")
+    kb = tmp_path / "k.kb"
+    run = Run(kb)
+    assert run("assert", str(tmp_path / "shelf-scene.yaml")).exit_code == 0
+    before = _target(kb, "bottle02")
+    assert before.symmetry == "box" and before.grasp[0].axis is None
+    lab.write_text(lab.read_text().replace("  WineBottle: {parent: Bottle}\n", "  WineBottle: {parent: Bottle, symmetry: cylinder}\n"))
+    assert run("assert", str(tmp_path / "shelf-scene.yaml")).exit_code == 0  # the next write re-reads the lab
+    assert _target(kb, "bottle02").symmetry == "cylinder" and _target(kb, "bottle01").symmetry == "box"
+
+
+def test_symmetry_and_axis_typos_are_refused_with_line_and_the_close_word(tmp_path):
+    lab = _shelf_lab(tmp_path, "    grasp: [{part: neck, width: 0.03, approach: side, axis: X}, {part: body, width: 0.07, axis: 2}]\n"
+                               "    symmetry: cilinder\n")
+    text = lab.read_text().replace("  WineBottle: {parent: Bottle}\n", "  WineBottle: {parent: Bottle, symmetry: sphere, symetry: box}\n")
+    lab.write_text(text)
+    done = _pmk("lab", "check", str(lab))
+    assert done.exit_code == 2
+    for expected in ("line 11, field 'classes.Bottle.grasp[0].axis': must be x, y or z (an axis of the object's own box), "
+                     "got 'X' (did you mean 'x'?)",
+                     "field 'classes.Bottle.grasp[1].axis': must be x, y or z",
+                     "line 12, field 'classes.Bottle.symmetry': must be box or cylinder, got 'cilinder' (did you mean 'cylinder'?)",
+                     "line 13, field 'classes.WineBottle.symmetry': must be box or cylinder, got 'sphere'",
+                     "field 'classes.WineBottle.symetry': unknown key 'symetry' (did you mean 'symmetry'?)"):
+        assert expected in done.stderr, done.stderr
+    assert "refused: 5 problems found" in done.stderr
+
+
+def test_an_owl_files_symmetry_and_closing_axis_are_read(kb, tmp_path):
+    onto = tmp_path / "cans.ttl"
+    onto.write_text(PREFIXES + "@prefix ex: <https://example.org/cans#> .\n"
+                    "ex:TallCan a owl:Class ; rdfs:subClassOf ioc:Can ,\n"
+                    "    [ a owl:Restriction ; owl:onProperty pmk:symmetry ; owl:hasValue \"cylinder\" ] ,\n"
+                    "    [ a owl:Restriction ; owl:onProperty pmk:hasGraspPart ; owl:hasValue ex:TallCanBody ] .\n"
+                    "ex:TallCanBody a pmk:GraspPart ; rdfs:label \"tall body\" ; pmk:width 0.04 ; pmk:approach pmk:SideApproach ;\n"
+                    "    pmk:closingAxis \"y\" .\n")
+    scene = tmp_path / "cans.yaml"
+    scene.write_text("pmk: 1\nobjects:\n  - {id: can07, class: TallCan, pose: {position: [0.40, 0.30, 0.075]}}\n"
+                     "  - {id: can08, class: Can, pose: {position: [0.60, 0.30, 0.075]}}\n")
+    done = Run(kb)("assert", "--ontology", str(onto), str(scene))
+    assert done.exit_code == 0 and "not a term of pmk's metaontology" not in done.stderr, done.stderr
+    tall, plain = _target(kb, "can07"), _target(kb, "can08")
+    assert tall.symmetry == "cylinder" and plain.symmetry == "box"
+    assert {(g.id, g.axis) for g in tall.grasp} == {("TallCanBody", "y"), ("CanBody", None)}
+    check = Run(kb)("ontology", "check", "--json")
+    assert check.exit_code == 0 and json.loads(check.stdout)["unknown_pmk_terms"] == [], check.stdout
+    exported = Run(kb)("lab", "export")
+    assert "symmetry: cylinder" in exported.stdout and "axis: y" in exported.stdout
+    (tmp_path / "exported.yaml").write_text(exported.stdout)
+    assert _pmk("lab", "check", str(tmp_path / "exported.yaml")).exit_code == 0

@@ -21,7 +21,7 @@ Triple = tuple[str, str, str]
 TYPE, LABEL, COMMENT = t.TYPE, t.LABEL, f"<{t.RDFS}comment>"
 OWL = {k: f"<{t.OWL}{k}>" for k in ("Ontology", "Class", "Restriction", "onProperty", "hasValue")}
 INTEGERS = {"tagId", "order"}
-TEXTS = {"frameId", "implementation", "detectorLabel", "reachMap"}
+TEXTS = {"frameId", "implementation", "detectorLabel", "reachMap", "symmetry"}
 
 
 def decimal(value: float) -> str:
@@ -82,6 +82,8 @@ def _class(lab: Lab, cls: LabClass) -> list[Triple]:
             parts.append((node, t.pmk("width"), decimal(part.width)))
         if part.approach:
             parts.append((node, t.pmk("approach"), part.approach))
+        if part.axis:
+            parts.append((node, t.pmk("closingAxis"), t.string(part.axis)))
         restrictions.append(("hasGraspPart", node))
     for part in cls.push:
         node = lab.iri(part.id)

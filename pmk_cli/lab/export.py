@@ -17,6 +17,7 @@ from pmk_cli.results import Result
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import G
 from pmk_cli.storage.reader import KB, Reader, opened
+from pmk_cli.world.objects import axis_of, symmetry_of
 
 ON, HAS_VALUE = f"<{t.OWL}onProperty>", f"<{t.OWL}hasValue>"
 COMMENT = f"<{t.RDFS}comment>"
@@ -100,7 +101,7 @@ def _document(reader: Reader) -> tuple[dict, list[str]]:
                 ] if len(namespaces) > 1 else []
     classes = [s for s in subjects if f"<{t.OWL}Class>" in src.all(s, t.TYPE) and not s.startswith(f"<{t.PMK}")]
     parts: set[str] = set()
-    out["classes"] = {t.local_name(c): _class(src, c, parts) for c in classes}
+    out["classes"] = {t.local_name(c): _class(src, c, parts, warnings) for c in classes}
     kinds = {"robots": [], "sensors": [], "furniture": [], "regions": [], "objects": [], "tasks": []}
     placed = set()
     for s in subjects:
@@ -133,7 +134,7 @@ def _own_class(src: _Source, s: str) -> str | None:
     return t.local_name(types[0]) if types else None
 
 
-def _class(src: _Source, c: str, parts: set[str]) -> dict:
+def _class(src: _Source, c: str, parts: set[str], warnings: list[str]) -> dict:
     body: dict[str, object] = {}
     parents = [t.local_name(p) for p in src.all(c, t.SUBCLASS) if t.is_iri(p)]
     body["parent"] = parents[0] if len(parents) == 1 else parents
@@ -152,6 +153,11 @@ def _class(src: _Source, c: str, parts: set[str]) -> dict:
             body[CLASS_FIGURES[local]] = _num(value)
         elif local == "hasMaterial":
             body["material"] = t.local_name(value)
+        elif local == "symmetry":
+            if symmetry_of(value):
+                body["symmetry"] = symmetry_of(value)
+            else:  # a lab file's key takes box or cylinder only, and pmk reads any other value as box
+                warnings.append(f"{t.local_name(c)}: pmk:symmetry {value} is not box or cylinder, left out (pmk reads it as box)")
         elif local == "hasGraspPart":
             parts.add(value)
             part: dict[str, object] = {"part": t.value(src.one(value, t.LABEL) or t.string(t.local_name(value)))}
@@ -159,6 +165,11 @@ def _class(src: _Source, c: str, parts: set[str]) -> dict:
                 part["width"] = _num(src.one(value, t.pmk("width")))
             approach = src.one(value, t.pmk("approach"))
             part["approach"] = next((k for k, a in APPROACHES.items() if approach and t.local_name(approach) == a), "side")
+            axis = src.one(value, t.pmk("closingAxis"))
+            if axis and axis_of(axis):
+                part["axis"] = axis_of(axis)
+            elif axis:
+                warnings.append(f"{t.local_name(value)}: pmk:closingAxis {axis} is not x, y or z, left out")
             part["id"] = t.local_name(value)
             grasp.append(part)
         elif local == "hasPushRegion":

@@ -15,6 +15,7 @@ class Part:
     label: str
     width: float | None = None
     approach: str | None = None  # a term
+    axis: str | None = None  # a grasp part's closing axis: "x", "y" or "z" of the object's own box
 
 
 @dataclass

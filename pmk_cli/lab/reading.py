@@ -17,18 +17,20 @@ from pmk_cli.lab.model import Entry, Lab, LabClass, Part, Pose
 from pmk_cli.reasoning.vocabulary import Vocabulary
 from pmk_cli.situation.geometry import IDENTITY, Quat, aabb, quat_from_rpy
 from pmk_cli.storage import terms as t
+from pmk_cli.world.objects import AXES, SYMMETRIES  # what pmk reads of pmk:symmetry and pmk:closingAxis: the keys' values
 
 TOP = ("pmk-lab", "lab", "label", "comment", "namespace", "prefix", "classes", "robots", "sensors", "furniture", "regions",
        "objects", "tasks")
 COMMON = ("label", "comment")
 PLURALS = {"furniture": "furniture", "process": "processes", "class": "classes"}
 CLASS_KEYS = ("parent", "size", "mass", "content_mass", "material", "friction", "grasp", "push", "detector_label",
-              "placement", "payload", "min_aperture", "max_aperture", "max_push_force", *COMMON)
+              "placement", "symmetry", "payload", "min_aperture", "max_aperture", "max_push_force", *COMMON)
 FURNITURE_KEYS = ("class", "pose", "size", *COMMON)
 REGION_KEYS = ("on", "min", "max", *COMMON)
 OBJECT_KEYS = ("class", "tag", "regions", "pose", "size", "mass", *COMMON)
 TASK_KEYS = ("class", "for", "steps", "uses", *COMMON)
 APPROACHES = {"side": "SideApproach", "top": "TopApproach"}
+GRASP_KEYS = ("part", "width", "approach", "axis", "id")
 
 
 class Reader(Equipment):
@@ -225,6 +227,13 @@ class Reader(Equipment):
             cls.values["hasMaterial"] = material
         if "detector_label" in body and (label := text(doc, (*path, "detector_label"), body["detector_label"])):
             cls.values["detectorLabel"] = label
+        if "symmetry" in body:
+            symmetry = body["symmetry"]
+            if symmetry in SYMMETRIES:
+                cls.values["symmetry"] = symmetry
+            else:
+                close = suggest(str(symmetry).lower(), list(SYMMETRIES))
+                doc.bad((*path, "symmetry"), f"must be box or cylinder, got {kind(symmetry)}{close}")
         grasp = body.get("grasp", [])
         if not isinstance(grasp, list):
             doc.bad((*path, "grasp"), f"must be a list of grasp parts ({{part: neck, width: 0.03, approach: side}}), got {kind(grasp)}")
@@ -234,7 +243,7 @@ class Reader(Equipment):
             if not isinstance(part, dict):
                 doc.bad(where, f"must be a mapping {{part, width, approach}}, got {kind(part)}")
                 continue
-            keys(doc, where, part, ("part", "width", "approach", "id"))
+            keys(doc, where, part, GRASP_KEYS)
             label = text(doc, (*where, "part"), part.get("part"))
             width = number(doc, (*where, "width"), part.get("width"), bounds.SIZE) if "width" in part else None
             if "width" not in part:
@@ -243,9 +252,14 @@ class Reader(Equipment):
             if approach not in APPROACHES:
                 doc.bad((*where, "approach"), f"must be side or top, got {kind(approach)}{suggest(str(approach), list(APPROACHES))}")
                 approach = "side"
+            axis = part.get("axis")
+            if axis is not None and axis not in AXES:
+                close = suggest(str(axis).lower(), list(AXES))
+                doc.bad((*where, "axis"), f"must be x, y or z (an axis of the object's own box), got {kind(axis)}{close}")
+                axis = None
             if label:
                 part_id = self._part_id(where, ident, label, part.get("id"))
-                cls.grasp.append(Part(part_id, label, width, t.pmk(APPROACHES[approach])))
+                cls.grasp.append(Part(part_id, label, width, t.pmk(APPROACHES[approach]), axis))
         push = body.get("push", [])
         for k, region in enumerate(push if isinstance(push, list) else [push]):
             where = (*path, "push", k) if isinstance(push, list) else (*path, "push")

@@ -1,5 +1,6 @@
 """What manipulation needs to know about one object: its state (mass now, friction), its
-manipulation regions (grasp parts with width and approach, push regions) and where it may go.
+manipulation regions (grasp parts with width, approach and closing axis, push regions), its
+symmetry (the turns that leave it looking as it did) and where it may go.
 
 Read from the materialised graph: the class defaults arrived there by OWL RL, the instance's
 own values won over them at assertion time (one value per single-valued property).
@@ -14,6 +15,26 @@ from pmk_cli.storage import terms as t
 from pmk_cli.world.model import World
 
 OCCUPIES = t.pmk("occupies")
+SYMMETRIES = ("box", "cylinder")  # pmk:symmetry's values (pmk.ttl); the first is every object's unless its class says
+AXES = ("x", "y", "z")  # pmk:closingAxis's values: the axes of the object's own box
+
+
+def symmetry_of(term: str | None) -> str | None:
+    """A pmk:symmetry literal as one of SYMMETRIES (an OWL file may write "Cylinder"); None for
+    a value pmk does not know, which :func:`target` takes as the default, box: the lesser of the
+    two, so a cylinder taken for a box is only turned less freely than it could be."""
+    if term is None:
+        return None
+    word = str(t.value(term)).strip().lower()
+    return word if word in SYMMETRIES else None
+
+
+def axis_of(term: str | None) -> str | None:
+    """A pmk:closingAxis literal as one of AXES, else None (unknown: the part says no axis)."""
+    if term is None:
+        return None
+    word = str(t.value(term)).strip().lower()
+    return word if word in AXES else None
 
 
 @dataclass(frozen=True)
@@ -22,6 +43,7 @@ class GraspPart:
     label: str
     width: float | None
     approach: str | None  # "side", "top", ... (the approach individual's label)
+    axis: str | None = None  # "x", "y" or "z": the axis of the object's own box the fingers close along; None: not said
 
 
 @dataclass(frozen=True)
@@ -42,6 +64,7 @@ class Target:
     material: str | None
     grasp: tuple[GraspPart, ...]
     push: tuple[PushRegion, ...]
+    symmetry: str = SYMMETRIES[0]  # "box" (half-turns about its axes) or "cylinder" (any turn about z too): its class's pmk:symmetry
 
 
 def target(world: World, name: str) -> Target:
@@ -55,13 +78,14 @@ def _target(world: World, name: str) -> Target:
     for p in v.values(term, t.pmk("hasGraspPart")):
         approach = v.value(p, t.pmk("approach"))
         parts.append(GraspPart(t.local_name(p), v.label(p), v.number(p, t.pmk("width")),
-                               v.label(approach) if approach else None))
+                               v.label(approach) if approach else None, axis_of(v.value(p, t.pmk("closingAxis")))))
     push = [PushRegion(t.local_name(r), v.label(r)) for r in v.values(term, t.pmk("hasPushRegion"))]
     material = v.value(term, t.pmk("hasMaterial"))
     return Target(t.local_name(term), term, tuple(sorted(t.local_name(c) for c in v.types(term) if t.is_iri(c))),
                   v.number(term, t.pmk("mass")), v.number(term, t.pmk("friction")), v.number(term, t.pmk("damping")),
                   v.number(term, t.pmk("restitution")), v.label(material) if material else None,
-                  tuple(sorted(parts, key=lambda g: g.id)), tuple(sorted(push, key=lambda r: r.id)))
+                  tuple(sorted(parts, key=lambda g: g.id)), tuple(sorted(push, key=lambda r: r.id)),
+                  symmetry_of(v.value(term, t.pmk("symmetry"))) or SYMMETRIES[0])
 
 
 def occupants(world: World) -> dict[str, list[str]]:
