@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import SCENES, Run
@@ -179,3 +179,133 @@ def test_a_region_is_not_an_object(bases, args):
     result = Run(bases["yumi"])(*args)
     assert result.exit_code == 2
     assert "'PR5' is a placement region, not an object" in result.output
+
+
+# ---- one truth for clear: `feasible --action pick` and the PDDL problems' (clear ?o) ------------
+# Random stacks on the main table: boxes, cups and wineglasses on one another or inside a box
+# (the IOC-Lab's classes; a box is a container), a few towers apart, every centre within the
+# right arm's reach. What rests on or in each object is decided here again from the boxes, by
+# relations.md's definitions (on: footprint within, bottom at the other's top; inside: footprint
+# within, heights overlapping, into a container), and must be what pmk says:
+#
+# 1. `feasible X --action pick` names exactly those ("s01 stands on s00", "s01 is inside s00"),
+#    for every arm, and a cup or a wineglass (otherwise pickable there) is pickable exactly when
+#    there are none;
+# 2. the task PDDL problem has (clear X) exactly when there are none;
+# 3. `plan serve X --to PR5` for a covered X finds no plan and says what rests on it.
+EPS = 0.01  # relations.md's default tolerance, which the case-study KB uses
+SPOTS = ((0.25, -0.62), (0.60, -0.62), (0.62, -0.05))  # tower bases: apart, clear of box01, in the right arm's reach
+OFFSETS = (-0.03, 0.0, 0.03)  # a level's shift from its tower's spot: never a margin of exactly EPS with these sizes
+LEVEL = st.tuples(st.sampled_from(["Box", "Cup", "Wineglass"]), st.sampled_from(["on", "inside"]), st.sampled_from(OFFSETS),
+                  st.sampled_from(OFFSETS))
+TOWERS = st.lists(st.lists(LEVEL, min_size=1, max_size=4), min_size=1, max_size=len(SPOTS))
+HIGHEST = 0.55  # a level whose centre would be higher is left out (the right arm works up to z = 0.60)
+
+
+@pytest.fixture(scope="module")
+def class_sizes(template_kb) -> dict[str, tuple[float, float, float]]:
+    """The stacked classes' default sizes, from the knowledge base (the lab's <Class>Size)."""
+    from pmk_cli.storage import terms as t
+
+    with opened(str(template_kb)) as reader:
+        ns = reader.resolve("box01")[1:].rsplit("#", 1)[0] + "#"
+        return {c: tuple(reader.number(t.iri(f"{ns}{c}Size"), t.pmk(k)) for k in ("dx", "dy", "dz")) for c in ("Box", "Cup", "Wineglass")}
+
+
+def _stack(towers, sizes) -> list[tuple[str, str, tuple[float, float, float], tuple[float, float, float]]]:
+    """(id, class, lo, hi) of every object: each level on its tower's previous one (its bottom at
+    that one's top), or inside it when that one is a box (its bottom 2 cm above that one's)."""
+    out = []
+    for k, (tower, (x, y)) in enumerate(zip(towers, SPOTS)):
+        below = None
+        for i, (cls, how, dx, dy) in enumerate(tower):
+            size = sizes[cls]
+            bottom = 0.0 if below is None else below[2][2] + 0.02 if how == "inside" and below[1] == "Box" else below[3][2]
+            if bottom + size[2] / 2 > HIGHEST:
+                break
+            cx, cy = round(x + dx, 3), round(y + dy, 3)
+            lo = (cx - size[0] / 2, cy - size[1] / 2, bottom)
+            hi = (cx + size[0] / 2, cy + size[1] / 2, bottom + size[2])
+            below = (f"s{k}{i}", cls, lo, hi)
+            out.append(below)
+    return out
+
+
+def _rests(objs) -> dict[str, list[str]]:
+    """id -> what rests on it or in it, as pmk's reasons say it, in id order."""
+    def within(a, b):
+        return all(a[2][k] >= b[2][k] - EPS and a[3][k] <= b[3][k] + EPS for k in (0, 1))
+
+    out: dict[str, list[str]] = {}
+    for b in objs:
+        found = []
+        for a in sorted(objs):
+            if a is b or not within(a, b):
+                continue
+            if abs(a[2][2] - b[3][2]) <= EPS:
+                found.append(f"{a[0]} stands on {b[0]}")
+            elif b[1] == "Box" and min(a[3][2], b[3][2]) - max(a[2][2], b[2][2]) > EPS:
+                found.append(f"{a[0]} is inside {b[0]}")
+        out[b[0]] = found
+    return out
+
+
+@contextmanager
+def _stacked(template: Path, objs) -> Iterator[Run]:
+    with tempfile.TemporaryDirectory() as tmp:
+        kb = Path(tmp) / "pmk.kb"
+        shutil.copy(template, kb)
+        run = Run(kb)
+        centres = [(i, c, ", ".join(f"{(a + b) / 2:.4f}" for a, b in zip(lo, hi))) for i, c, lo, hi in objs]
+        lines = [f"  - {{id: {i}, class: {c}, pose: {{position: [{xyz}]}}}}" for i, c, xyz in centres]
+        result = run("assert", "-", input="pmk: 1\nobjects:\n" + "\n".join(lines) + "\n")
+        assert result.exit_code == 0, result.output
+        yield run
+
+
+def _about(reasons: list[str], obj: str) -> list[str]:
+    return [r for r in reasons if r.endswith((f" stands on {obj}", f" is inside {obj}"))]
+
+
+@settings(max_examples=30, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(towers=TOWERS)
+@example(towers=[[("Box", "on", 0.0, 0.0), ("Box", "on", 0.0, 0.0)]])  # the user's: box03 stands on box02, and pick said yes
+@example(towers=[[("Box", "on", 0.0, 0.0), ("Cup", "inside", 0.0, 0.0), ("Wineglass", "on", 0.0, 0.0)],  # on the cup and on the box
+                 [("Cup", "on", 0.0, 0.0), ("Wineglass", "on", 0.03, 0.0)]])  # wider than the cup's top: on nothing
+def test_pick_is_infeasible_exactly_while_something_rests_on_or_in_the_object(template_kb, class_sizes, towers):
+    objs = _stack(towers, class_sizes)
+    rests = _rests(objs)
+    with _stacked(template_kb, objs) as run:
+        for obj, cls, _lo, _hi in objs:
+            answer = run.json("feasible", obj, "--action", "pick")["actions"][0]
+            for check in answer["checks"]:
+                assert _about(check["reasons"], obj) == rests[obj], (obj, check)
+            if rests[obj]:
+                assert not answer["feasible"], (obj, answer)
+            elif cls != "Box":  # a box has no grasp part; a cup or a glass here is pickable by the right arm when clear
+                assert "yumi_right_arm" in answer["arms"], (obj, answer)
+            init = run.json("pddl", "problem", "--task", "serve", "--object", obj, "--to", "PR5")["init"]
+            assert (["clear", obj] in init) == (not rests[obj]), (obj, rests[obj])
+        covered = next((o for o, _c, _lo, _hi in objs if rests[o]), None)
+        if covered:
+            result = run("plan", "serve", covered, "--to", "PR5", "--json")
+            assert result.exit_code == 1, result.output
+            reasons = json.loads(result.stdout)["reasons"]
+            assert all(any(r.startswith(why) for r in reasons) for why in rests[covered]), reasons
+
+
+@pytest.mark.xfail(strict=True, reason="goals/build.py _current keeps one base per object (the last box it rests on, in "
+                                       "name order), so a glass standing on a cup and on the box the cup is in covers only one "
+                                       "of them in a goal's PDDL problem")
+def test_a_goal_problem_agrees_on_what_is_clear(template_kb, class_sizes, tmp_path):
+    objs = _stack([[("Box", "on", 0.0, 0.0), ("Cup", "inside", 0.0, 0.0), ("Wineglass", "on", 0.0, 0.0)]], class_sizes)
+    renamed = [("z0" if i == "s00" else i, c, lo, hi) for i, c, lo, hi in objs]  # the box last in name order
+    rests = _rests(renamed)
+    assert rests["s01"] == ["s02 stands on s01"] and rests["z0"] == ["s01 is inside z0", "s02 stands on z0"]
+    goal = tmp_path / "goal.yaml"
+    goal.write_text("pmk-goal: 1\ngoal:\n  - {object: s01, region: PR5}\n")
+    with _stacked(template_kb, renamed) as run:
+        init = run.json("pddl", "problem", "--goal", str(goal))["init"]
+        for obj in {f[1] for f in init if f[0] == "at"}:
+            assert (["clear", obj] in init) == (not rests[obj]), (obj, rests[obj])

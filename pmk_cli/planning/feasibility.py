@@ -4,8 +4,12 @@ One check per action, registered in CHECKS; each decides one arm and says why no
 figures that decided it:
 
 - pick: a grasp part no wider than the gripper's aperture, the object's mass (in its current
-  state) within the arm's payload, and the arm reaches the object;
-- push: a push region, friction x mass x g within the gripper's push force, and reach;
+  state) within the arm's payload, nothing standing on it or inside it (what the PDDL problem
+  calls (clear ?object): :func:`pmk_cli.world.objects.resting_on`), and the arm reaches it;
+- push: a push region, friction x mass x g within the gripper's push force, and reach. What
+  stands on it or is inside it does not make a push infeasible: it slides along (the box with
+  the glass in it). The plan's push asks (clear ?object) all the same, since a plan does not
+  move what rides along: a plan takes it off first, or does not push;
 - place: the arm could hold the object (a grasp part that fits, the mass within its payload;
   it may have been handed over, so reaching the object is not asked) and one of the object's
   tagged placement regions is free (nothing else occupies it) and reached by the arm.
@@ -19,9 +23,10 @@ from dataclasses import dataclass, field
 from pmk_cli.errors import UsageError
 from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region
 from pmk_cli.results import Result, Table
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, opened
 from pmk_cli.world.model import GRAVITY, Arm, World, fmt, metres
-from pmk_cli.world.objects import Target, occupants, target
+from pmk_cli.world.objects import Target, occupants, resting_on, target
 
 
 @dataclass
@@ -81,6 +86,18 @@ def _payload(obj: Target, arm: Arm, check: ArmCheck) -> None:
         check.figures.append(f"{fmt(obj.mass, 'kg')} of the {fmt(arm.payload, 'kg')} payload")
 
 
+def not_clear(world: World, term: str) -> list[str]:
+    """What rests on an object or in it, as the reasons say it ("box03 stands on box02", "mug1
+    is inside crate"); empty when it is clear."""
+    name = t.local_name(term)
+    return [f"{other} stands on {name}" if how == "on" else f"{other} is inside {name}" for other, how in resting_on(world, term)]
+
+
+def _clear(world: World, obj: Target, check: ArmCheck) -> None:
+    """Nothing rests on it or in it: a gripper closing on it would lift that too, or knock it over."""
+    check.reasons.extend(not_clear(world, obj.term))
+
+
 def _reach(world: World, obj: Target, arm: Arm, check: ArmCheck) -> None:
     why = arm_reaches_object(world, arm, obj.term)
     if why:
@@ -122,6 +139,7 @@ def can_push(obj: Target, arm: Arm) -> ArmCheck:
 
 def check_pick(world: World, obj: Target, arm: Arm) -> ArmCheck:
     check = can_hold(obj, arm)
+    _clear(world, obj, check)
     _reach(world, obj, arm, check)
     check.feasible = not check.reasons
     return check

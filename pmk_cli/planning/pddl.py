@@ -23,7 +23,7 @@ from pmk_cli.situation.query import stored_facts
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, close_names, opened
 from pmk_cli.world.model import Robot, World
-from pmk_cli.world.objects import occupants, target
+from pmk_cli.world.objects import occupants, resting_on, target
 
 DOMAIN = "pmk-manipulation"
 VAR_TYPES = {"arm": "arm", "object": "movable", "from": "location", "to": "location", "sensor": "sensor",
@@ -34,8 +34,7 @@ PDDL_VAR = {"object": "obj"}
 TYPES = "arm sensor location movable - object"
 START = "start-"  # the location where a movable object stands now, when no placement region holds it
 SUBTASK, TASK, MOVABLE = t.pmk("SubTask"), t.pmk("Task"), t.pmk("MovableObject")
-INSIDE, ON, BELOW, CONTAINS = t.pmk("inside"), t.pmk("on"), t.pmk("below"), t.pmk("contains")
-CONTAINER = t.pmk("Container")
+INSIDE, ON = t.pmk("inside"), t.pmk("on")
 TARGET_CLASS = t.pmk("targetClass")
 _LITERAL = re.compile(r"^\(\s*(not\s*\(\s*)?([A-Za-z][\w-]*)((?:\s+\?[A-Za-z][\w-]*)*)\s*\)?\s*\)$")
 
@@ -214,11 +213,8 @@ def relevant_movables(world: World, goal_term: str, occupied_by: dict[str, list[
 
 def covered(world: World, term: str) -> bool:
     """Whether a movable object is on it, or inside it when it is a container (then it is not
-    clear: what is on top moves first). Read from its own run of the stored situation."""
-    relations = {BELOW} | ({CONTAINS} if CONTAINER in world.view.types(term) else set())
-    above = {o for _s, _p, o in stored_facts(world.store, relations, subject=term)}
-    return any(MOVABLE in world.view.types(x) and any(o == term for _s, _p, o in stored_facts(world.store, {ON, INSIDE}, subject=x))
-               for x in above)
+    clear: what is on top moves first). :func:`resting_on`, the answer `pmk feasible` gives too."""
+    return bool(resting_on(world, term))
 
 
 def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None) -> Problem:

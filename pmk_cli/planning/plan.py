@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 
 from pmk_cli.errors import InternalError, UsageError
-from pmk_cli.planning.feasibility import can_hold, can_push
+from pmk_cli.planning.feasibility import can_hold, can_push, not_clear
 from pmk_cli.planning.goals.reading import Goal
 from pmk_cli.planning.pddl import (
     Problem,
@@ -120,6 +120,9 @@ def explain(world: World, problem: Problem) -> list[str]:
     if not any(f[0] == "graspable" and f[1] == obj for f in problem.init) and \
             not any(f[0] == "pushable" and f[1] == obj for f in problem.init):
         reasons.append(f"{obj} itself {_blocked(world, robot, obj) or 'cannot be moved'}")
+    if ("clear", obj) not in problem.init:  # the problem's (clear ?o) and these reasons are one answer (resting_on)
+        reasons += [f"{why}: a task plan moves {obj} alone (`pmk plan --goal` moves it first, docs/goals.md)"
+                    for why in not_clear(world, term)]
     at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == obj), None)
     if at and not any(f[0] == "reaches" and f[2] == at for f in problem.init):
         shown = problem.place(at)

@@ -15,6 +15,8 @@ from pmk_cli.storage import terms as t
 from pmk_cli.world.model import World
 
 OCCUPIES = t.pmk("occupies")
+ON, INSIDE, BELOW, CONTAINS = t.pmk("on"), t.pmk("inside"), t.pmk("below"), t.pmk("contains")
+MOVABLE, CONTAINER = t.pmk("MovableObject"), t.pmk("Container")
 SYMMETRIES = ("box", "cylinder")  # pmk:symmetry's values (pmk.ttl); the first is every object's unless its class says
 AXES = ("x", "y", "z")  # pmk:closingAxis's values: the axes of the object's own box
 
@@ -101,3 +103,31 @@ def _occupants(world: World) -> dict[str, list[str]]:
     for s, o in pairs:
         out.setdefault(t.local_name(o), []).append(t.local_name(s))
     return {r: sorted(objs) for r, objs in out.items()}
+
+
+def resting_on(world: World, term: str) -> tuple[tuple[str, str], ...]:
+    """What rests on an object: (id, "on" | "inside") of each movable object that stands on it,
+    or is inside it when it is a container, sorted. The one answer to "is it clear?": what the
+    PDDL problems call (clear ?o) and what `pmk feasible --action pick` asks, so that a pick
+    pmk calls feasible is one a plan may take.
+
+    Read from the stored situation, the object's own runs: its `below` and `contains` facts
+    name what may rest on it (above it, or in its box), and each of those says itself whether
+    it is on or inside it, so a huge scene costs a few short runs."""
+    return world.memo(("resting on", term), lambda: _resting_on(world, term))
+
+
+def _resting_on(world: World, term: str) -> tuple[tuple[str, str], ...]:
+    v = world.view
+    container = CONTAINER in v.types(term)
+    near = {o for _s, _p, o in stored_facts(world.store, {BELOW, CONTAINS} if container else {BELOW}, subject=term)}
+    out = []
+    for other in sorted(near):
+        if other == term or MOVABLE not in v.types(other):  # the PDDL's movables: what a plan could take off first
+            continue
+        relations = {p for _s, p, o in stored_facts(world.store, {ON, INSIDE}, subject=other) if o == term}
+        if ON in relations:
+            out.append((t.local_name(other), "on"))
+        elif container and INSIDE in relations:
+            out.append((t.local_name(other), "inside"))
+    return tuple(sorted(out))
