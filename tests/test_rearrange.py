@@ -83,10 +83,13 @@ def test_too_wide_names_the_figure(plans):
 
 
 def test_objects_in_each_others_places_go_aside_and_come_back(plans):
-    _code, data = plans["p34_bowl_in_plate_footprint"]
-    assert [s.get("why") for s in data["plan"] if s["action"] != "pick"][0] == "aside"  # the bowl makes way, then comes back
     _code, data = plans["p32_swap_boxes"]
-    assert len(data["plan"]) == 6  # three moves: one of the two waits on a free spot
+    assert len(data["plan"]) == 6 and [s.get("why") for s in data["plan"]].count("aside") == 2  # one waits on a free spot
+    # a bowl 3 mm into the plate's goal footprint (within the relations' 0.01 m) does not block
+    # it: the plate goes first, then the bowl onto it
+    _code, data = plans["p34_bowl_in_plate_footprint"]
+    placed = [s["object"] for s in data["plan"] if s["action"] not in ("pick", "pick-off")]
+    assert placed == sorted(placed, key=lambda o: not o.startswith("pl")), placed
 
 
 def test_the_initial_scene_as_its_own_target_is_an_empty_plan(tmp_path):
