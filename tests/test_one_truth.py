@@ -295,9 +295,6 @@ def test_pick_is_infeasible_exactly_while_something_rests_on_or_in_the_object(te
             assert all(any(r.startswith(why) for r in reasons) for why in rests[covered]), reasons
 
 
-@pytest.mark.xfail(strict=True, reason="goals/build.py _current keeps one base per object (the last box it rests on, in "
-                                       "name order), so a glass standing on a cup and on the box the cup is in covers only one "
-                                       "of them in a goal's PDDL problem")
 def test_a_goal_problem_agrees_on_what_is_clear(template_kb, class_sizes, tmp_path):
     objs = _stack([[("Box", "on", 0.0, 0.0), ("Cup", "inside", 0.0, 0.0), ("Wineglass", "on", 0.0, 0.0)]], class_sizes)
     renamed = [("z0" if i == "s00" else i, c, lo, hi) for i, c, lo, hi in objs]  # the box last in name order

@@ -46,9 +46,12 @@ def encode(world, robot: Robot, goal: Goal, movers: set[str], kept: set[str], lo
     for loc in set(name.values()):
         if loc not in full and not _blocked_by_others(loc, locations, name, everything, half, objs, regions, occupied, extent):
             init.add(("free", loc))
-    covered = {loc.base[0] for o in objs for loc in [current[o]] if loc.base}
+    # clear: nothing rests on or in it, by the one function `pmk feasible` and the task problem
+    # ask (the stored situation), not by the locations' bases (one base per object)
+    from pmk_cli.planning.pddl import covered
+
     for o in objs:
-        if o not in covered:
+        if not covered(world, world.resolve(o)):
             init.add(("clear", o))
     for arm in robot.arms:
         init.add(("hand-empty", arm.id))
