@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from pmk_cli.perception.sensors import SENSOR, describe
 from pmk_cli.planning.plan import plan as make_plan
-from pmk_cli.situation.geometry import Vec3, rotate
+from pmk_cli.situation.geometry import Vec3, rotate, rpy_of
 from pmk_cli.situation.layout import boxes
 from pmk_cli.situation.query import stored_facts
 from pmk_cli.situation.relations import RELATIONS
@@ -201,6 +201,7 @@ def _draw_plan(picture: Picture, answer, what: str) -> None:
         picture.warnings.append(f"no plan for {what}: " + "; ".join(answer.data.get("reasons", [])))  # type: ignore[union-attr]
         return
     where = {s.id: s.center for s in picture.solids}
+    turned: dict[str, list[float]] = {}  # object -> the orientation its last step left it in
     regions = {p.id: p for p in picture.places}
     for k, step in enumerate(answer.data["plan"], 1):  # type: ignore[index]
         thing, arm, goal = step["object"], step["arm"], step.get("to")
@@ -215,5 +216,11 @@ def _draw_plan(picture: Picture, answer, what: str) -> None:
             region = regions[goal]
             end = ((region.x[0] + region.x[1]) / 2, (region.y[0] + region.y[1]) / 2, region.z)
         label = f"{k} {step['action']} {thing} {step.get('from') or ''} -> {goal} ({arm})".replace("  ", " ")
+        q = step.get("orientation")
+        if q is not None and turned.get(thing, [0.0, 0.0, 0.0, 1.0]) != q and abs(q[3]) < 0.9999:  # a goal's turn, said
+            roll, pitch, yaw = rpy_of(q)
+            label += f", turned to rpy ({roll:.2f}, {pitch:.2f}, {yaw:.2f})"
+        if q is not None:
+            turned[thing] = q
         picture.arrows.append(Arrow(f"step{k}", where[thing], end, label, "step"))
         where[thing] = end

@@ -332,13 +332,9 @@ def _goal_step(s) -> dict[str, object]:
 
 def _turned(q) -> Vector:
     """An orientation as roll, pitch, yaw (rad), for reading."""
-    import math
+    from pmk_cli.situation.geometry import rpy_of
 
-    x, y, z, w = q
-    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
-    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
-    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-    return Vector([round(v, 2) + 0.0 for v in (roll, pitch, yaw)])
+    return Vector([round(v, 2) + 0.0 for v in rpy_of(q)])
 
 
 def _how(s) -> str | None:

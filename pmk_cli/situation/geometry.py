@@ -21,6 +21,13 @@ def quat_from_rpy(roll: float, pitch: float, yaw: float) -> Quat:
             cr * cp * cy + sr * sp * sy)
 
 
+def rpy_of(q: Quat) -> Vec3:
+    """The roll, pitch, yaw of a quaternion, ROS's convention (quat_from_rpy's inverse)."""
+    x, y, z, w = q
+    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+            math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
 def quat_mul(a: Quat, b: Quat) -> Quat:
     ax, ay, az, aw = a
     bx, by, bz, bw = b
