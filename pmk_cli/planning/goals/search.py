@@ -117,7 +117,9 @@ class Search:
             return False, []
         centre, q, support, how = place
         ext = self.state.at(obj, centre, q)
-        but = {obj, support} | ({self.state.support(support)[0]} if how == "inside" and self.state.support(support) else set())
+        # what it may touch there: its support, the container it goes into (a second layer
+        # rests on what is in it), and what a container it goes into stands on
+        but = {obj, support, w.support or support} | ({self.state.support(support)[0]} if how == "inside" and self.state.support(support) else set())
         taken = self.state.overlapping(ext, but)
         return not taken, taken
 
@@ -179,6 +181,24 @@ class Search:
                         return centre, pose, box, "inside"
                     x += step
                 y += step
+        return self._layer(obj, box, q, avoid)
+
+    def _layer(self, obj: str, box: str, q: Quat, avoid: list[Extent]) -> tuple[Vec3, Quat, str, str] | None:
+        """A second layer where the floor is full: centred on the top of something in the
+        container that it covers no wider than, still within the container's walls (deep
+        enough: its top no higher than theirs)."""
+        e = self.state.extents[box]
+        half = half_of(self.sizes[obj], q)
+        for under in sorted(self.state.riders(box), key=lambda o: self.state.extents[o].hi[2]):
+            u = self.state.extents[under]
+            if self.state.riders(under) or 2 * half[0] > u.hi[0] - u.lo[0] + EPS or 2 * half[1] > u.hi[1] - u.lo[1] + EPS:
+                continue
+            centre = ((u.lo[0] + u.hi[0]) / 2, (u.lo[1] + u.hi[1]) / 2, u.hi[2] + half[2])
+            if centre[2] + half[2] > e.hi[2] + EPS:
+                continue
+            mine = Extent.at(centre, half)
+            if not self.state.overlapping(mine, {obj, box, under}) and not any(mine.overlaps(t) for t in avoid):
+                return centre, q, under, "on"
         return None
 
     def _reserved(self, obj: str) -> list[Extent]:
