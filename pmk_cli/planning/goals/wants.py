@@ -59,14 +59,31 @@ def initial(world: World) -> tuple[State, dict[str, Vec3], dict[str, str]]:
     from pmk_cli.planning.pddl import MOVABLE
     from pmk_cli.situation.layout import boxes
     from pmk_cli.storage import terms as t
-    from pmk_cli.world.objects import target
 
     everything = {b.id: b for b in boxes(world.store)}
     members = {cls: {s for _, s in world.store.subjects(t.TYPE, cls)} for cls in (MOVABLE, t.pmk("Container"))}  # one query each
     movable = {i for i in everything if world.resolve(i) in members[MOVABLE]}
     containers = {i for i in everything if world.resolve(i) in members[t.pmk("Container")]}
-    symmetry = {i: getattr(target(world, i), "symmetry", "box") or "box" for i in movable}
-    return State(everything, movable, containers), {i: b.size for i, b in everything.items()}, symmetry
+    return State(everything, movable, containers), {i: b.size for i, b in everything.items()}, Symmetries(world)
+
+
+class Symmetries(dict):
+    """Each object's symmetry (its class's `symmetry:`, "box" by default), read when asked:
+    a KB with 1,000 bystanders asks for the few objects a goal moves (reading them all cost
+    0.34 s of a 0.6 s command)."""
+
+    def __init__(self, world: World) -> None:
+        super().__init__()
+        self.world = world
+
+    def __missing__(self, obj: str) -> str:
+        from pmk_cli.world.objects import target
+
+        self[obj] = found = target(self.world, obj).symmetry or "box"
+        return found
+
+    def get(self, obj, default=None):  # type: ignore[override]
+        return self[obj]
 
 
 def check_names(world: World, goal: Goal, items: list[Item], containers: set[str]) -> None:
