@@ -148,7 +148,7 @@ def plan(
     robot: RobotOpt = None,
     planner: Annotated[Optional[Planner], typer.Option(help="A task plan's planner: pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\") [default: pyperplan]. A goal is planned by pmk's own search.")] = None,
     angle_tolerance: Annotated[Optional[float], typer.Option("--angle-tolerance", metavar="RAD", help="A target scene's tolerance on each box's orientation, up to its symmetries [default: 0.2].")] = None,
-    timeout: Annotated[float, typer.Option(metavar="SECONDS", help="A goal search that runs longer is cut off (exit 1, saying so).")] = 60.0,
+    timeout: Annotated[float, typer.Option(metavar="SECONDS", help="A search (a goal's, or a task planner's) that runs longer is cut off: exit 1, saying so.")] = 60.0,
     kb: KbOpt = None,
 ):
     """Plan from the current situation with a real planner (exit 1: no plan, and why): a task
@@ -175,7 +175,7 @@ def plan(
                       "missing option '--to' (or plan to a goal: --goal FILE)")
     from pmk_cli.planning.plan import plan as run
 
-    return run(kb, task, obj, to, robot, planner.value if planner else "pyperplan")
+    return run(kb, task, obj, to, robot, planner.value if planner else "pyperplan", timeout)
 
 
 pddl_app = typer.Typer(help="PDDL for external planners: the domain, and the problem of the current situation.", no_args_is_help=True)

@@ -19,7 +19,7 @@ from pmk_cli.planning.pddl import (
     operators,
     simulate,
 )
-from pmk_cli.planning.planners import PLANNERS
+from pmk_cli.planning.planners import PLANNERS, CutOff, within
 from pmk_cli.planning.pushes import PATH_FREE, PushPath
 
 DEFAULT_TIMEOUT = 60.0  # s: a goal search that runs longer is cut off, and says so
@@ -180,7 +180,8 @@ def explain(world: World, problem: Problem) -> list[str]:
     return reasons
 
 
-def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, planner: str = "pyperplan") -> Result:
+def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, planner: str = "pyperplan",
+         timeout: float = DEFAULT_TIMEOUT) -> Result:
     if planner not in PLANNERS:
         raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
     with opened(path) as reader:
@@ -188,9 +189,16 @@ def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, plann
         ops = operators(world)
         problem = build_problem(world, task, obj, to, robot)
         start = time.perf_counter()
-        raw = PLANNERS[planner](domain_text(ops), problem.text())
-        seconds = time.perf_counter() - start
         name = "fast-downward" if planner == "fd" else planner
+        try:
+            raw = within(timeout, PLANNERS[planner], domain_text(ops), problem.text())
+        except CutOff as exc:
+            data = {"task": problem.task, "object": problem.goal[0][1], "to": problem.goal[0][2], "robot": problem.robot,
+                    "planner": name, "seconds": round(time.perf_counter() - start, 4), "plan": [], "cut_off": True,
+                    "reasons": [f"{exc}: no plan was found within it, which is not to say that none exists (a longer --timeout)"]}
+            return Result(data, [Table(["no plan: why"], [[r] for r in data["reasons"]], title=f"{problem.task}: {obj} to {to}")],
+                          answer=False)
+        seconds = time.perf_counter() - start
         data: dict[str, object] = {"task": problem.task, "object": problem.goal[0][1], "to": problem.goal[0][2],
                                    "robot": problem.robot, "planner": name, "seconds": round(seconds, 4)}
         if raw is None:

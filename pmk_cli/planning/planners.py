@@ -82,3 +82,32 @@ def fast_downward(domain: str, problem: str, optimal: bool = True) -> Plan | Non
 
 
 PLANNERS: dict[str, Callable[..., Plan | None]] = {"pyperplan": pyperplan, "fd": fast_downward}
+
+
+class CutOff(Exception):
+    """The planner ran longer than it was given (`--timeout`): no plan was found within it,
+    which is not to say that none exists."""
+
+
+def within(seconds: float, planner: Callable[..., Plan | None], *args, **kwargs) -> Plan | None:
+    """The planner's answer if it comes within ``seconds``, else CutOff. It runs in a daemon
+    thread: Python cannot stop it, so a command that was cut off ends (and the thread with it),
+    and `pmk serve` lets it finish in the background."""
+    import threading
+
+    out: dict[str, object] = {}
+
+    def run() -> None:
+        try:
+            out["plan"] = planner(*args, **kwargs)
+        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
+            out["error"] = exc
+
+    thread = threading.Thread(target=run, name="pmk-planner", daemon=True)
+    thread.start()
+    thread.join(seconds)
+    if thread.is_alive():
+        raise CutOff(f"the planner was cut off by --timeout after {seconds:g} s")
+    if "error" in out:
+        raise out["error"]  # type: ignore[misc]
+    return out.get("plan")  # type: ignore[return-value]
