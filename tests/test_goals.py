@@ -399,3 +399,52 @@ def test_random_goals_plans_are_valid_and_none_is_missed(tidy_template, tmp_path
     problem = run("pddl", "problem", "--goal", goal_file)
     if problem.exit_code == 0:  # pmk's problem has no plan: the test's blind search must find none either
         assert bfs(run("pddl", "domain").stdout, problem.stdout) is None, (goal, data["reasons"])
+
+
+# ---- issue 35: what users met, each seen ---------------------------------------------------
+def test_contradictions_and_insides_of_what_is_no_container_are_exit_2_at_reading(run, scene_file, tmp_path):
+    run("assert", scene_file("serve-wineglass"))
+    both = run("plan", "--goal", write(tmp_path, "b.yaml", "pmk-goal: 1\ngoal:\n  - [wineglass01, on, servingTable]\n"
+                                                        "  - [wineglass01, inside, box01]\n"))
+    assert both.exit_code == 2 and "line 4" in both.output
+    assert "wineglass01 cannot be on servingTable and inside box01: it rests on or in one thing" in both.output
+    solid = run("plan", "--goal", write(tmp_path, "s.yaml", "pmk-goal: 1\ngoal:\n  - [wineglass01, inside, can01]\n"))
+    assert solid.exit_code == 2 and "can01 is not a container: nothing goes inside it" in solid.output
+
+
+def test_a_sunk_target_box_rests_on_its_support_and_cups_nest(tidy, tmp_path):
+    """A target scene whose box sinks 2 mm into the table is on it, not inside it; a mug into
+    the crate by its position; both plan (the replay and the final check pass), never exit 3."""
+    target = write(tmp_path, "t.yaml", "pmk: 1\nobjects:\n  - {id: mug1, pose: {position: [0.40, 0.10, 0.048]}}\n"
+                                       "  - {id: mug2, pose: {position: [0.55, 0.40, 0.06]}}\n")
+    result = tidy("plan", "--goal", target, "--json", "--match", "identity")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.stdout)
+    assert ["mug1", "on", "table"] in data["goal"] and ["mug2", "inside", "crate"] in data["goal"]
+
+
+def test_an_object_standing_at_a_position_goal_makes_way_first(tidy, tmp_path):
+    """mug1's goal is where mug2 stands, and mug2 is not in the goal: mug2 goes aside, mug1 goes there."""
+    result = tidy.json("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.45, -0.50, 0.05]}\n"))
+    assert [(s["action"], s["object"], s.get("why")) for s in result["plan"]][:2] == [("pick", "mug2", "aside"), ("place", "mug2", "aside")]
+    assert result["plan"][-1]["object"] == "mug1" and result["plan"][-1]["position"] == pytest.approx([0.45, -0.50, 0.05])
+
+
+def test_a_turn_is_one_grasp_when_the_grasp_keeps_its_axis_level(tidy, tmp_path):
+    """A mug laid on its side, about its x axis: held across its x, it turns in one pick and place."""
+    result = tidy.json("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.60, -0.20, 0.04], "
+                                                                 "rpy: [1.5708, 0, 0]}\n"))
+    assert [s["action"] for s in result["plan"]] == ["pick", "place"]
+    assert result["plan"][0]["grasp"]["axis"] == "x"
+    assert result["plan"][1]["orientation"] == pytest.approx([0.7071, 0, 0, 0.7071], abs=1e-3)
+    stays = tidy.json("plan", "--goal", write(tmp_path, "h.yaml", "pmk-goal: 1\ngoal:\n  - {object: mug1, position: [0.30, -0.50, 0.05], "
+                                                                "rpy: [0, 0, 3.1416]}\n"))
+    assert stays["plan"] == []  # a half-turn about z is the same box: the goal holds
+
+
+def test_timeout_cuts_a_search_off_and_says_so(tidy, tmp_path):
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - [mug1, inside, crate]\n")
+    result = tidy("plan", "--goal", goal, "--timeout", "0", "--json")
+    assert result.exit_code == 1
+    data = json.loads(result.stdout)
+    assert data["cut_off"] is True and "cut off by --timeout" in data["reasons"][0]
