@@ -5,7 +5,7 @@ classes:
   Mug: {parent: MovableObject, size: [0.08, 0.08, 0.10], mass: 0.3, material: Ceramic, friction: 0.5,
         grasp: [{part: body, width: 0.06}], push: [body]}
   Plate: {parent: MovableObject, size: [0.20, 0.20, 0.02], mass: 0.4, material: Ceramic, friction: 0.5,
-          grasp: [{part: rim, width: 0.02, approach: top}]}
+          grasp: [{part: rim, width: 0.02, approach: top, axis: z}]}   # pinched across its thickness, lifted by its foot
   Crate: {parent: [Container, MovableObject], size: [0.30, 0.30, 0.15], mass: 1.0, material: Plastic}
   Table: {parent: Furniture}
 robots:

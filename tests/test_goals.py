@@ -448,3 +448,76 @@ def test_timeout_cuts_a_search_off_and_says_so(tidy, tmp_path):
     assert result.exit_code == 1
     data = json.loads(result.stdout)
     assert data["cut_off"] is True and "cut off by --timeout" in data["reasons"][0]
+
+
+# ---- what a newcomer's kitting cell found (issue 35, after the search) -----------------------
+KIT_LAB = """pmk-lab: 1
+lab: kit-cell
+classes:
+  Tray: {parent: [Container, MovableObject], size: [0.30, 0.20, 0.04], mass: 0.5, grasp: [{part: rim, width: 0.01}]}
+  Bearing: {parent: MovableObject, size: [0.047, 0.047, 0.014], mass: 0.1, symmetry: cylinder, grasp: [{part: outer_ring, width: 0.047}]}
+  Bracket: {parent: MovableObject, size: [0.06, 0.04, 0.02], mass: 0.1, grasp: [{part: flange, width: 0.04}]}
+  Spacer: {parent: MovableObject, size: [0.08, 0.08, 0.05], mass: 0.2, grasp: [{part: body, width: 0.08}]}
+  Table: {parent: Furniture}
+robots:
+  ur:
+    arms:
+      arm:
+        payload: 3.0
+        reach: [{name: front, min: [0.1, -0.8, -0.1], max: [1.0, 0.8, 0.8]}]
+        gripper: {kind: parallel, max_aperture: 0.085, max_push_force: 20.0}
+furniture:
+  table: {class: Table, pose: {position: [0.55, 0.0, -0.025]}, size: [0.9, 1.6, 0.05]}
+regions:
+  KIT: {on: table, min: [0.50, 0.20], max: [0.80, 0.40]}
+objects:
+  tray01: {class: Tray, regions: [KIT]}
+"""
+
+
+@pytest.fixture
+def kit(tmp_path) -> Run:
+    write(tmp_path, "kit.yaml", KIT_LAB)  # a grasp part named with _ (outer_ring) is accepted
+    write(tmp_path, "s.yaml", "pmk: 1\nlab: kit.yaml\nobjects:\n  - {id: tray01, pose: {position: [0.65, 0.30, 0.02]}}\n"
+                              + "".join(f"  - {{id: b{k}, class: Bearing, pose: {{position: [{0.25 + 0.1 * k}, -0.3, 0.007]}}}}\n" for k in range(4))
+                              + "  - {id: br1, class: Bracket, pose: {position: [0.3, 0.0, 0.03], rpy: [1.5708, 0, 0]}}\n"
+                              + "  - {id: sp1, class: Spacer, pose: {position: [0.5, 0.0, 0.025]}}\n")
+    run = Run(tmp_path / "kit.kb")
+    assert run("assert", str(tmp_path / "s.yaml")).exit_code == 0
+    return run
+
+
+def test_parts_packed_into_a_tray_on_a_region_keep_clear_of_each_other(kit, tmp_path):
+    from pmk_cli.planning.goals.places import Extent
+    from pmk_cli.situation.relations import Box
+
+    goal = write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n" + "".join(f"  - [b{k}, inside, tray01]\n" for k in range(4)))
+    plan = kit.json("plan", "--goal", goal)["plan"]
+    placed = [Extent.of(Box(s["object"], tuple(s["position"]), (0.047, 0.047, 0.014), tuple(s["orientation"])))
+              for s in plan if s["action"] == "put-in"]
+    assert len(placed) == 4
+    assert all(not a.overlaps(b, gap=0.01 + 0.004) for i, a in enumerate(placed) for b in placed[i + 1:])  # 4 mm apart at least
+    problem = kit("pddl", "problem", "--goal", goal)  # the tray's inside is not the KIT region it stands on: solvable
+    from pmk_cli.planning.planners import pyperplan
+    assert pyperplan(kit("pddl", "domain").stdout, problem.stdout, optimal=False) is not None
+
+
+def test_a_grasp_that_would_close_vertically_is_not_taken(kit, tmp_path):
+    """br1 lies on its side, its only grasp (across its thickness, y) pointing up: a finger would go into the table."""
+    result = kit("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: br1, position: [0.3, 0.2, 0.03], "
+                                                          "rpy: [1.5708, 0, 0]}\n"), "--json")
+    assert result.exit_code == 1, result.output
+    assert "no grasp of its (flange) turns it as the goal asks" in json.loads(result.stdout)["reasons"][0]
+
+
+def test_on_a_top_smaller_than_the_object_is_the_reason(kit, tmp_path):
+    result = kit("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - [sp1, on, b0]\n"), "--json")
+    assert result.exit_code == 1
+    assert "sp1's footprint (0.080 x 0.080 m) is larger than b0's top (0.047 x 0.047 m)" in json.loads(result.stdout)["reasons"][0]
+
+
+def test_a_region_goal_moves_what_stands_in_the_region(kit, tmp_path):
+    kit("assert", write(tmp_path, "m.yaml", "pmk: 1\nobjects:\n  - {id: tray01, pose: {position: [0.30, 0.40, 0.02]}}\n"
+                                            "  - {id: b0, pose: {position: [0.65, 0.30, 0.007]}}\n"))
+    plan = kit.json("plan", "--goal", write(tmp_path, "g.yaml", "pmk-goal: 1\ngoal:\n  - {object: tray01, region: KIT}\n"))["plan"]
+    assert [(s["object"], s.get("why")) for s in plan if s["action"] == "place"] == [("b0", "aside"), ("tray01", None)]

@@ -79,7 +79,7 @@ def test_a_turn_no_grasp_makes_names_the_object_and_its_grasp(plans):
 
 def test_too_wide_names_the_figure(plans):
     _code, data = plans["p40_too_wide"]
-    assert any("(0.16 m wide) fits no gripper of ur5e (max 0.09 m)" in r or "fits no gripper" in r for r in data["reasons"]), data
+    assert any("(0.16 m wide) fits no gripper of ur5e (max 0.085 m)" in r for r in data["reasons"]), data
 
 
 def test_objects_in_each_others_places_go_aside_and_come_back(plans):

@@ -291,8 +291,10 @@ class Reader(Equipment):
     def _part_id(self, path: tuple, owner: str, label: str, given: object, push: bool = False) -> str:
         if given is not None:
             ident = name(self.doc, (*path, "id"), given)
-        else:  # the class's name and the part's words: CupRimWall for "rim wall"
-            ident = owner + "".join(w[:1].upper() + w[1:] for w in label.replace("-", " ").split() if w.isalnum())
+        else:  # the class's name and the part's words: CupRimWall for "rim wall" (or rim_wall, rim-wall)
+            import re
+
+            ident = owner + "".join(w[:1].upper() + w[1:] for w in re.split(r"[^A-Za-z0-9]+", label) if w)
             if push and ident in self.defined:  # a push region called as a grasp part of the class: JarBodyPush
                 ident += "Push"
         if ident and self.define((*path, "id") if given is not None else path, ident, "part"):

@@ -298,7 +298,7 @@ def plan_goal(path: KB, source: str | bytes, robot: str | None = None, planner: 
         if wants.matched:
             data["matched"] = wants.matched
         if wants.reasons:
-            data.update({"plan": [], "reasons": wants.reasons})
+            data.update({"seconds": 0.0, "plan": [], "reasons": wants.reasons})
             return Result(data, [Table(["no plan: why"], [[r] for r in wants.reasons], title="goal")], answer=False)
         start = time.perf_counter()
         search = Search(world, rob, start_state.copy(), wants.wants, set(goal.keep), sizes, symmetry, regions, time.monotonic() + timeout)

@@ -132,8 +132,11 @@ def _merge(locations: dict[str, Location], half, regions) -> dict[str, str]:
     ids = sorted(locations, key=lambda i: (locations[i].kind != "region", i))  # a space is named by its region, when it has one
     for i, a in enumerate(ids):
         for b in ids[i + 1:]:
-            # a slot on or in an object does not compete with where that object stands: it is its support
+            # a slot on or in an object does not compete with where that object stands (a tray's
+            # inside with the region the tray stands on): it is its support
             la, lb = locations[a], locations[b]
+            if (la.base and la.base[1] == b) or (lb.base and lb.base[1] == a):
+                continue
             xa = extents(la, lb.base[0] if lb.base else None)
             xb = extents(lb, la.base[0] if la.base else None)
             if any(x.overlaps(y) for x in xa for y in xb):

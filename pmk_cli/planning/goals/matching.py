@@ -96,14 +96,28 @@ def assign(objects: list[str], goals: list[tuple[float, float, float]], at: dict
 
 
 def match(world: World, items: list[Item], everything: dict[str, Box], keep: list[str], scene: bool) -> dict[str, str]:
-    """goal name -> the object that will stand there, for every name whose object changes."""
+    """goal name -> the object that will stand there, for every name whose object changes. An
+    object that stands at one of its group's positions already (within the item's tolerance)
+    keeps it, whatever millimetres another assignment would save: it need not move at all."""
     positions = {i.object: i for i in items if i.kind == "position"}
     fixed = set(keep) if scene else set(keep) | {n for i in items if i.kind != "position" for n in (i.object, i.target) if n}
     mapping: dict[str, str] = {}
     for group in interchangeable(world, sorted(positions), everything, fixed):
-        chosen = assign(group, [positions[o].position for o in group], {o: everything[o].center for o in group})  # type: ignore[misc]
-        mapping.update({name: obj for name, obj in zip(group, chosen) if name != obj})
+        there: dict[str, str] = {}  # goal name -> the object already at its position
+        for name, obj in sorted(((n, o) for n in group for o in group), key=lambda no: _off(everything[no[1]].center, positions[no[0]])):
+            if name not in there and obj not in there.values() and _off(everything[obj].center, positions[name]) <= positions[name].tolerance:
+                there[name] = obj
+        names = [n for n in group if n not in there]
+        rest = [o for o in group if o not in there.values()]
+        chosen = dict(zip(names, assign(rest, [positions[n].position for n in names], {o: everything[o].center for o in rest}))) \
+            if names else {}  # type: ignore[misc]
+        mapping.update({name: obj for name, obj in {**there, **chosen}.items() if name != obj})
     return mapping
+
+
+def _off(centre, item: Item) -> float:
+    """How far a box centre is from an item's position, on the worst axis (the tolerance's measure)."""
+    return max(abs(a - b) for a, b in zip(centre, item.position))  # type: ignore[arg-type]
 
 
 def renamed(items: list[Item], mapping: dict[str, str]) -> list[Item]:

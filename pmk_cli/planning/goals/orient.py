@@ -123,6 +123,7 @@ class Grip:
     axis: int
     width: float | None
     approach: str | None
+    declared: bool = False  # the lab says the axis (`axis:`), so it may close vertically (a plate's rim)
 
     def as_json(self) -> dict[str, object]:
         return {"part": self.part, "axis": AXES[self.axis], "width": self.width, "approach": self.approach}
@@ -147,15 +148,31 @@ def grips(parts, size: Vec3, aperture: float | None, low: float = 0.0) -> list[G
     for p in parts:
         if p.width is None or aperture is None or p.width > aperture or p.width < low:
             continue
-        for k in closing_axes(p.width, size, getattr(p, "axis", None)):
-            out.append(Grip(p.label, k, p.width, p.approach))
+        given = getattr(p, "axis", None)
+        for k in closing_axes(p.width, size, given):
+            out.append(Grip(p.label, k, p.width, p.approach, declared=given is not None))
     return out
+
+
+LEVEL = 0.7  # |vertical component| of a closing axis above which the fingers would be above and below the object
+
+
+def usable(grip: Grip, q: Quat) -> bool:
+    """Whether the fingers can close along the grip's axis with the object in orientation q: a
+    closing axis that points up would put a finger under the object, into what it rests on,
+    unless the lab says the part is held so (`axis:`, a plate's rim, lifted by its foot)."""
+    return grip.declared or abs(axis(q, grip.axis)[2]) <= LEVEL
 
 
 def keeps(a: Quat, b: Quat, k: int) -> bool:
     """Whether a grasp closing along the object's axis k can take it from orientation a to b:
     the axis keeps its elevation (the object turns about it and about the vertical only)."""
     return abs(abs(axis(a, k)[2]) - abs(axis(b, k)[2])) <= ELEVATION_TOLERANCE
+
+
+def takes(grip: Grip, a: Quat, b: Quat) -> bool:
+    """The grip can pick the object up in orientation a and put it down in b."""
+    return usable(grip, a) and keeps(a, b, grip.axis)
 
 
 def resting(q: Quat) -> list[Quat]:
@@ -175,6 +192,24 @@ def resting(q: Quat) -> list[Quat]:
     return out
 
 
+LEVELLED = 0.05  # rad: a target's tilt this small is a simulator's noise, levelled away
+
+
+def level(q: Quat, within: float = LEVELLED) -> Quat:
+    """``q`` with its most vertical own axis turned exactly vertical, when it is within
+    ``within`` of it (the smallest turn: the heading is kept); else ``q`` itself. A box tilted
+    by a simulator's milliradians cannot rest on a flat top as it is."""
+    m = rotation_matrix(q)
+    k = max(range(3), key=lambda j: abs(m[2][j]))
+    u = (m[0][k], m[1][k], m[2][k])
+    up = 1.0 if u[2] >= 0 else -1.0
+    tilt = math.acos(max(-1.0, min(1.0, abs(u[2]))))
+    if tilt < 1e-12 or tilt > within:
+        return q
+    turn = about((u[1] * up, -u[0] * up, 0.0), tilt)  # u x (0, 0, up): the axis that takes u to the vertical
+    return quat_mul(turn, q)
+
+
 def _det(m) -> float:
     return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
@@ -186,14 +221,14 @@ def turn(now: Quat, goals: list[Quat], options: list[Grip]) -> list[tuple[Grip, 
     resting pose [(grip1, rest), (grip2, goal)]; None if neither exists."""
     for g in goals:
         for grip in options:
-            if keeps(now, g, grip.axis):
+            if takes(grip, now, g):
                 return [(grip, g)]
     for rest in resting(now):
-        first = next((grip for grip in options if keeps(now, rest, grip.axis)), None)
+        first = next((grip for grip in options if takes(grip, now, rest)), None)
         if first is None:
             continue
         for g in goals:
-            second = next((grip for grip in options if keeps(rest, g, grip.axis)), None)
+            second = next((grip for grip in options if takes(grip, rest, g)), None)
             if second is not None:
                 return [(first, rest), (second, g)]
     return None

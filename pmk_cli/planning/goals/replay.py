@@ -44,6 +44,8 @@ def replay(world: World, robot: Robot, start: State, wants: dict[str, Want], ste
                 wrong.append(f"step {k}: {', '.join(state.riders(s.object))} rests on or in {s.object}")
             if s.grip is None or (arm.gripper and arm.gripper.max_aperture is not None and (s.grip.width or 0) > arm.gripper.max_aperture):
                 wrong.append(f"step {k}: no grasp of {s.object} within {arm.id}'s gripper")
+            elif not orient.usable(s.grip, box.orientation):
+                wrong.append(f"step {k}: {s.object}'s {orient.AXES[s.grip.axis]} points up: the fingers cannot close along it")
             else:
                 held[arm.id] = (s.object, s.grip, box.orientation)
             continue

@@ -24,15 +24,17 @@ from dataclasses import dataclass, field
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.goals import orient
 from pmk_cli.planning.goals.orient import Grip
-from pmk_cli.planning.goals.places import EPS, GAP, Extent
+from pmk_cli.planning.goals.places import EPS, Extent
 from pmk_cli.planning.goals.state import State, half_of
 from pmk_cli.planning.goals.wants import Want, holds
 from pmk_cli.situation.geometry import Quat, Vec3
 from pmk_cli.situation.sweep import in_the_way
-from pmk_cli.world.model import Arm, Robot, World
+from pmk_cli.world.model import Arm, Robot, World, metres
 from pmk_cli.world.objects import target
 
 ASIDE = 2  # times one object may be set aside
+CLEAR = 0.005  # m between objects packed into a container, for the fingers
+WALL = 0.01  # m a container's wall takes inside its box
 SURFACES = 4  # nearest surfaces tried for a free spot
 SPOTS = 6  # free spots tried per surface
 
@@ -95,6 +97,11 @@ class Search:
             else:
                 if not self._make_way(blockers):
                     return Outcome(self.steps, self._stuck())
+        for obj in self.wants:  # a goal object's last move is to its goal, whatever first moved it
+            last = [s for s in self.steps if s.object == obj]
+            if last and last[-1].why == "aside":
+                for s in last[-1:] if last[-1].action == "push" else last[-2:]:
+                    s.why = "goal"
         return Outcome(self.steps)
 
     def _order(self) -> list[str]:
@@ -143,8 +150,9 @@ class Search:
             ext = Extent.at(middle, half)
             if reach(middle) and not self.state.overlapping(ext, {obj, r.surface}) and not any(ext.overlaps(e) for e in avoid):
                 spots = [middle]
-            else:
-                spots = self.state.free_spots(r.surface, half, self._centre_of(r), 1, reach, avoid, (r.min_x, r.max_x, r.min_y, r.max_y))
+            else:  # a free spot centred in it; else its centre, and what stands there makes way
+                spots = self.state.free_spots(r.surface, half, self._centre_of(r), 1, reach, avoid, (r.min_x, r.max_x, r.min_y, r.max_y)) \
+                    or ([middle] if reach(middle) else [])
             found = (spots[0], q, r.surface, "on") if spots else None
         elif w.support and w.how == "inside":
             found = self._pack(obj, w.support, q, avoid)
@@ -162,22 +170,26 @@ class Search:
         return found
 
     def _pack(self, obj: str, box: str, q: Quat, avoid: list[Extent]) -> tuple[Vec3, Quat, str, str] | None:
-        """A place on ``box``'s floor beside what is in it already, standing up if that fits
-        where the object as it is does not (a book in a holder); or, where the container is deep
-        enough, on top of what is in it."""
+        """A place on ``box``'s floor beside what is in it already, clear of it and of the
+        container's walls by CLEAR; standing up (lowest first) where the object as it is does
+        not fit, if at least half of it stands inside the container (books in a holder, not a
+        shaft on end in a tray); else, where the container is deep enough, a second layer."""
         e = self.state.extents[box]
         floor = e.lo[2] + EPS
         taken = [self.state.extents[o] for o in self.state.riders(box)] + avoid
-        for pose in [q, *orient.upright_poses(q)]:
+        poses = [q] + sorted(orient.upright_poses(q), key=lambda p: half_of(self.sizes[obj], p)[2])
+        for pose in poses:
             half = half_of(self.sizes[obj], pose)
+            if pose is not q and floor + half[2] > e.hi[2]:
+                continue  # more than half of it would stand out of the container: it would topple
             step = 0.005
-            y = e.lo[1] + half[1] + GAP / 4
-            while y <= e.hi[1] - half[1] - GAP / 4 + 1e-9:
-                x = e.lo[0] + half[0] + GAP / 4
-                while x <= e.hi[0] - half[0] - GAP / 4 + 1e-9:
+            y = e.lo[1] + WALL + half[1]
+            while y <= e.hi[1] - WALL - half[1] + 1e-9:
+                x = e.lo[0] + WALL + half[0]
+                while x <= e.hi[0] - WALL - half[0] + 1e-9:
                     centre = (x, y, floor + half[2])
                     mine = Extent.at(centre, half)
-                    if not any(mine.overlaps(t, gap=GAP / 4) for t in taken):
+                    if not any(mine.overlaps(t, gap=EPS + CLEAR) for t in taken):
                         return centre, pose, box, "inside"
                     x += step
                 y += step
@@ -274,7 +286,7 @@ class Search:
                 if second is first:
                     continue
                 for mid in [now.orientation, *orient.resting(now.orientation)]:
-                    g1 = next((g for g in self._grips(thing, first, obj) if orient.keeps(now.orientation, mid, g.axis)), None)
+                    g1 = next((g for g in self._grips(thing, first, obj) if orient.takes(g, now.orientation, mid)), None)
                     rest = orient.turn(mid, goals, self._grips(thing, second, obj))
                     if g1 is None or rest is None or len(rest) != 1:
                         continue
@@ -284,11 +296,15 @@ class Search:
                     self._pick_place(first, obj, g1, spot[0], mid, spot[1], "on", "hand-over")
                     self._pick_place(second, obj, rest[0][0], centre, rest[0][1], support, how, why)
                     return True
+        parts = ', '.join(p.label for p in thing.grasp) or 'none'
         if not placers:
             self.why[obj] = f"{obj}: no arm of {self.robot.id} that can hold it reaches {_point(centre)} on {support}"
+        elif any(orient.turn(now.orientation, goals, self._grips(thing, a, obj)) for a in pickers):
+            self.why[obj] = (f"{obj}: a regrasp would turn it as the goal asks, and no free spot that an arm reaches takes it "
+                             "to be put down and grasped again")
         else:
-            self.why[obj] = (f"{obj}: no grasp of its ({', '.join(p.label for p in thing.grasp) or 'none'}) turns it as the goal asks, "
-                             "and no free spot an arm reaches takes it for a regrasp")
+            self.why[obj] = (f"{obj}: no grasp of its ({parts}) turns it as the goal asks, in one grasp or through a regrasp "
+                             "(a parallel gripper turns what it holds about the axis it closes along, and about the vertical)")
         return False
 
     def _grips(self, thing, arm: Arm, obj: str) -> list[Grip]:
@@ -328,7 +344,7 @@ class Search:
         widths = [g.width for g in thing.grasp if g.width is not None]
         apertures = [a.gripper.max_aperture for a in self.robot.arms if a.gripper and a.gripper.max_aperture is not None]
         if widths and apertures and min(widths) > max(apertures):
-            return f"{obj} ({min(widths):.2f} m wide) fits no gripper of {self.robot.id} (max {max(apertures):.2f} m)"
+            return f"{obj} ({metres(min(widths))} m wide) fits no gripper of {self.robot.id} (max {metres(max(apertures))} m)"
         reasons = [r for a in self.robot.arms for r in can_hold(thing, a).reasons]
         return f"{obj} can be held by no arm of {self.robot.id} ({'; '.join(dict.fromkeys(reasons))})"
 
@@ -449,8 +465,10 @@ class Search:
             if obj in self.why:
                 out.append(self.why[obj] if self.why[obj].startswith(w.describe()) else f"{w.describe()}: {self.why[obj]}")
             elif mine:
+                riders = self.state.riders(obj)
                 for b in dict.fromkeys(mine):
-                    out.append(f"{w.describe()}: the place is taken by {b}, {self._cannot(b)}")
+                    where = f"{b} rests on or in {obj}" if b in riders else f"the place is taken by {b}"
+                    out.append(f"{w.describe()}: {where}, {self._cannot(b)}")
             elif w.support and w.support in self.wants and w.support not in self.done:
                 out.append(f"{w.describe()}: {w.support}, which it goes {w.how}, cannot reach its own goal first")
             else:
@@ -477,4 +495,4 @@ def _distance(ext: Extent, p: Vec3) -> float:
 
 
 def _point(p: Vec3) -> str:
-    return "(" + ", ".join(f"{v:.2f}" for v in p) + ")"
+    return "(" + ", ".join(f"{v:.3f}" for v in p) + ")"

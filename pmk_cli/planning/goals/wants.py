@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pmk_cli.errors import InputError, NotFoundError, PmkError, UsageError
 from pmk_cli.errors import Problem as Trouble
 from pmk_cli.planning.goals.matching import Stranger, match, renamed, stand_ins
-from pmk_cli.planning.goals.orient import difference
+from pmk_cli.planning.goals.orient import difference, level
 from pmk_cli.planning.goals.places import Extent, resting_support
 from pmk_cli.planning.goals.reading import DEFAULT_ANGLE, DEFAULT_TOLERANCE, Goal, Item
 from pmk_cli.planning.goals.state import State, half_of
@@ -170,13 +170,13 @@ def target_scene(world: World, goal: Goal, state: State, sizes: dict[str, Vec3],
             problems.append(Trouble(goal.file, item.where, "id", f"{exc.message}; a name the KB does not know needs `class:` "
                                                                    "to be matched to one of its objects (with --match class)"))
             continue
-        items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, orientation=q,
+        items.append(Item("position", o.id, position=centre, tolerance=item.tolerance, orientation=level(q),
                           angle_tolerance=item.angle_tolerance, where=item.where))
         names.append(o.id)
     stand, troubles = stand_ins(world, strangers, set(names), state.boxes, goal.keep)
     for s in (s for s in strangers if s.name in stand):
         first = goal.items[0]
-        items.append(Item("position", stand[s.name], position=s.centre, tolerance=first.tolerance, orientation=s.orientation,
+        items.append(Item("position", stand[s.name], position=s.centre, tolerance=first.tolerance, orientation=level(s.orientation),
                           angle_tolerance=first.angle_tolerance, where=s.where))
         names.append(s.name)
     problems += [Trouble(goal.file, where, "class", message) for where, message in troubles]
@@ -187,11 +187,16 @@ def target_scene(world: World, goal: Goal, state: State, sizes: dict[str, Vec3],
     items = renamed(items, mapping)
     mapping = {n: i.object for n, i in zip(names, items) if n != i.object}  # the scene's name -> the object at its place
     rests, _ = snap(items, state, sizes)  # the reasons come again from wanted()
-    listed = {i.object for i in items}
+    # the relations the resting places give, as relations.md decides them on those boxes (a
+    # plate wider than the bowl it covers rests on it, and is not `on` it)
+    placed = {i.object: Box(i.object, rests[i.object][2], sizes[i.object], i.orientation or state.boxes[i.object].orientation)
+              for i in items if i.object in rests}
+    around = [b for i, b in state.boxes.items() if i not in placed]
+    facts = {(f.subject, f.relation, f.object) for f in relations(list(placed.values()) + around) if f.subject in placed}
     for item in list(items):
         if item.object in rests:
             support, how, _centre = rests[item.object]
-            if support in listed or support in furniture or how == "inside":
+            if (item.object, how, support) in facts:
                 items.append(Item(how, item.object, support, where="the target scene"))
     named = {o: n for n, o in mapping.items()}  # the relations as the scene names its objects
     read += [[named.get(i.object, i.object), i.kind, named.get(i.target, i.target)] for i in items if i.kind in ("on", "inside")]
@@ -226,7 +231,7 @@ def wanted(world: World, goal: Goal, state: State, sizes: dict[str, Vec3], symme
             w.region = item.target
         elif w.centre is None:
             w.support, w.how = item.target, item.kind
-    reasons += _crowded(wants, state, sizes)
+    reasons += _crowded(wants, state, sizes) + _too_wide(wants, state, sizes)
     for w in wants.values():  # a position's resting place and a relation must agree
         for item in w.items:
             if item.kind in ("on", "inside") and w.centre is not None and (w.support, w.how) != (item.target, item.kind) \
@@ -246,9 +251,26 @@ def _crowded(wants: dict[str, Want], state: State, sizes: dict[str, Vec3]) -> li
         for b in names[i + 1:]:
             if wants[a].support == b or wants[b].support == a or not placed[a].overlaps(placed[b]):
                 continue
-            depth = min(min(placed[a].hi[k], placed[b].hi[k]) - max(placed[a].lo[k], placed[b].lo[k]) for k in range(3))
+            depth = [min(placed[a].hi[k], placed[b].hi[k]) - max(placed[a].lo[k], placed[b].lo[k]) for k in range(3)]
             out.append(f"{wants[a].describe()} and {wants[b].describe()}: both cannot hold, their boxes there would overlap "
-                       f"by {depth:.3f} m")
+                       f"by {depth[0]:.3f} x {depth[1]:.3f} x {depth[2]:.3f} m (x, y, z)")
+    return out
+
+
+def _too_wide(wants: dict[str, Want], state: State, sizes: dict[str, Vec3]) -> list[str]:
+    """`on X` items whose object's footprint cannot lie within X's top, turned as it may be
+    (relations.md: `on` needs the footprint within): the item could never hold."""
+    out = []
+    for obj, w in wants.items():
+        for item in w.items:
+            if item.kind != "on" or item.where == "the target scene" or item.target not in state.extents:
+                continue
+            h = half_of(sizes[obj], w.orientation or state.boxes[obj].orientation)
+            top = state.extents[item.target]
+            mine, theirs = sorted((2 * h[0], 2 * h[1])), sorted((top.hi[0] - top.lo[0], top.hi[1] - top.lo[1]))
+            if mine[0] > theirs[0] + 2 * 0.01 or mine[1] > theirs[1] + 2 * 0.01:
+                out.append(f"{item.describe()}: {obj}'s footprint ({mine[1]:.3f} x {mine[0]:.3f} m) is larger than {item.target}'s top "
+                           f"({theirs[1]:.3f} x {theirs[0]:.3f} m): on needs it within (docs/relations.md)")
     return out
 
 
@@ -270,13 +292,6 @@ def holds(w: Want, boxes: dict[str, Box], state: State, symmetry: str, regions) 
                 return False
         else:
             facts = {(f.subject, f.relation, f.object) for f in relations([box, boxes[item.target]])}  # type: ignore[index]
-            if (w.obj, item.kind, item.target) not in facts and not (item.kind == "on" and _lid(box, boxes[item.target])):  # type: ignore[index]
+            if (w.obj, item.kind, item.target) not in facts:
                 return False
     return True
-
-
-def _lid(top: Box, below: Box) -> bool:
-    """A wider box resting on a narrower one's rim (a plate as a lid on a bowl): on it, though
-    its footprint is not within the other's (relations.md's `on` needs that)."""
-    a, b = Extent.of(top), Extent.of(below)
-    return abs(a.lo[2] - b.hi[2]) <= 0.01 and b.footprint_within(a)

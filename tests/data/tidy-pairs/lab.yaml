@@ -122,7 +122,7 @@ classes:
     material: Ceramic
     friction: 0.5
     symmetry: cylinder
-    grasp: [{part: rim, width: 0.015, approach: top}]
+    grasp: [{part: rim, width: 0.015, approach: top, axis: z}]   # pinched across its thickness (axis: the lab says it may close vertically)
   PlateLarge:
     parent: MovableObject
     size: [0.26, 0.26, 0.02]
@@ -130,7 +130,7 @@ classes:
     material: Ceramic
     friction: 0.5
     symmetry: cylinder
-    grasp: [{part: rim, width: 0.02, approach: top}]
+    grasp: [{part: rim, width: 0.02, approach: top, axis: z}]
 
   # Cutlery lies flat as it usually is (length along x); it stands in the utensil holder.
   Fork:
