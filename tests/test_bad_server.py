@@ -39,6 +39,9 @@ COMMANDS = {"list": ["list", "objects"], "assert": ["assert", str(SCENES / "serv
             "check": ["kb", "check"], "sparql": ["query", "sparql", "SELECT * WHERE {?s ?p ?o}"]}
 
 
+RESULTS = b'{"head": {"vars": ["s"]}, "results": {"bindings": [{"s": {"type": "uri", "value": "urn:a"}}]}}'
+
+
 def _whole(body: bytes) -> bytes:
     return HEAD + b"Content-Length: %d\r\n\r\n" % len(body) + body
 
@@ -59,6 +62,7 @@ class Misbehaving(socketserver.BaseRequestHandler):
         body = head.split(b"\r\n\r\n", 1)[1]
         while len(body) < length:
             body += sock.recv(65536)
+        self.head = head
         try:
             self.answer(sock, mode)
         except OSError:  # the client gave up: what these tests expect
@@ -92,6 +96,28 @@ class Misbehaving(socketserver.BaseRequestHandler):
                                 b'[{"s": "plain", "x": 7, "gen": {"type": "literal"}}]}}'))
         elif mode == "silent":  # takes the request and never answers (until the client leaves)
             sock.recv(1)
+        # ---- answers that are HTTP, read as urllib read them (the requests' own client, wire.py)
+        elif mode == "chunked":  # the results in chunks, with an extension and a trailer
+            sock.sendall(b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n" + b"".join(
+                b"%x;x=1\r\n%s\r\n" % (len(c), c) for c in (RESULTS[:20], RESULTS[20:])) + b"0\r\nX-Trailer: 1\r\n\r\n")
+        elif mode == "chunkcut":  # a chunk cut short
+            sock.sendall(b"HTTP/1.1 200 OK\r\nTransfer-Encoding: chunked\r\n\r\n100\r\n" + RESULTS)
+        elif mode == "continue":  # a 100 Continue first, then the answer, to the connection's end (no length)
+            sock.sendall(b"HTTP/1.1 100 Continue\r\n\r\nHTTP/1.0 200 OK\r\n\r\n" + RESULTS)
+        elif mode == "basic":  # asks for credentials; the right ones get the results
+            if b"Authorization: Basic cm9ib3Q6czNjcmV0" in self.head:  # robot:s3cret
+                sock.sendall(_whole(RESULTS))
+            else:
+                sock.sendall(b'HTTP/1.1 401 Unauthorized\r\nWWW-Authenticate: Basic realm="pmk"\r\nContent-Length: 0\r\n\r\n')
+        elif mode == "refused":  # an error, its body's first line the reason
+            body = b"\r\n  overloaded, try later\n"
+            sock.sendall(b"HTTP/1.1 503 Busy\r\nContent-Length: %d\r\n\r\n%s" % (len(body), body))
+        elif mode == "refusedcut":  # an error whose body is cut short
+            sock.sendall(b"HTTP/1.1 500 Oops\r\nContent-Length: 1000\r\n\r\nhalf")
+        elif mode == "http2":
+            sock.sendall(b"HTTP/2.0 200 OK\r\n\r\n")
+        elif mode == "longline":
+            sock.sendall(b"HTTP/1.1 200 OK\r\nX-Long: " + b"a" * 70000 + b"\r\n\r\n")
 
 
 MODES = ["trickle", "drip", "silent", "truncated", "garbage", "hangup", "list", "shape"]  # the waiting ones first
@@ -264,3 +290,37 @@ def test_sparql_results_of_every_kind_are_read(monkeypatch):
     for body, rows in answers.items():
         monkeypatch.setattr(Endpoint, "_post", lambda *args, body=body, **kwargs: body)
         assert Endpoint.at("http://127.0.0.1:7878/query").rows("SELECT * WHERE { ?s ?p ?o }") == rows
+
+
+# ---- what the requests' own client (wire.py) reads as http.client did ----------------------
+
+ANSWERS = {"chunked": [{"s": "urn:a"}], "continue": [{"s": "urn:a"}], "basic": [{"s": "urn:a"}]}
+REFUSALS = {"chunkcut": "gave no usable answer: its answer was cut short (0 bytes)",
+            "refused": "answered HTTP 503: overloaded, try later", "refusedcut": "answered HTTP 500",
+            "http2": "gave no usable answer: its answer is not valid HTTP (UnknownProtocol: HTTP/2.0)",
+            "longline": "gave no usable answer: its answer is not valid HTTP (LineTooLong: got more than 65536 bytes when "
+                        "reading header line)"}
+
+
+@pytest.mark.parametrize("mode", sorted(ANSWERS))
+def test_answers_in_every_shape_http_allows_are_read(bad, mode, monkeypatch):
+    """Chunks, a 100 Continue, a body to the connection's end, a challenge for the URL's
+    credentials (answered through urllib, as before)."""
+    monkeypatch.setattr(http, "TIMEOUT_S", 5)
+    assert Endpoint.at(f"{bad}/{mode}/query").rows("SELECT * WHERE { ?s ?p ?o }") == ANSWERS[mode]
+
+
+@pytest.mark.parametrize("mode", sorted(REFUSALS))
+def test_answers_that_are_errors_or_not_http_are_said(bad, mode, monkeypatch):
+    monkeypatch.setattr(http, "TIMEOUT_S", 5)
+    with pytest.raises(KBError) as caught:
+        Endpoint.at(f"{bad}/{mode}/query").rows("SELECT * WHERE { ?s ?p ?o }")
+    assert caught.value.message == f"the SPARQL server at {plain(bad)}/{mode}/query {REFUSALS[mode]}"
+
+
+def test_a_challenge_without_credentials_is_http_401(bad, monkeypatch):
+    monkeypatch.setattr(http, "TIMEOUT_S", 5)
+    monkeypatch.setenv("HOME", OUT)  # no ~/.netrc
+    with pytest.raises(KBError, match="answered HTTP 401") as caught:
+        Endpoint.at(f"{plain(bad)}/basic/query").rows("SELECT * WHERE { ?s ?p ?o }")
+    assert "PMK_KB_USER" in str(caught.value.hint)

@@ -9,10 +9,8 @@ it back."""
 
 from __future__ import annotations
 
-import io
 import os
 import time
-import urllib.error
 
 import pytest
 from servers import GRANT_UPDATE, leftovers, pmk_facts, virtuoso
@@ -121,21 +119,14 @@ def _answering(monkeypatch, refuse, body: bytes = b"Virtuoso 42000 Error SR186:S
                b"procedure DB.DBA.SPARQL_INSERT_DICT_CONTENT with user ID 107, group ID 107") -> None:
     """The server answers HTTP 500 with ``body`` to every update ``refuse(text)`` picks (what
     Virtuoso says to an account without the permission)."""
-    real = Endpoint._opener
+    real = Endpoint._send
 
-    def opener(self, target, *deadline):
-        inner = real(self, target, *deadline)
+    def send(self, target, data, headers, deadline):
+        if headers.get("Content-Type") == "application/sparql-update" and refuse(data.decode()):
+            return 500, body
+        return real(self, target, data, headers, deadline)
 
-        class Refusing:
-            def open(self, request, timeout=None):
-                text = (request.data or b"").decode()
-                if request.get_header("Content-type") == "application/sparql-update" and refuse(text):
-                    raise urllib.error.HTTPError(request.full_url, 500, "refused", {}, io.BytesIO(body))  # type: ignore[arg-type]
-                return inner.open(request, timeout=timeout)
-
-        return Refusing()
-
-    monkeypatch.setattr(Endpoint, "_opener", opener)
+    monkeypatch.setattr(Endpoint, "_send", send)
 
 
 def _commit(text: str) -> bool:

@@ -12,11 +12,9 @@ deadline's. Kept apart from :mod:`http` so that commands on a file KB never impo
 
 from __future__ import annotations
 
-import http.client
 import io
 import socket
 import time
-import urllib.request
 
 
 class Deadline:
@@ -28,11 +26,6 @@ class Deadline:
         if left <= 0:
             raise TimeoutError("the request's time is up")
         return left
-
-
-def handlers(deadline: Deadline) -> list[urllib.request.BaseHandler]:
-    """urllib handlers whose connections keep ``deadline`` (they replace the default ones)."""
-    return [_HTTPHandler(deadline), *([_HTTPSHandler(deadline)] if _HTTPS is not None else [])]
 
 
 class TimedSocket:
@@ -88,43 +81,3 @@ class _TimedReader(io.RawIOBase):
         if not self.closed:
             super().close()
             self.timed.file_closed()
-
-
-class _Timed:
-    """A connection that keeps its request's deadline (mixed into http.client's two)."""
-
-    def __init__(self, *args, deadline: Deadline, **kwargs) -> None:
-        super().__init__(*args, **kwargs)
-        self.deadline = deadline
-
-    def connect(self) -> None:
-        self.timeout = self.deadline.left()
-        super().connect()  # type: ignore[misc]
-        self.sock = TimedSocket(self.sock, self.deadline)
-
-
-class _HTTPConnection(_Timed, http.client.HTTPConnection):
-    pass
-
-
-class _HTTPHandler(urllib.request.HTTPHandler):
-    def __init__(self, deadline: Deadline) -> None:
-        super().__init__()
-        self.deadline = deadline
-
-    def http_open(self, req):
-        return self.do_open(_HTTPConnection, req, deadline=self.deadline)
-
-
-_HTTPS = getattr(urllib.request, "HTTPSHandler", None)  # absent where Python was built without ssl
-if _HTTPS is not None:
-    class _HTTPSConnection(_Timed, http.client.HTTPSConnection):
-        pass
-
-    class _HTTPSHandler(_HTTPS):
-        def __init__(self, deadline: Deadline) -> None:
-            super().__init__()
-            self.deadline = deadline
-
-        def https_open(self, req):
-            return self.do_open(_HTTPSConnection, req, context=self._context, deadline=self.deadline)

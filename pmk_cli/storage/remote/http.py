@@ -7,7 +7,9 @@ so the CLI exits 2 with one line; credentials come from ``PMK_KB_USER``/``PMK_KB
 the URL's user-info, or ``~/.netrc`` (Basic and Digest, whichever the server asks for).
 
 A request has one deadline, PMK_KB_TIMEOUT from its start, for all of it: connecting, sending,
-and every byte of the answer (:mod:`deadline`). A server that misbehaves (trickles, cuts
+and every byte of the answer (:mod:`deadline`). It goes out through :mod:`wire`, a socket of its
+own, or through urllib where its handlers are needed (:mod:`viaurllib`: https, a proxy, a
+challenge for credentials, a redirect). A server that misbehaves (trickles, cuts
 its answer short, speaks another protocol, sends JSON that is not SPARQL results) is a
 KBError too, never an exception the CLI takes for a bug.
 """
@@ -156,51 +158,50 @@ class Endpoint:
     # ---- transport ---------------------------------------------------------------------
     def _post(self, target: str, form: list[tuple[str, str]] | bytes, accept: str,
               content_type: str = "application/x-www-form-urlencoded") -> bytes:
-        import http.client
-        import urllib.error
-        import urllib.request
-
         from pmk_cli.storage.remote.deadline import Deadline
+        from pmk_cli.storage.remote.wire import Unusable
 
         data = form if isinstance(form, bytes) else urllib.parse.urlencode(form).encode()
-        request = urllib.request.Request(target, data=data, headers={"Accept": accept, "Content-Type": content_type})
         shown = ServerURL(target)
         try:
-            with self._opener(target, Deadline(TIMEOUT_S)).open(request, timeout=TIMEOUT_S) as answer:
-                return answer.read()
-        except urllib.error.HTTPError as exc:
-            detail = _first_line(_error_body(exc))
-            updating = content_type == "application/sparql-update"
-            hint = {401: "give credentials: PMK_KB_USER / PMK_KB_PASSWORD or ~/.netrc" + (f" ({SETUP})" if updating else ""),
-                    403: "the server refused: give an account allowed to query and update"}.get(exc.code,
-                    "check the URL (the SPARQL endpoint, e.g. http://host:7878/query) and the server's log")
-            message = f"the SPARQL server at {shown} answered HTTP {exc.code}" + (f": {detail}" if detail else "")
-            if updating and exc.code == 404:
-                hint = (f"updates go to {shown} (PMK_UPDATE_URL, else --kb with /query replaced by /update): point "
-                        "PMK_UPDATE_URL at the server's SPARQL update endpoint (Oxigraph http://HOST:7878/update, "
-                        f"Fuseki http://HOST:3030/DATASET/update, Virtuoso http://HOST:8890/sparql; {SETUP})")
-            error = ServerError(message, hint, exc.code, detail)
-            if updating and error.permission and exc.code != 401:
-                error = ServerError(f"the SPARQL server at {shown} refused to update: no permission (HTTP {exc.code}"
-                                    + (f": {detail})" if detail else ")"),
-                                    VIRTUOSO_HINT if "virtuoso" in detail.lower() else PERMISSION_HINT, exc.code, detail)
-            raise error from None
-        except (OSError, http.client.HTTPException) as exc:  # urllib wraps an OSError in URLError (.reason)
+            status, body = self._send(target, data, {"Accept": accept, "Content-Type": content_type}, Deadline(TIMEOUT_S))
+        except Unusable as exc:
+            raise _failed(shown, exc) from None
+        except OSError as exc:  # urllib wraps an OSError in URLError (.reason)
             raise _failed(shown, getattr(exc, "reason", exc)) from None
+        if 200 <= status < 300:
+            return body
+        detail = _first_line(body)
+        updating = content_type == "application/sparql-update"
+        hint = {401: "give credentials: PMK_KB_USER / PMK_KB_PASSWORD or ~/.netrc" + (f" ({SETUP})" if updating else ""),
+                403: "the server refused: give an account allowed to query and update"}.get(status,
+                "check the URL (the SPARQL endpoint, e.g. http://host:7878/query) and the server's log")
+        message = f"the SPARQL server at {shown} answered HTTP {status}" + (f": {detail}" if detail else "")
+        if updating and status == 404:
+            hint = (f"updates go to {shown} (PMK_UPDATE_URL, else --kb with /query replaced by /update): point "
+                    "PMK_UPDATE_URL at the server's SPARQL update endpoint (Oxigraph http://HOST:7878/update, "
+                    f"Fuseki http://HOST:3030/DATASET/update, Virtuoso http://HOST:8890/sparql; {SETUP})")
+        error = ServerError(message, hint, status, detail)
+        if updating and error.permission and status != 401:
+            error = ServerError(f"the SPARQL server at {shown} refused to update: no permission (HTTP {status}"
+                                + (f": {detail})" if detail else ")"),
+                                VIRTUOSO_HINT if "virtuoso" in detail.lower() else PERMISSION_HINT, status, detail)
+        raise error
 
-    def _opener(self, target: str, deadline):
-        import urllib.request
+    def _send(self, target: str, data: bytes, headers: dict[str, str], deadline) -> tuple[int, bytes]:
+        """One request within ``deadline``: the answer's status and body (an error's body b""
+        when it cannot be read); OSError or wire.Unusable when there is no usable answer.
+        Through :mod:`wire`, unless urllib's handlers are needed (https, a proxy; a challenge
+        for credentials and a redirect are sent again through them, as urllib answered them)."""
+        from pmk_cli.storage.remote import wire
 
-        from pmk_cli.storage.remote.deadline import handlers
+        if wire.direct(target):
+            status, body = wire.post(target, data, headers, deadline)
+            if status != 401 and not 300 <= status < 400:
+                return status, body
+        from pmk_cli.storage.remote import viaurllib
 
-        timed = handlers(deadline)
-        user, password = self._credentials()
-        if user is None:
-            return urllib.request.build_opener(*timed)
-        manager = urllib.request.HTTPPasswordMgrWithDefaultRealm()
-        manager.add_password(None, target, user, password or "")
-        return urllib.request.build_opener(*timed, urllib.request.HTTPBasicAuthHandler(manager),
-                                           urllib.request.HTTPDigestAuthHandler(manager))
+        return viaurllib.send(target, data, headers, deadline, self._credentials())
 
     def _credentials(self) -> tuple[str | None, str | None]:
         if os.environ.get("PMK_KB_USER"):
@@ -241,36 +242,18 @@ def _is_results(answer: object) -> bool:
 
 def _failed(shown: ServerURL, reason: object) -> KBError:
     """A request that got no usable answer, as what happened and what to do."""
-    import http.client
+    from pmk_cli.storage.remote.wire import Unusable
 
     if isinstance(reason, TimeoutError):  # every wait is the deadline's (:mod:`deadline`): its time is up
         return KBError(f"the SPARQL server at {shown} did not answer within {TIMEOUT_S:g} s",
                        hint="check that the server runs and is not overloaded; to allow more time, raise PMK_KB_TIMEOUT "
                             f"(now {TIMEOUT_S:g} s for the whole request, connecting to the answer's last byte)")
-    if isinstance(reason, http.client.HTTPException):
-        if isinstance(reason, http.client.RemoteDisconnected):
-            what = "it closed the connection without answering"
-        elif isinstance(reason, http.client.IncompleteRead):
-            more = f", {reason.expected} more expected" if reason.expected is not None else ""
-            what = f"its answer was cut short ({len(reason.partial)} bytes{more})"
-        elif isinstance(reason, http.client.BadStatusLine):
-            what = f"its answer is not HTTP (it began {str(reason)[:40]!r})"
-        else:
-            what = f"its answer is not valid HTTP ({type(reason).__name__}: {str(reason)[:80]})"
-        return KBError(f"the SPARQL server at {shown} gave no usable answer: {what}",
+    if isinstance(reason, Unusable):
+        return KBError(f"the SPARQL server at {shown} gave no usable answer: {reason.what}",
                        hint="check that --kb is a SPARQL endpoint (e.g. http://host:7878/query), not another service, "
                             "and look at the server's log")
     return KBError(f"cannot reach the SPARQL server at {shown}: {reason}",
                    hint=f"start the server, or point --kb / PMK_KB at one that runs (timeout {TIMEOUT_S:g} s: PMK_KB_TIMEOUT)")
-
-
-def _error_body(exc) -> bytes:
-    import http.client
-
-    try:
-        return exc.read()
-    except (OSError, http.client.HTTPException):  # the error's own body cut short, or past the deadline
-        return b""
 
 
 def _first_line(body: bytes) -> str:
