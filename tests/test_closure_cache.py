@@ -38,6 +38,19 @@ def test_the_shipped_closures_are_owlrls_of_the_metaontology_and_the_bundled_lab
         assert recomputed.tbox.to_json() == TBox.from_json(shipped["tbox"]).to_json()
 
 
+def test_the_shipped_compiled_labs_are_what_their_yaml_compiles_to_today():
+    """Fails when a bundled lab or the compiler changed and the compiled forms were not
+    regenerated (`python -m pmk_cli.lab.shipped`): a new KB would get yesterday's lab."""
+    from pmk_cli.lab.files import bundled_lab, bundled_labs, source
+
+    for name in bundled_labs():
+        shipped = bundled_lab(name)
+        fresh = source(name, shipped.data, bundled=True)
+        assert shipped.triples is not None and set(shipped.triples) == set(fresh.triples or ()), \
+            "ontology/closures/ is stale: run `python -m pmk_cli.lab.shipped`"
+        assert shipped.prefixes == fresh.prefixes and shipped.sha256 == fresh.sha256
+
+
 def test_a_user_ontology_closure_is_kept_for_the_next_kb(tmp_path):
     user = tmp_path / "user.ttl"
     user.write_text(PREFIXES + "@prefix ex: <https://example.org/kept#> .\nex:Mug rdfs:subClassOf ioc:Cup .\n")

@@ -1,21 +1,26 @@
 """Lab files as ontology sources: the bundled labs (`ioc-lab`), a lab named by a path, and the
 check that turns every problem into one refusal. A compiled lab is a Source with its triples
 already made, so no RDF parser runs for it; its closure is kept by the file's content and the
-compiler's version (:data:`pmk_cli.reasoning.ontology.LAB_FORMAT`)."""
+compiler's version (:data:`pmk_cli.reasoning.ontology.LAB_FORMAT`).
+
+A bundled lab also ships compiled (ontology/closures/lab-<digest>.json, written with the
+closures by `python -m pmk_cli.lab.shipped`): a new knowledge base of the case study then
+reads no YAML and imports no lab reader (a sixth of a 1,000-object first assert's own work)."""
 
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.resources
+import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from pmk_cli.errors import InputError, Problem
-from pmk_cli.lab.compile import compile_lab
-from pmk_cli.lab.document import load
-from pmk_cli.lab.model import Lab
-from pmk_cli.lab.reading import Reader
-from pmk_cli.reasoning.ontology import Source
-from pmk_cli.reasoning.vocabulary import metaontology
+from pmk_cli.reasoning.ontology import LAB_FORMAT, Source
+
+if TYPE_CHECKING:
+    from pmk_cli.lab.model import Lab
 
 SUFFIXES = (".yaml", ".yml", ".json")
 HINT = "fix the listed keys and values; the lab format is docs/lab-format.md in pmk's repository"
@@ -34,6 +39,10 @@ def bundled_labs() -> tuple[str, ...]:
 def read(file: str, data: bytes, package_path: tuple[str, ...] = ()) -> Lab:
     """The lab of a file's bytes; InputError listing every problem (file, line, key path).
     ``package_path``: where `package://` names in it are looked for (with $ROS_PACKAGE_PATH)."""
+    from pmk_cli.lab.document import load
+    from pmk_cli.lab.reading import Reader
+    from pmk_cli.reasoning.vocabulary import metaontology
+
     doc = load(file, data)
     lab = Reader(doc, metaontology(), package_path).read() if not doc.problems else None
     if doc.problems or lab is None:
@@ -43,6 +52,8 @@ def read(file: str, data: bytes, package_path: tuple[str, ...] = ()) -> Lab:
 
 
 def source(name: str, data: bytes, path: str | None = None, bundled: bool = False, package_path: tuple[str, ...] = ()) -> Source:
+    from pmk_cli.lab.compile import compile_lab
+
     lab = read(path or name, data, package_path)
     return Source(name, data, "pmk-lab", bundled=bundled, kind="lab", triples=tuple(compile_lab(lab)),
                   prefixes={lab.prefix: lab.namespace}, path=path, depends=tuple(lab.depends))
@@ -56,7 +67,32 @@ def bundled_lab(name: str) -> Source:
         raise InputError([Problem(name, "", "", f"no bundled lab is called '{name}'; bundled labs: {', '.join(bundled_labs())}")],
                          hint="name a bundled lab, or give a lab file's path (docs/lab-format.md)")
     file = next(p for p in _folder().iterdir() if p.name.rsplit(".", 1)[0] == name and p.name.endswith(SUFFIXES))
-    return source(name, file.read_bytes(), bundled=True)
+    data = file.read_bytes()
+    try:
+        shipped = json.loads((_compiled_folder() / compiled_name(data)).read_text())
+    except (OSError, ValueError):  # not shipped for this content (an edited lab): compiled now
+        return source(name, data, bundled=True)
+    return Source(name, data, "pmk-lab", bundled=True, kind="lab", triples=tuple(tuple(x) for x in shipped["triples"]),
+                  prefixes=shipped["prefixes"])
+
+
+def _compiled_folder():
+    from pmk_cli.reasoning.cache import SHIPPED
+
+    return importlib.resources.files("pmk_cli.ontology") / SHIPPED
+
+
+def compiled_name(data: bytes) -> str:
+    """The shipped compiled form of a bundled lab's bytes, by content and compiler version."""
+    digest = hashlib.sha256(LAB_FORMAT + b"\n" + data).hexdigest()
+    return f"lab-{digest}.json"
+
+
+def compiled(source: Source) -> str:
+    """What :func:`bundled_lab` reads back: the compiled triples and prefixes, as JSON."""
+    if source.depends:
+        raise ValueError(f"{source.name} names robot descriptions: it is compiled where it is read")
+    return json.dumps({"triples": [list(x) for x in source.triples or ()], "prefixes": source.prefixes}, separators=(",", ":")) + "\n"
 
 
 def is_lab_file(path: str | Path) -> bool:

@@ -165,7 +165,12 @@ class SQLiteStore(PackedParts):
         os.close(fd)
         conn = sqlite3.connect(tmp, isolation_level=None)
         try:
-            conn.executescript(_DDL)
+            # Nobody sees the file until it is fsynced and renamed into place below, and a failed
+            # first write discards it: its commits need no syncing and its journal no file (one
+            # fsync in all, not one per statement: the schema's nine were a tenth of an assert).
+            conn.execute("PRAGMA synchronous=OFF")
+            conn.execute("PRAGMA journal_mode=MEMORY")
+            conn.executescript(f"BEGIN;{_DDL}COMMIT;")
             store = cls(conn, Path(tmp), writable=True, lock=False)
             store.target = path
             store.set_meta("schema_version", SCHEMA_VERSION)
@@ -245,6 +250,8 @@ class SQLiteStore(PackedParts):
             self.last_touched = self.last_write = None
             try:
                 previous, self._touched = self.generation(), changes.Touched()
+                if previous is None:  # the first write: everything is new, no earlier state to follow from
+                    self._touched.all()
                 yield
                 # a token no other commit has: what was built from this state (the SPARQL
                 # index) knows whether it is still current, in any process, after any restart
@@ -309,8 +316,9 @@ class SQLiteStore(PackedParts):
 
     # ---- triples ----------------------------------------------------------------------
     def insert(self, rows: Iterable[Row]) -> None:
-        if self._touched is not None:
-            rows = self._touched.watch(rows)
+        if self._touched is not None and not self._touched.everything:
+            rows = rows if isinstance(rows, list) else list(rows)
+            self._touched.inserted(rows)
         self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
 
     def delete_src(self, graph: G, sources: Sequence[str]) -> None:

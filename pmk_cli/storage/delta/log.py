@@ -28,7 +28,7 @@ to pruning) breaks the chain of generations, and the reader rebuilds: never a wr
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -70,16 +70,17 @@ class Touched:
         if sum(map(len, self.rows.values())) > MAX_ROWS:
             self.all()
 
-    def watch(self, rows: Iterable[tuple]) -> Iterator[tuple]:
-        """``rows`` (g, s, p, o, src) passed through, each one's subject noted (a subclass row:
-        everything, as every member's implied types may change)."""
-        for row in rows:
-            if not self.everything:
-                if row[2] == SUBCLASS:
-                    self.all()
-                else:
-                    self.rows.setdefault(int(row[0]), set()).add((row[1], row[2], row[3]))
-            yield row
+    def inserted(self, rows: Sequence[tuple]) -> None:
+        """Note the subjects of ``rows`` (g, s, p, o, src) a write inserts (a subclass row:
+        everything, as every member's implied types may change). One pass per graph over the
+        list, not a generator step per row: a 1,000-object assert inserts 21,000 rows."""
+        if self.everything:
+            return
+        if any(row[2] == SUBCLASS for row in rows):
+            self.all()
+            return
+        for g in {row[0] for row in rows}:
+            self.rows.setdefault(int(g), set()).update((row[1], row[2], row[3]) for row in rows if row[0] == g)
         self._bound()
 
     def part(self, change: PartChange) -> None:
