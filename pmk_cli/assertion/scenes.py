@@ -127,12 +127,21 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
                                 "use 'world' or the id of a sensor or object with a pose"))
         return plan
     names = view.store.lookup_many([obj.id for obj in sc.objects])  # one query per 500, not one per object
+    # what the knowledge base says of the known ones, read at once (a re-asserted 10,000-object
+    # scene: two queries per 500 objects, not three per object)
+    known_iris = [found[0] for found in names.values() if found]
+    type_rows = view.store.objects_many(known_iris, t.TYPE)
+    size_rows = view.store.objects_many(known_iris, HAS_SIZE)
+    closed: dict[frozenset[str], frozenset[str]] = {}  # stored types -> with their superclasses (Reader.types)
     sized: dict[frozenset[str], bool] = {}  # types -> a class of them gives a default size
     for obj in sc.objects:
         where = f"object '{obj.id}'"
         known = names.get(obj.id, [])
         x = known[0] if known else t.kb(obj.id)
-        old_types = view.types(x) if known else set()
+        direct = frozenset(o for _g, o in type_rows.get(x, ()))
+        if direct not in closed:
+            closed[direct] = frozenset(direct | view.store.supers(direct)) if direct else direct
+        old_types = closed[direct] if known else frozenset()
         if known:
             kind = _kind(tb, old_types)
             if kind:
@@ -165,11 +174,11 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
                                     "say what it is (class: Cup, say)"))
             continue
         else:
-            previous = [o for g, o in view.rows(x, t.TYPE) if g == G.ASSERTED]
+            previous = [o for g, o in type_rows.get(x, ()) if g == G.ASSERTED]
             cls = previous[0] if previous else None
         if obj.size is None:
             types = frozenset(({cls} if cls else set()) | old_types)
-            has_own = bool(known) and any(g == G.ONTOLOGY for g, _ in view.store.objects(x, HAS_SIZE))
+            has_own = bool(known) and any(g == G.ONTOLOGY for g, _ in size_rows.get(x, ()))
             if types not in sized:
                 sized[types] = _default_size(tb, types)
             if not has_own and not sized[types]:
@@ -349,18 +358,24 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
         stamped = [sc for sc in job.scenes if sc.stamp is not None]  # the perceived ones are in the timeline
         before_iris: dict[str, str] = {}
         before = boxes(store, before_iris) if timeline or stamped else []
-        sources = sorted({t.local_name(x) for x in plan})
-        store.delete_src(G.ASSERTED, sources)
-        store.delete_src(G.INFERRED, sources)
-        store.insert((int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples)
-        store.delete_names(sources)
-        store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
+        scene_plan = plan
+        if not closure and not creating and job.engine == (store.meta("reasoning", {}) or {}).get("engine"):  # type: ignore[union-attr]
+            plan = _changed_only(store, plan)
         shown = job.progress if job.progress and len(plan) > BIG_PLAN else None
-        if shown:
-            shown(Step("reasoning", 2, 4, len(plan), "individuals"))
         errors: list[Inconsistency] = []
-        facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance,
-                      (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None, errors)
+        if plan or not _settings_kept(store, job.max_distance):
+            sources = sorted({t.local_name(x) for x in plan})
+            store.delete_src(G.ASSERTED, sources)
+            store.delete_src(G.INFERRED, sources)
+            store.insert([(int(G.ASSERTED), s, p, o, src) for x, triples in plan.items() for src in (t.local_name(x),) for s, p, o in triples])
+            store.delete_names(sources)
+            store.add_names([(t.local_name(x), x, t.local_name(x)) for x in plan])
+            if shown:
+                shown(Step("reasoning", 2, 4, len(plan), "individuals"))
+            facts = close(store, tb, plan, job.engine, warnings, None if closure else set(plan), job.max_distance,
+                          (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None, errors)
+        else:  # the scene says what the knowledge base holds already: its closure and situation stand
+            facts = int((store.meta("situation", {}) or {}).get("facts", 0))  # type: ignore[union-attr]
         found = inconsistencies(store)  # the KB's after this write: the ontology's and every asserted individual's
         if found and job.refuse_inconsistent:  # raised inside the transaction: nothing of the write stays
             raise refusal(found)
@@ -371,13 +386,28 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
                             f"found by earlier writes ({earlier[0]['message']}{', ...' if len(earlier) > 1 else ''}); "
                             "`pmk kb check` lists them")
         if timeline or stamped:
-            warnings.extend(_record_episodes(store, plan, stamped, timeline, before, before_iris))
+            warnings.extend(_record_episodes(store, scene_plan, stamped, timeline, before, before_iris))
         if shown:
             shown(Step("writing", 4, 4, facts, "spatial facts"))
     kb_file = str(target if target else store.path)
     named = {o.id for sc in all_scenes for o in sc.objects}
-    asserted = sorted({t.local_name(x) for x in plan} & named)
+    asserted = sorted({t.local_name(x) for x in scene_plan} & named)
     return AssertResult(asserted, kb_file, facts, warnings, perception, creating, found)
+
+
+def _changed_only(store: Backend, plan: dict[str, list[Triple]]) -> dict[str, list[Triple]]:
+    """The individuals of ``plan`` whose asserted triples (their own, their pose's and size's)
+    are not exactly those the knowledge base holds for them. The others need no write: with the
+    ontology and the reasoner as they were, their entailments and boxes are what is stored
+    (the closure is kept exact by every write), so a perception loop that re-asserts a whole
+    scene pays for what moved, and an unchanged 10,000-object scene for its reading only."""
+    held = store.rows_of_sources(G.ASSERTED, [t.local_name(x) for x in plan])
+    return {x: triples for x, triples in plan.items() if set(triples) != held.get(t.local_name(x), set())}
+
+
+def _settings_kept(store: Backend, max_distance: object) -> bool:
+    """Whether the write leaves the situation's settings as the knowledge base has them."""
+    return max_distance is KEEP or max_distance == (store.meta("settings", {}) or {}).get("max_distance")  # type: ignore[union-attr]
 
 
 def _record_episodes(store: Backend, plan: dict[str, list[Triple]], stamped: list[scenes.Scene], timeline: list,

@@ -170,6 +170,10 @@ def _number_problem(value: object, bound: Bound | None = None) -> str | None:
 
 
 def _vector(value: object, n: int, bound: Bound | None, positive: bool = False) -> tuple[tuple[float, ...] | None, str | None]:
+    if isinstance(value, list) and len(value) == n and all(type(v) is float for v in value):  # the usual: plain floats in bounds
+        low, high = (bound.low, bound.high) if bound else (-math.inf, math.inf)
+        if all(low < v <= high for v in value) and (not positive or all(v > 0 for v in value)):
+            return tuple(value), None  # (a NaN fails the comparison; the ends are left to the checks below)
     if not isinstance(value, list) or len(value) != n:
         return None, f"must be a list of {n} numbers, got {kind(value)}"
     for item in value:

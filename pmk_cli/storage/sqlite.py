@@ -321,6 +321,15 @@ class SQLiteStore(PackedParts):
             self._touched.inserted(rows)
         self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
 
+    def rows_of_sources(self, graph: G, sources: Sequence[str]) -> dict[str, set[tuple[str, str, str]]]:
+        """src -> the (s, p, o) of the rows of ``graph`` it wrote, for those of ``sources`` that have any."""
+        out: dict[str, set[tuple[str, str, str]]] = {}
+        for chunk in _chunks(list(sources), 500):
+            marks = ",".join("?" * len(chunk))
+            for s, p, o, src in self.conn.execute(f"SELECT s, p, o, src FROM quads WHERE g = ? AND src IN ({marks})", (int(graph), *chunk)):
+                out.setdefault(src, set()).add((s, p, o))
+        return out
+
     def delete_src(self, graph: G, sources: Sequence[str]) -> None:
         for chunk in _chunks(list(sources), 500):
             marks = ",".join("?" * len(chunk))
@@ -371,6 +380,15 @@ class SQLiteStore(PackedParts):
 
     def objects(self, s: str, p: str) -> list[tuple[int, str]]:
         return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+
+    def objects_many(self, subjects: Sequence[str], p: str) -> dict[str, list[tuple[int, str]]]:
+        """:meth:`objects` of many subjects, one query per 500: s -> [(g, o)] (only those with any)."""
+        out: dict[str, list[tuple[int, str]]] = {}
+        for chunk in _chunks(sorted(set(subjects)), 500):
+            marks = ",".join("?" * len(chunk))
+            for s, g, o in self.conn.execute(f"SELECT s, g, o FROM quads WHERE p = ? AND s IN ({marks})", (p, *chunk)):
+                out.setdefault(s, []).append((g, o))
+        return out
 
     def subjects(self, p: str, o: str) -> list[tuple[int, str]]:
         """(g, s) of the rows s p o. For rdf:type, the members of o's subclasses too: a scene

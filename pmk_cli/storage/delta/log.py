@@ -94,9 +94,11 @@ class Touched:
         for everything: what :attr:`sqlite.SQLiteStore.last_touched` gives."""
         if self.everything:
             return None
+        subjects = frozenset(k[0] for group in self.rows.values() for k in group)
+        if not self.packed:  # no situation written (an unchanged re-assert): numpy need not load
+            return subjects, frozenset()
         import numpy as np
 
-        subjects = frozenset(k[0] for group in self.rows.values() for k in group)
         terms = frozenset(c.names[k] for c in self.packed for k in _unique(np.concatenate(
             [c.stopped[:, [0, 2]].ravel(), c.started[:, [0, 2]].ravel()])).tolist())
         return subjects, terms
