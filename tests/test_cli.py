@@ -352,3 +352,23 @@ def test_a_distance_limit_on_the_stored_situation(run, scene_file, tmp_path, tem
     assert run("assert", str(moved), "--max-distance", "none").exit_code == 0
     assert stored(run.kb) == stored(plain)
     assert run("assert", str(moved), "--max-distance", "far").exit_code == 2
+
+
+def test_every_top_level_command_is_found_where_the_lazy_start_up_looks():
+    """`pmk CMD` loads only CMD's module (cli/__init__.py's HOME): a command added elsewhere
+    must be listed there, or `pmk CMD` would not find it."""
+    import typer.main
+
+    from pmk_cli import cli
+
+    everything = typer.main.get_command(cli._app())
+    assert set(everything.commands) == set(cli.HOME) | {"query"}
+    for name in cli.HOME:
+        alone = typer.main.get_command(cli._app(name))
+        assert list(alone.commands) == [name]
+        assert alone.commands[name].get_help(_context(alone, name)) == everything.commands[name].get_help(_context(everything, name))
+
+
+def _context(group, name):
+    parent = group.context_class(group, info_name="pmk")  # typer's own click, whichever it carries
+    return group.context_class(group.commands[name], info_name=name, parent=parent)

@@ -25,10 +25,40 @@ def __getattr__(name: str):
     raise AttributeError(name)
 
 
-def _app():
-    from pmk_cli.cli import commands, labs, planning, show  # noqa: F401 - labs, planning and show register their commands
+# The module that defines each top-level command but `query` (whose subcommands two modules
+# define): a command run from the shell loads and converts only its own module's commands (typer
+# converts every command it is given, signature and all: a tenth of `pmk list`'s start-up).
+# tests/test_cli.py checks every command of the whole app is listed here or in query.
+HOME = {"assert": "commands", "retract": "commands", "list": "commands", "ontology": "commands", "kb": "commands",
+        "lab": "labs", "feasible": "planning", "reach": "planning", "plan": "planning", "pddl": "planning",
+        "serve": "planning", "show": "show"}
 
-    return commands.app
+
+def _app(command: str | None = None):
+    """The Typer app: every command, or with ``command`` (a top-level command's name) only it."""
+    import importlib
+
+    from pmk_cli.cli import commands
+
+    if command not in HOME:
+        from pmk_cli.cli import labs, planning, show  # noqa: F401 - they register their commands
+
+        return commands.app
+    importlib.import_module(f"pmk_cli.cli.{HOME[command]}")
+    return _only(commands.app, command)
+
+
+def _only(app, command: str):
+    """A copy of ``app`` that holds only ``command`` (its callback and help stay the app's)."""
+    import copy
+
+    from typer.main import get_command_name
+
+    small = copy.copy(app)
+    small.registered_commands = [c for c in app.registered_commands
+                                 if (c.name or get_command_name(c.callback.__name__)) == command]
+    small.registered_groups = [g for g in app.registered_groups if g.name == command]
+    return small
 
 
 def _escape_help(cmd) -> None:
@@ -69,7 +99,8 @@ def _run() -> int:
 
     usage, other, abort, no_args = _click_errors()
     try:
-        cli = typer.main.get_command(_app())
+        command = sys.argv[1] if len(sys.argv) > 1 and not os.environ.get("_PMK_COMPLETE") else None
+        cli = typer.main.get_command(_app(command))
         _escape_help(cli)
         code = cli.main(prog_name="pmk", standalone_mode=False)
     except abort:  # an interrupt click saw first (it turns Ctrl-C into Abort)
