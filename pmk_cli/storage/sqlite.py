@@ -165,7 +165,12 @@ class SQLiteStore(PackedParts):
         os.close(fd)
         conn = sqlite3.connect(tmp, isolation_level=None)
         try:
-            conn.executescript(_DDL)
+            # Nobody sees the file until it is fsynced and renamed into place below, and a failed
+            # first write discards it: its commits need no syncing and its journal no file (one
+            # fsync in all, not one per statement: the schema's nine were a tenth of an assert).
+            conn.execute("PRAGMA synchronous=OFF")
+            conn.execute("PRAGMA journal_mode=MEMORY")
+            conn.executescript(f"BEGIN;{_DDL}COMMIT;")
             store = cls(conn, Path(tmp), writable=True, lock=False)
             store.target = path
             store.set_meta("schema_version", SCHEMA_VERSION)
@@ -245,6 +250,8 @@ class SQLiteStore(PackedParts):
             self.last_touched = self.last_write = None
             try:
                 previous, self._touched = self.generation(), changes.Touched()
+                if previous is None:  # the first write: everything is new, no earlier state to follow from
+                    self._touched.all()
                 yield
                 # a token no other commit has: what was built from this state (the SPARQL
                 # index) knows whether it is still current, in any process, after any restart
@@ -309,9 +316,19 @@ class SQLiteStore(PackedParts):
 
     # ---- triples ----------------------------------------------------------------------
     def insert(self, rows: Iterable[Row]) -> None:
-        if self._touched is not None:
-            rows = self._touched.watch(rows)
+        if self._touched is not None and not self._touched.everything:
+            rows = rows if isinstance(rows, list) else list(rows)
+            self._touched.inserted(rows)
         self.conn.executemany("INSERT INTO quads (g, s, p, o, src) VALUES (?, ?, ?, ?, ?)", rows)
+
+    def rows_of_sources(self, graph: G, sources: Sequence[str]) -> dict[str, set[tuple[str, str, str]]]:
+        """src -> the (s, p, o) of the rows of ``graph`` it wrote, for those of ``sources`` that have any."""
+        out: dict[str, set[tuple[str, str, str]]] = {}
+        for chunk in _chunks(list(sources), 500):
+            marks = ",".join("?" * len(chunk))
+            for s, p, o, src in self.conn.execute(f"SELECT s, p, o, src FROM quads WHERE g = ? AND src IN ({marks})", (int(graph), *chunk)):
+                out.setdefault(src, set()).add((s, p, o))
+        return out
 
     def delete_src(self, graph: G, sources: Sequence[str]) -> None:
         for chunk in _chunks(list(sources), 500):
@@ -363,6 +380,15 @@ class SQLiteStore(PackedParts):
 
     def objects(self, s: str, p: str) -> list[tuple[int, str]]:
         return self.conn.execute("SELECT g, o FROM quads WHERE s = ? AND p = ?", (s, p)).fetchall()
+
+    def objects_many(self, subjects: Sequence[str], p: str) -> dict[str, list[tuple[int, str]]]:
+        """:meth:`objects` of many subjects, one query per 500: s -> [(g, o)] (only those with any)."""
+        out: dict[str, list[tuple[int, str]]] = {}
+        for chunk in _chunks(sorted(set(subjects)), 500):
+            marks = ",".join("?" * len(chunk))
+            for s, g, o in self.conn.execute(f"SELECT s, g, o FROM quads WHERE p = ? AND s IN ({marks})", (p, *chunk)):
+                out.setdefault(s, []).append((g, o))
+        return out
 
     def subjects(self, p: str, o: str) -> list[tuple[int, str]]:
         """(g, s) of the rows s p o. For rdf:type, the members of o's subclasses too: a scene
