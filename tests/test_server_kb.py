@@ -133,6 +133,18 @@ def test_an_unreachable_server_is_exit_2_without_credentials(tmp_path, monkeypat
     assert not list(tmp_path.iterdir())
 
 
+def test_a_read_imports_neither_urllib_nor_ssl(url, scene_file, tmp_path):
+    """Issue 36: on http://, a read's one request goes out through pmk's own client (wire.py);
+    urllib.request, http.client, email and ssl were a third of a read's process."""
+    assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
+    for args in (["query", "spatial", "--json"], ["reach", "wineglass01"], ["query", "sparql", "ASK { ?s ?p ?o }"]):
+        out = subprocess.run([sys.executable, "-X", "importtime", "-m", "pmk_cli", *args, "--kb", url],
+                             capture_output=True, text=True, cwd=tmp_path, env={**os.environ})
+        assert out.returncode == 0, out.stderr
+        imported = {line.rsplit("|", 1)[-1].strip() for line in out.stderr.splitlines() if line.startswith("import time:")}
+        assert not imported & {"urllib.request", "http.client", "email", "ssl"}, (args, imported & {"urllib.request", "http.client", "email", "ssl"})
+
+
 def test_a_server_error_names_the_status(url):
     result = CliRunner().invoke(app, ["query", "spatial", "--kb", url.replace("/query", "/nothing").replace("/sparql", "/nothing")])
     assert result.exit_code == 2

@@ -14,8 +14,8 @@ from __future__ import annotations
 import hashlib
 import os
 import sqlite3
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from pmk_cli.storage.remote import parts
 from pmk_cli.storage.remote.http import Endpoint
@@ -25,23 +25,23 @@ FETCH = 100  # pieces per request (each up to 256 kB)
 FLUSH_S = 2.0  # a process writes its copy to the cache file at most this often, and when it exits
 
 
-@dataclass
+# plain classes, not dataclasses: making the two was 1 ms of every read's start
 class _Kept:
     """A process's own copy of the last state it verified, ahead of the cache file: a stream
     of writes (`assert --follow`, `pmk serve`) reopens the KB for each write, and reading the
     file back and saving it each time was 50-60 ms of a 300 ms write at 1,000 objects."""
 
-    conn: sqlite3.Connection
-    base: str | None  # the generation the cache file held when the pending keys began
-    pending: set[str]  # parts changed since the file was last written (base None: write it whole)
-    flushed: float  # time.monotonic() of the last write of the file
+    def __init__(self, conn: sqlite3.Connection, base: str | None, pending: set[str], flushed: float) -> None:
+        self.conn = conn
+        self.base = base  # the generation the cache file held when the pending keys began
+        self.pending = pending  # parts changed since the file was last written (base None: write it whole)
+        self.flushed = flushed  # time.monotonic() of the last write of the file
 
 
 _kept: dict[Path, _Kept] = {}
 
 
-@dataclass(frozen=True)
-class Listing:
+class Listing(NamedTuple):
     generation: str | None
     pieces: dict[str, list[str]]  # part key -> its pieces' IRIs, in order, as the server holds them
     # part key -> its pieces' IRIs as the writer of this generation committed them; None when
