@@ -208,3 +208,25 @@ def test_a_processs_own_copy_follows_other_processes_writes(url, scene_file, tmp
     assert str(generation) == Endpoint.at(url).rows(
         "SELECT ?g WHERE { GRAPH <https://w3id.org/pmk/graph/pmk-private> { <https://w3id.org/pmk/store#kb> "
         "<https://w3id.org/pmk/store#generation> ?g } }")[0]["g"]
+
+
+def test_a_streams_last_write_reaches_the_cache_file(url, scene_file, tmp_path):
+    """A stream's writes save the copy to the cache file at most every 2 s; the last one is
+    written as the process leaves (os._exit runs no atexit), so the next command fetches nothing."""
+    import sqlite3
+
+    from pmk_cli.storage.remote import replica
+
+    env = {**os.environ, "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    pmk = [sys.executable, "-m", "pmk_cli"]
+    subprocess.run([*pmk, "assert", scene_file("serve-wineglass"), "--kb", url], env=env, check=True, cwd=tmp_path, capture_output=True)
+    stream = "".join(json.dumps({"pmk": 1, "objects": [{"id": f"s{i}", "class": "Cup", "pose": {"position": [0.3 + 0.05 * i, 0.3, 0.04]}}]})
+                     + "\n" for i in range(3))
+    subprocess.run([*pmk, "assert", "--follow", "-", "--kb", url], input=stream, text=True, env=env, check=True, cwd=tmp_path,
+                   capture_output=True)
+    where = tmp_path / "cache" / replica.cache_file(url).relative_to(replica.cache_file(url).parents[2])
+    cached = sqlite3.connect(where)
+    generation = json.loads(cached.execute("SELECT value FROM meta WHERE key = 'generation'").fetchone()[0])
+    assert str(generation) == Endpoint.at(url).rows(
+        "SELECT ?g WHERE { GRAPH <https://w3id.org/pmk/graph/pmk-private> { <https://w3id.org/pmk/store#kb> "
+        "<https://w3id.org/pmk/store#generation> ?g } }")[0]["g"]

@@ -133,6 +133,9 @@ def main() -> None:
         from pmk_cli.commits import interrupted
 
         sys.stderr.write(f"pmk: {interrupted()}\n")
+    replica = sys.modules.get("pmk_cli.storage.remote.replica")
+    if replica is not None:  # a server KB's copy kept ahead of its cache file (a stream's writes): os._exit runs no atexit
+        replica.flush()
     if sys.gettrace() is not None or sys.getprofile() is not None:
         sys.exit(code)  # a profiler, debugger or coverage tool: let it write its results
     try:
