@@ -96,7 +96,7 @@ def test_cli_libraries_only_under_the_cli():
 
 def test_sql_only_in_the_sqlite_backend():
     # remote: a server KB is the SQLite backend on an in-memory copy of the server's private graph
-    allowed = {"pmk_cli.storage.sqlite", "pmk_cli.storage.packed", "pmk_cli.storage.remote.store",
+    allowed = {"pmk_cli.storage.sqlite", "pmk_cli.storage.packed", "pmk_cli.storage.episodes", "pmk_cli.storage.remote.store",
                "pmk_cli.storage.remote.parts", "pmk_cli.storage.remote.replica"}  # the in-memory copy and its cache
     wrong = []
     for name, path in MODULES.items():

@@ -9,7 +9,7 @@ from pmk_cli.picture.draw import FORMATS, render
 from pmk_cli.picture.scene import gather
 from pmk_cli.results import Result, Table
 from pmk_cli.storage.backends import kb_path
-from pmk_cli.storage.files import write_atomically
+from pmk_cli.storage.backup import write_atomically
 from pmk_cli.storage.reader import KB, Reader
 
 

@@ -14,12 +14,11 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from pmk_cli.errors import InputError, Problem, UsageError
+from pmk_cli.errors import InputError, Problem, UsageError, explain_os_error
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import backends
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
-from pmk_cli.storage.files import write_atomically
 from pmk_cli.storage.protocol import GRAPH_IRI, SITUATION_SRC, Backend, G, Row
 
 BASE = "https://w3id.org/pmk/graph/"
@@ -192,3 +191,20 @@ def _episode_rows(episodes: dict[str, dict[str, str]]) -> list[tuple[str, str, s
     return [(e[t.pmk("episodeSubject")], e[t.pmk("episodeRelation")], e[t.pmk("episodeObject")],
              num(e.get(t.pmk("start"))), num(e.get(t.pmk("end"))))  # type: ignore[misc]
             for _node, e in sorted(episodes.items(), key=lambda kv: order(kv[0]))]
+
+
+# The files pmk writes besides the knowledge base (a backup, a picture): whole or not at all.
+def write_atomically(target: Path, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``target`` and rename it into place, so a
+    half-written file never takes the place of a good one; an OS error (a read-only folder, a
+    full disk) is one message naming ``target``."""
+    tmp = target.with_name(f".{target.name}.tmp")
+    try:
+        tmp.write_bytes(data)
+        tmp.replace(target)
+    except OSError as exc:
+        try:
+            tmp.unlink(missing_ok=True)  # a full disk's half-written copy
+        except OSError:
+            pass  # never made (the folder cannot be written)
+        raise explain_os_error(OSError(exc.errno, exc.strerror, str(target)), "write") from None

@@ -3,8 +3,7 @@
 SQLite gives what a knowledge base shared by perception and planners on one machine needs
 without a server: atomic transactions, a bounded wait for the write lock, readers that never
 see half a write, and a standard-library import of a few milliseconds. Terms are N-Triples
-strings (:mod:`terms`), the graphs those of :mod:`protocol`. Episodes are a table (one row per
-interval a fact held, ``end`` NULL while it still holds), seen as pmk:Episode triples.
+strings (:mod:`terms`), the graphs those of :mod:`protocol`. Episodes are a table (:mod:`episodes`).
 
 The situation is the bulk of a big scene (n objects give O(n^2) directional facts: 290,000
 for 1,000 objects), so it is not stored as rows but packed (:mod:`packed`, whose methods the
@@ -18,13 +17,14 @@ import json
 import os
 import sqlite3
 import uuid
-from collections.abc import Collection, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 from pmk_cli import commits
 from pmk_cli.errors import Busy, EnvironmentProblem, KBDamaged, KBError, PmkError
 from pmk_cli.storage.delta import log as changes
+from pmk_cli.storage.episodes import EpisodeRows
 from pmk_cli.storage.lock import LOCK_TIMEOUT_S, write_lock
 from pmk_cli.storage.packed import PackedParts
 from pmk_cli.storage.protocol import SITUATION_PARTS, SITUATION_SRC, G, KBAppeared, Row
@@ -83,7 +83,7 @@ def _check_writable(path: Path) -> None:
                                      hint=f"make it writable (chmod u+w), or write to a copy: cp {path} new.kb; --kb new.kb")
 
 
-class SQLiteStore(PackedParts):
+class SQLiteStore(PackedParts, EpisodeRows):
     """One open knowledge base file (a :class:`protocol.Backend`)."""
 
     def __init__(self, conn: sqlite3.Connection, path: Path, writable: bool, lock: bool = True) -> None:
@@ -420,61 +420,6 @@ class SQLiteStore(PackedParts):
         for g in SITUATION_PARTS:
             yield from ((int(g), s, p, o) for s, p, o in self.situation_triples(g))
         yield from ((int(G.TEMPORAL), s, p, o) for s, p, o in self.episode_triples())
-
-    # ---- episodes ---------------------------------------------------------------------
-    def episodes(self, open_only: bool = False) -> list[tuple[int, str, str, str, float, float | None]]:
-        where = ' WHERE "end" IS NULL' if open_only else ""
-        return self.conn.execute(f'SELECT id, s, p, o, start, "end" FROM episodes{where} ORDER BY id').fetchall()
-
-    def open_episodes(self, rows: Iterable[tuple[str, str, str, float]]) -> None:
-        last = self._last_episode()
-        self.conn.executemany("INSERT INTO episodes (s, p, o, start) VALUES (?, ?, ?, ?)", rows)
-        self._touch_episodes(r[0] for r in self.conn.execute("SELECT id FROM episodes WHERE id > ?", (last,)))
-
-    def close_episodes(self, ids: Iterable[int], end: float) -> None:
-        ids = list(ids)
-        self.conn.executemany('UPDATE episodes SET "end" = ? WHERE id = ?', [(end, i) for i in ids])
-        self._touch_episodes(ids)
-
-    def add_episodes(self, rows: Iterable[tuple[str, str, str, float, float | None]]) -> None:
-        last = self._last_episode()
-        self.conn.executemany('INSERT INTO episodes (s, p, o, start, "end") VALUES (?, ?, ?, ?, ?)', rows)
-        self._touch_episodes(r[0] for r in self.conn.execute("SELECT id FROM episodes WHERE id > ?", (last,)))
-
-    def _last_episode(self) -> int:
-        return self.conn.execute("SELECT COALESCE(MAX(id), 0) FROM episodes").fetchone()[0]
-
-    def _touch_episodes(self, ids: Iterable[int]) -> None:
-        """An episode's triples are its node's (episode_triples): the node is what changed."""
-        if self._touched is not None:
-            from pmk_cli.storage import terms as t
-
-            self._touched.keys(G.TEMPORAL, ((t.kb(f"episode-{i}"), None, None) for i in ids))
-
-    def last_stamp(self) -> float | None:
-        row = self.conn.execute('SELECT MAX(MAX(start, COALESCE("end", start))) FROM episodes').fetchone()
-        return row[0] if row else None
-
-    def episode_triples(self, ids: Collection[int] | None = None) -> Iterator[tuple[str, str, str]]:
-        """The episodes as pmk:Episode nodes' triples (only those of ``ids``, if given)."""
-        from pmk_cli.storage import terms as t
-
-        try:
-            rows = self.episodes()
-        except sqlite3.OperationalError:  # a knowledge base from before episodes (schema < 3)
-            rows = []
-        if ids is not None:
-            wanted = set(ids)
-            rows = [r for r in rows if r[0] in wanted]
-        for i, s, p, o, start, end in rows:
-            node = t.kb(f"episode-{i}")
-            yield node, t.TYPE, t.pmk("Episode")
-            yield node, t.pmk("episodeSubject"), s
-            yield node, t.pmk("episodeRelation"), p
-            yield node, t.pmk("episodeObject"), o
-            yield node, t.pmk("start"), t.double(start)
-            if end is not None:
-                yield node, t.pmk("end"), t.double(end)
 
     def add_names(self, rows: Iterable[tuple[str, str, str]]) -> None:
         self.conn.executemany("INSERT OR IGNORE INTO names (name, iri, src) VALUES (?, ?, ?)", rows)
