@@ -116,3 +116,15 @@ def server(request, tmp_path_factory):
 def url(server) -> str:
     server.clear()
     return server.url
+
+
+def pytest_collection_modifyitems(config, items):
+    """`@pytest.mark.long_on("virtuoso")` (on a test or a module): the test's runs on that
+    server are long runs (`pytest -m long`, which .ci/run runs too); its other runs stay in
+    the quick suite. Virtuoso starts in seconds and answers in tens of milliseconds where
+    Oxigraph takes one: the quick suite asks the same questions of Oxigraph."""
+    for item in items:
+        marker = item.get_closest_marker("long_on")
+        params = getattr(getattr(item, "callspec", None), "params", {})
+        if marker and any(value in marker.args for value in params.values() if isinstance(value, str)):
+            item.add_marker(pytest.mark.long)

@@ -96,7 +96,8 @@ steps = st.one_of(
 )
 
 
-@pytest.mark.parametrize("name", sorted(ONTOLOGIES))
+# one family in the quick suite, every family in the long runs (pytest -m long)
+@pytest.mark.parametrize("name", [n if n == "spatial" else pytest.param(n, marks=pytest.mark.long) for n in sorted(ONTOLOGIES)])
 def test_every_step_equals_owlrl(name, ontology_kbs, tmp_path_factory):
     @settings(max_examples=EXAMPLES, deadline=None, database=None, phases=[Phase.explicit, Phase.generate],  # no shrinking: minutes
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -128,6 +129,7 @@ def _has(kb, s: str, p: str, o: str) -> bool:
     return (s, p, o) in kb_view(kb)[0]
 
 
+@pytest.mark.long
 def test_two_defaults_of_a_functional_property_and_a_chain(ontology_kbs, tmp_path):
     """Issue 14, 1: a Mug's two materials are the same individual, and the supplier chain
     runs over the defaulted material; retracting the mug takes both away."""
@@ -145,6 +147,7 @@ def _sequence_more(kb, tmp_path, sequence) -> None:
     assert differences(kb, SUBJECTS) == {}, sequence
 
 
+@pytest.mark.long
 def test_same_as_from_the_ontology_and_an_inverse_functional_tag(ontology_kbs, tmp_path):
     """Issue 14, 2: u3 is ex:thing3, so it is Remembered; two objects with one tag are one."""
     kb = _sequence("equality", ontology_kbs, tmp_path, [("assert", [_object("u3", "Can", 1, 0), _object("u1", "Cup", 0, 0, tag=7),
@@ -155,6 +158,7 @@ def test_same_as_from_the_ontology_and_an_inverse_functional_tag(ontology_kbs, t
     assert not _has(kb, t.kb("u1"), f"<{t.OWL}sameAs>", t.kb("u2"))
 
 
+@pytest.mark.long
 def test_spatial_facts_take_part_in_chains_classes_and_cardinality(ontology_kbs, tmp_path):
     """Issue 14, 3 and 10: a cup on a box on a box is OnBox, so a CupOnBox, whose friction 0.9
     beats a Cup's 0.5 everywhere it is read; it is onStack the bottom box; retracting the
@@ -174,6 +178,7 @@ def test_spatial_facts_take_part_in_chains_classes_and_cardinality(ontology_kbs,
     assert not _has(kb, t.kb("u2"), f"<{EX}onStack>", t.kb("u0"))
 
 
+@pytest.mark.long
 def test_an_ontology_individual_pointing_into_the_scene(ontology_kbs, tmp_path):
     """Issue 14, 4-6: shelf1 holds u1 and u2. It is a CupHolder while either is a cup, whatever
     the order of assertion; re-classing u1 as a Can or retracting it keeps what u2 supports."""
@@ -203,6 +208,7 @@ def test_the_owlrl_reasoner_closes_the_whole_kb(ontology_kbs, tmp_path):
     assert views["incremental"] == views["owlrl"]
 
 
+@pytest.mark.long
 def test_a_restored_complete_kb_stays_exact(ontology_kbs, tmp_path):
     """A KB on the complete path, exported and imported, knows it is: a retract afterwards
     still leaves the closure of what remains."""

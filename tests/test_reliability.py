@@ -29,6 +29,7 @@ def _asserted(kb) -> set[str]:
     return {n for n in names if not n.endswith((".pose", ".size"))}
 
 
+@pytest.mark.long
 def test_six_writers_ten_asserts_each_lose_nothing(kb, tmp_path):
     scenes = []
     for w in range(6):
@@ -45,6 +46,7 @@ def test_six_writers_ten_asserts_each_lose_nothing(kb, tmp_path):
     assert Run(kb).json("kb", "check")["ok"] is True
 
 
+@pytest.mark.long
 def test_kill_9_at_many_points_leaves_the_old_or_the_new_state(kb, tmp_path):
     rng = random.Random(2)
     objs = [{"id": f"k{i}", "class": rng.choice(["Cup", "Can", "Box"]),
@@ -209,19 +211,47 @@ def _check_fuzz(run, kb, text: str, name: str) -> None:
         assert result.stderr.startswith("pmk: error:") and kb.read_bytes() == before
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(st.one_of(scene_like, json_values))
-def test_fuzzed_scene_files(run, kb, doc):
+# 30 examples each in the quick suite, 300 in the long runs (pytest -m long, as .ci/run runs it)
+QUICK, LONG = (settings(max_examples=n, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]) for n in (30, 300))
+scenes_fuzzed = given(st.one_of(scene_like, json_values))
+dumps_fuzzed = given(st.dictionaries(keys, json_values, min_size=1, max_size=5), st.sampled_from(["markers", "detections", "transforms"]))
+
+
+def _fuzz_scene(run, kb, doc):
     _check_fuzz(run, kb, json.dumps(doc, allow_nan=True), "fuzz.json")
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(st.dictionaries(keys, json_values, min_size=1, max_size=5), st.sampled_from(["markers", "detections", "transforms"]))
-def test_fuzzed_detection_dumps(run, kb, doc, kind):
+def _fuzz_dump(run, kb, doc, kind):
     import yaml
 
     doc.setdefault(kind, doc.pop(kind, []))
     _check_fuzz(run, kb, yaml.safe_dump(doc, allow_unicode=True) + "---\n", "fuzz.txt")
+
+
+@QUICK
+@scenes_fuzzed
+def test_fuzzed_scene_files(run, kb, doc):
+    _fuzz_scene(run, kb, doc)
+
+
+@pytest.mark.long
+@LONG
+@scenes_fuzzed
+def test_fuzzed_scene_files_at_length(run, kb, doc):
+    _fuzz_scene(run, kb, doc)
+
+
+@QUICK
+@dumps_fuzzed
+def test_fuzzed_detection_dumps(run, kb, doc, kind):
+    _fuzz_dump(run, kb, doc, kind)
+
+
+@pytest.mark.long
+@LONG
+@dumps_fuzzed
+def test_fuzzed_detection_dumps_at_length(run, kb, doc, kind):
+    _fuzz_dump(run, kb, doc, kind)
 
 
 @pytest.mark.parametrize("text", ["[" * 5000 + "]" * 5000, "a:\n" + "".join("  " * i + "- \n" for i in range(3000)),

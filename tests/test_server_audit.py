@@ -11,10 +11,13 @@ import subprocess
 import sys
 import tempfile
 
+import pytest
 from servers import Machine
 
 from pmk_cli.storage.remote import store as remote
 from pmk_cli.storage.remote.http import Endpoint
+
+pytestmark = pytest.mark.long_on("virtuoso")  # its Oxigraph runs are in the quick suite
 
 ON = "<https://w3id.org/pmk#on>"
 CAN, GLASS = "<https://w3id.org/pmk/ioc-lab#can01>", "<https://w3id.org/pmk/ioc-lab#wineglass01>"

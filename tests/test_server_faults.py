@@ -23,6 +23,8 @@ from pmk_cli.storage.dataset import DEFAULT
 from pmk_cli.storage.protocol import GRAPH_IRI
 from pmk_cli.storage.remote.http import Endpoint
 
+pytestmark = pytest.mark.long_on("virtuoso")  # its Oxigraph runs are in the quick suite
+
 HERE = Path(__file__).resolve().parent
 ON = "https://w3id.org/pmk#on"
 CUP = "https://w3id.org/pmk/kb#cup7"

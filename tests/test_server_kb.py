@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from servers import WRITER, without_kb
 from typer.testing import CliRunner
 
@@ -52,6 +53,7 @@ def _steps(scene_file) -> list[list[str]]:
     return [["assert", scene_file("serve-wineglass")], ["assert", scene_file("serve-coffee")], ["retract", "cup01"]]
 
 
+@pytest.mark.long_on("virtuoso")
 def test_every_command_answers_as_the_embedded_kb(url, kb, scene_file):
     runner = CliRunner()
     for step in _steps(scene_file):
@@ -67,6 +69,7 @@ def test_a_plain_sparql_client_sees_the_knowledge(url, scene_file):
     assert any(r["a"].endswith("#wineglass01") for r in rows)
 
 
+@pytest.mark.long_on("virtuoso")
 def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_file, tmp_path):
     run = Run(kb)
     assert run("assert", scene_file("serve-wineglass")).exit_code == 0
@@ -87,6 +90,7 @@ def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_
 
 
 
+@pytest.mark.long_on("virtuoso")
 def test_two_writers_lose_nothing(url, kb, scene_file, tmp_path):
     assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
     env = dict(os.environ)  # the installed pmk (not the source tree: its ontology is mapped at install)

@@ -15,6 +15,8 @@ from servers import Machine
 
 from conftest import PMK
 
+pytestmark = pytest.mark.long_on("virtuoso")  # its Oxigraph runs are in the quick suite
+
 OUT = tempfile.gettempdir()  # not the source tree: run as the installed pmk
 
 def _first_writes(scene_file) -> dict[str, tuple[list[str], dict[str, str]]]:

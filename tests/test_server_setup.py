@@ -22,6 +22,8 @@ from pmk_cli.storage.remote import lease
 from pmk_cli.storage.remote import store as remote
 from pmk_cli.storage.remote.http import Endpoint
 
+pytestmark = pytest.mark.long_on("virtuoso")  # its Oxigraph runs are in the quick suite
+
 # What a user who follows Virtuoso's SR186 errors ("No permission to execute procedure ...")
 # grants, one EXECUTE at a time, instead of the SPARQL_UPDATE role: inserts work, deletes do not
 # ("No SPARQL_UPDATE permission to use RDF loader", the audit's HTTP 500)
@@ -52,6 +54,7 @@ def _refuses_and_keeps_nothing(result, url: str) -> None:
     assert leftovers(url) == []
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("first", ["assert", "staged", "kb init"])
 def test_virtuoso_without_the_role_refuses_a_first_write_and_keeps_nothing(debian, scene_file, monkeypatch, first):
     if first == "staged":
@@ -63,6 +66,7 @@ def test_virtuoso_without_the_role_refuses_a_first_write_and_keeps_nothing(debia
     assert pmk_facts(debian.url) == 0
 
 
+@pytest.mark.long
 def test_an_account_with_the_role_writes_through_sparql_auth(debian, scene_file, monkeypatch):
     debian.sql("DB.DBA.USER_CREATE ('robot', 'secret');", 'GRANT SPARQL_UPDATE TO "robot";')
     monkeypatch.setenv("PMK_UPDATE_URL", debian.url + "-auth")  # .../sparql-auth: Digest
@@ -91,6 +95,7 @@ def test_an_account_with_the_role_writes_through_sparql_auth(debian, scene_file,
     debian.clear()
 
 
+@pytest.mark.long
 def test_the_grant_lets_sparql_write_and_what_a_writer_left_is_swept(debian, scene_file, monkeypatch):
     """What an older pmk left when deletes were refused (a claim, a staging marker and its
     graph): once the role is granted, the next write removes it at once."""

@@ -34,6 +34,7 @@ def digest(path: Path) -> str:
 STAGES = ("parsing", "reasoning", "situation", "writing", "committing", "committed", "rendering")
 
 
+@pytest.mark.long
 def test_an_interrupt_at_every_stage_of_a_5000_object_assert_tells_the_truth(kb, scene_file, tmp_path):
     """A real SIGINT (tests/interrupting.py sends it to pmk itself while the stage runs): before
     the commit the file is byte for byte as it was and pmk says so; from the commit on it holds
