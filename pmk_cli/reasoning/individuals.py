@@ -51,10 +51,9 @@ class KBContext(reasoner.Context):
 
     def prefetch(self, nodes: Iterable[str]) -> None:
         todo = sorted({n for n in nodes if n not in self._complete and not t.is_literal(n)})
-        for g, s, p, o, _src in self.store.quads_for_subjects(todo):
-            if g in ONTOLOGY_GRAPHS:
-                self._rows.setdefault((s, p), set()).add(o)
-                self._by_subject[s].add((p, o))
+        for _g, s, p, o, _src in self.store.quads_for_subjects(todo, ONTOLOGY_GRAPHS):
+            self._rows.setdefault((s, p), set()).add(o)
+            self._by_subject[s].add((p, o))
         self._complete.update(todo)
 
     def present(self, nodes: Iterable[str]) -> set[str]:
@@ -191,9 +190,8 @@ def _rows(store: Backend, tb: TBox, individuals: dict[str, list[Triple]], found:
     sameAs is kept while chaining, not stored), one value per single-valued property."""
     warnings.extend(e.message for e in found.errors)
     stored: dict[str, list[tuple[int, str, str]]] = defaultdict(list)
-    for g, s, p, o in store.rows_for_subjects(list(individuals)):
-        if g in ONTOLOGY_GRAPHS:
-            stored[s].append((g, p, o))
+    for g, s, p, o in store.rows_for_subjects(list(individuals), ONTOLOGY_GRAPHS):
+        stored[s].append((g, p, o))
     existing = {(s, p, o) for s, rows in stored.items() for _g, p, o in rows}
     inferred = {tr: src for tr, src in found.triples.items() if tr not in existing and not t.is_literal(tr[0])}
     by_subject: dict[str, list[tuple[str, str]]] = defaultdict(list)

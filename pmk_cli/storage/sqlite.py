@@ -346,17 +346,19 @@ class SQLiteStore(PackedParts, EpisodeRows):
             self._touched.all()
         self.conn.execute("DELETE FROM quads WHERE g = ?", (int(graph),))
 
-    def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]:
-        """Every (g, s, p, o) whose subject is one of ``subjects``."""
-        return [(g, s, p, o) for g, s, p, o, _src in self.quads_for_subjects(subjects)]
+    def rows_for_subjects(self, subjects: Sequence[str], graphs: Sequence[G] | None = None) -> list[tuple[int, str, str, str]]:
+        """Every (g, s, p, o) whose subject is one of ``subjects`` (in one of ``graphs``, if given)."""
+        return [(g, s, p, o) for g, s, p, o, _src in self.quads_for_subjects(subjects, graphs)]
 
-    def quads_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str, str]]:
-        """Every (g, s, p, o, src) whose subject is one of ``subjects``: one query per 500."""
+    def quads_for_subjects(self, subjects: Sequence[str], graphs: Sequence[G] | None = None) -> list[tuple[int, str, str, str, str]]:
+        """Every (g, s, p, o, src) whose subject is one of ``subjects`` (in one of ``graphs``, if
+        given: the rows of the others are never made into tuples): one query per 500."""
         out: list[tuple[int, str, str, str, str]] = []
+        only = f" AND g IN ({','.join(str(int(g)) for g in graphs)})" if graphs is not None else ""
         for chunk in _chunks(list(subjects), 500):
             marks = ",".join("?" * len(chunk))
             out.extend(self.conn.execute(
-                f"SELECT g, s, p, o, src FROM quads WHERE s IN ({marks})", chunk).fetchall())
+                f"SELECT g, s, p, o, src FROM quads WHERE s IN ({marks}){only}", chunk).fetchall())
         return out
 
     def objects_src(self, s: str, p: str) -> list[tuple[int, str, str]]:
