@@ -5,6 +5,7 @@ run the same way (not a test):
     python bench/sparql_after_write.py --baseline /work/baseline    # the same loop on that tree too
     python bench/sparql_after_write.py --big                        # and 10,000 objects (fewer rounds)
     python bench/sparql_after_write.py --jump                       # moved objects land anywhere
+    python bench/sparql_after_write.py --first --baseline /work/base07   # the first query after a big assert
 
 Each tree runs with PYTHONPATH=that tree, on a KB it made itself. Each round moves 10 objects (a
 scene of them moved, asserted: nudged by up to 3 cm, as a perception stream sees objects being
@@ -12,6 +13,13 @@ handled; with --jump, anywhere on their table, so that most of their relations c
 `pmk query sparql COUNT` right after the write, then the same query again (warm: no write
 before). 1,000 objects: bench/run.py's scene; 10,000: bench/scale.py's warehouse. Medians of
 whole processes; "after/warm" is the goal's ratio (<= 2).
+
+--first (issue 36): the first `pmk query sparql` right after asserting 10,000 objects into a
+fresh KB (no index of any state yet: today's whole build, 3.1 million quads), a COUNT of pmk:on
+and bench/speed.py F3's three-way join, each on its own copy of the asserted KB, then the same
+query warm, beside `python -c "import rdflib, numpy"` (the goal: <= 3x it, peak <= 200 MB) and
+the assert itself (the index's cost paid at write time: <= 1.3x). Wall and CPU time (user +
+system, os.wait4: the machine may be shared), medians, the trees taking turns each round.
 """
 
 from __future__ import annotations
@@ -34,6 +42,9 @@ from scale import warehouse  # noqa: E402
 
 PMK = [sys.executable, "-m", "pmk_cli"]
 COUNT = "SELECT (COUNT(*) AS ?n) WHERE { ?a <https://w3id.org/pmk#on> ?b }"
+JOIN = ("SELECT ?a ?b ?c WHERE { ?a <https://w3id.org/pmk#on> ?b . ?b <https://w3id.org/pmk#on> ?c . "
+        "?c a <https://w3id.org/pmk/ioc-lab#Table> } LIMIT 50")  # bench/speed.py F3's
+FLOOR = [sys.executable, "-c", "import rdflib, numpy"]
 
 
 def env_for(tree: Path, tmp: Path) -> dict[str, str]:
@@ -79,13 +90,67 @@ def loop(tree: Path, tmp: Path, n: int, rounds: int, jump: bool) -> dict[str, fl
     return {"write": statistics.median(writes), "after": statistics.median(after), "warm": statistics.median(warm)}
 
 
+def measured(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float, float]:
+    """(wall s, CPU s: user + system, peak RSS MB) of one whole process."""
+    start = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, env=env, cwd="/")
+    _pid, status, usage = os.wait4(proc.pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"failed: {' '.join(cmd)}")
+    return time.perf_counter() - start, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+
+
+def first(trees: list[Path], rounds: int) -> None:
+    """The first query after a 10,000-object assert, per tree (see the module's docstring)."""
+    import shutil
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        scene_file = tmp / "w.json"
+        scene_file.write_text(json.dumps(warehouse(10_000)))
+        envs = [env_for(tree, tmp / f"t{k}") for k, tree in enumerate(trees)]
+        runs: dict[tuple[int, str], list] = {}
+        templates = []
+        for k, env in enumerate(envs):  # a fresh KB per tree, then its assert timed on copies of it
+            empty = tmp / f"empty{k}.kb"
+            subprocess.run(PMK + ["kb", "init", "--kb", str(empty)], check=True, stdout=subprocess.DEVNULL, env=env, cwd="/")
+            templates.append((empty, tmp / f"asserted{k}.kb"))
+        for r in range(rounds):
+            for k, env in enumerate(envs):
+                empty, asserted = templates[k]
+                shutil.copy(empty, asserted)
+                runs.setdefault((k, "assert"), []).append(measured(PMK + ["assert", str(scene_file), "--kb", str(asserted)], env))
+                for label, query in (("COUNT", COUNT), ("join", JOIN)):
+                    kb = tmp / f"q{k}.kb"
+                    shutil.rmtree(tmp / f"q{k}.kb.sparql", ignore_errors=True)
+                    shutil.copy(asserted, kb)  # right after the assert: no index of any state
+                    runs.setdefault((k, f"first {label}"), []).append(measured(PMK + ["query", "sparql", query, "--kb", str(kb)], env))
+                    for _ in range(2):
+                        runs.setdefault((k, f"warm {label}"), []).append(measured(PMK + ["query", "sparql", query, "--kb", str(kb)], env))
+                runs.setdefault((-1, "floor"), []).append(measured(FLOOR))
+        floor = [statistics.median(x[i] for x in runs[(-1, "floor")]) for i in range(2)]
+        print(f"10,000 objects, {rounds} rounds; import rdflib, numpy: {floor[0] * 1000:.0f} ms wall, {floor[1] * 1000:.0f} ms CPU")
+        print(f"{'measure (medians)':22} {'tree':>10} {'wall':>9} {'CPU':>9} {'CPU/floor':>9} {'peak':>8}")
+        for what in ("first COUNT", "first join", "warm COUNT", "warm join", "assert"):
+            for k, tree in enumerate(trees):
+                got = runs[(k, what)]
+                wall, cpu = (statistics.median(x[i] for x in got) for i in range(2))
+                peak = max(x[2] for x in got)
+                name = "this tree" if k == 0 else "baseline"
+                print(f"{what:22} {name:>10} {wall * 1000:7.0f}ms {cpu * 1000:7.0f}ms {cpu / floor[1]:8.2f}x {peak:6.0f}MB")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--baseline", type=Path, help="another tree of pmk, run the same way")
     parser.add_argument("--big", action="store_true", help="10,000 objects too")
     parser.add_argument("--jump", action="store_true", help="moved objects land anywhere within 0.25 m")
     parser.add_argument("--rounds", type=int, default=7)
+    parser.add_argument("--first", action="store_true", help="the first query after a 10,000-object assert (issue 36)")
     args = parser.parse_args()
+    if args.first:
+        first([ROOT] + ([args.baseline.resolve()] if args.baseline else []), min(args.rounds, 3))
+        return
     sizes = [(1000, args.rounds)] + ([(10_000, max(3, args.rounds // 2))] if args.big else [])
     trees = [ROOT] + ([args.baseline.resolve()] if args.baseline else [])
     rows = []

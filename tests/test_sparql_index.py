@@ -15,8 +15,9 @@ QUERIES = [
 
 
 def _answers(run, monkeypatch=None):
-    if monkeypatch is not None:
-        monkeypatch.setattr(sparql, "_index", lambda store: None)
+    if monkeypatch is not None:  # every quad loaded into memory, as where no index can be written
+        monkeypatch.setattr(sparql, "_index", lambda store, keys=None: None)
+        monkeypatch.setattr(sparql.query_keys, "keys", lambda query, prefixes: None)
     out = [run.json("query", "sparql", q) for q in QUERIES]
     if monkeypatch is not None:
         monkeypatch.undo()

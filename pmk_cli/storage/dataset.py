@@ -135,6 +135,92 @@ def _touching(names: list[str], flat, terms: Collection[str], subjects: Collecti
     return triples[keep].reshape(-1).tolist()
 
 
+Key = tuple[str, "str | None"]  # (predicate, object) of the quads a query can match; object None: any
+
+
+def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) -> list[list[Quad]] | None:
+    """The dataset's quads whose (predicate, object) one of ``keys`` matches (object None: any
+    object), in batches: exactly ``{q for q in dataset_quads(store) if q matches}``, made
+    without the others (a 10,000-object KB's dataset is 3.1 million quads; pmk:on's are
+    10,000). None when there would be more than about ``budget`` of them: counted (SQLite's
+    index counts, the packed parts' masks) before any is made. What each kind of key needs
+    beside its own rows:
+
+    - a single-valued property: all its rows, whatever the object (the union graph's value of
+      (s, p) is chosen among every graph's rows of (s, p));
+    - rdf:type: the superclasses (the subclass rows) for the implied types, and for a type C
+      the rows typing a subject C or a subclass of C (what implies C);
+    - the episodes' triples and the packed situation's facts (by predicate and object id, in
+      numpy) are filtered the same way.
+
+    The stored terms are N-Triples as :mod:`terms` writes them (IRIs unescaped, as Oxigraph
+    reads them back), so an object is matched by its string."""
+    import numpy as np
+
+    single = set(store.meta("single_valued", []) or [])  # type: ignore[arg-type]
+    whole = {p for p, o in keys if o is None or p in single}
+    objects: dict[str, set[str]] = {}
+    for p, o in keys:
+        if p not in whole:
+            objects.setdefault(p, set()).add(o)  # type: ignore[arg-type]
+
+    def wanted(p: str, o: str) -> bool:
+        return p in whole or o in objects.get(p, ())
+
+    typed = TYPE in whole or TYPE in objects
+    supers: dict[str, set[str]] = {}
+    if typed:
+        for _g, c, _p, d in store.predicate_rows([SUBCLASS]):
+            supers.setdefault(c, set()).add(d)
+    fetch = {p: set(o) for p, o in objects.items()}
+    if TYPE in fetch:  # a type is implied by a stored type of a subclass of it
+        fetch[TYPE] |= {c for c, up in supers.items() if up & objects[TYPE]}
+    episodes = [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples() if p in whole or o in fetch.get(p, ())]
+    # each row in its graph and the union graph; the implied types: a stored type's superclasses
+    # (a scene object keeps only its most specific types: 25,000 stored, 206,000 implied at 10,000 objects)
+    count = store.predicate_count(sorted(whole), fetch) + len(episodes)
+    if TYPE in whole:
+        count += sum(n * len(supers.get(c, ())) for c, n in store.object_counts(TYPE).items())
+    elif TYPE in fetch:
+        count += store.predicate_count([], {TYPE: fetch[TYPE]})
+    count *= 2
+    if budget is not None and count > budget:
+        return None
+    packed = []
+    for g in SITUATION_PARTS:
+        names = store.situation_terms(g) or []
+        ids = {x: k for k, x in enumerate(names)}
+        some = [ids[p] for p in whole if p in ids]
+        pairs = [(ids[p], ids[o]) for p, os in objects.items() if p in ids for o in os if o in ids]
+        if not some and not pairs:
+            continue  # no predicate of this part: its facts are not read
+        names, flat = store.situation_ids(g)
+        triples = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3) if len(flat) else np.zeros((0, 3), np.uint32)
+        keep = np.isin(triples[:, 1], some)
+        for p, o in pairs:
+            keep |= (triples[:, 1] == p) & (triples[:, 2] == o)
+        graphs = [GRAPH_IRI[g]] if g == G.SITUATION else [GRAPH_IRI[g], SPATIAL_EXTRA]
+        count += int(keep.sum()) * len(graphs)
+        if budget is not None and count > budget:
+            return None
+        packed.append((graphs, names, triples[keep]))
+    rows = list(store.predicate_rows(sorted(whole))) if whole else []
+    if fetch:
+        rows += store.predicate_object_rows(fetch)
+    rows += episodes
+    if typed:
+        rows = _with_implied_types(rows, supers)
+    iris = {int(g): GRAPH_IRI[g] for g in G}
+    out = [[(UNION, s, p, o) for s, p, o in _union(store, rows) if wanted(p, o)],
+           [(iris[g], s, p, o) for g, s, p, o in rows if wanted(p, o)]]
+    if budget is not None and len(out[0]) + len(out[1]) + sum(len(part) * len(graphs) for graphs, _n, part in packed) > budget:
+        return None  # counted low: the strings are not made
+    for graphs, names, part in packed:
+        facts = [(names[a], names[b], names[c]) for a, b, c in part.tolist()]
+        out += [[(graph, s, p, o) for s, p, o in facts] for graph in graphs]
+    return out
+
+
 def dataset_quads(store: Backend) -> set[Quad]:
     """Every quad of the knowledge base's SPARQL dataset (what the index holds), as a set."""
     return {q for quads in (row_quads(store), situation_quads(store)) for batch in quads for q in batch}

@@ -9,7 +9,7 @@ backend (a SPARQL 1.1 server) is a new module beside :mod:`sqlite`, chosen by th
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import AbstractContextManager
 from enum import IntEnum
 from pathlib import Path
@@ -102,6 +102,12 @@ class Backend(Protocol):
     def subjects_with(self, p: str) -> list[tuple[int, str]]: ...
     def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
         """(g, s, p, o) of every row whose predicate is one of ``predicates``."""
+    def predicate_object_rows(self, pairs: Mapping[str, Collection[str]]) -> list[tuple[int, str, str, str]]:
+        """(g, s, p, o) of every row whose predicate is a key of ``pairs`` and object one of its values."""
+    def predicate_count(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]]) -> int:
+        """How many rows :meth:`predicate_rows` and :meth:`predicate_object_rows` would give."""
+    def object_counts(self, p: str) -> dict[str, int]:
+        """o -> how many rows have predicate ``p`` and object o."""
     def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]: ...
     def quads_for_subjects(self, subjects: Sequence[str]) -> list[Row]: ...
     def supers(self, classes: Iterable[str]) -> set[str]:

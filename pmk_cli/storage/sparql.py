@@ -1,14 +1,21 @@
 """SPARQL over the knowledge base (SELECT and ASK), with pyoxigraph.
 
 The stored rows are N-Triples terms, so they load into an Oxigraph store as N-Quads with no
-conversion: a persistent index beside the knowledge base, built by the first query after each
-write. The default graph is the union of the named graphs, with one value per
+conversion. The default graph is the union of the named graphs, with one value per
 single-valued property (the one every other pmk answer shows); each named graph is also there
 under its own IRI (store.GRAPH_IRI) for those who want to see what was asserted and inferred.
+
+What a query runs on, cheapest first (:func:`_index`): the persistent index of the KB's state
+beside the file; that index followed from an earlier state's by the writes' log (milliseconds
+after a small write); a partial index of only the quads the query can read (a COUNT of pmk:on
+right after a 10,000-object assert reads 10,000 of its 3.1 million quads:
+:mod:`query_keys`, :func:`dataset.key_quads`); else the whole index, built once per state.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import re
 import shutil
@@ -18,40 +25,81 @@ from pathlib import Path
 
 from pmk_cli.errors import UsageError
 from pmk_cli.results import Result, Table
+from pmk_cli.storage import query_keys
 from pmk_cli.storage import terms as t
-from pmk_cli.storage.dataset import DEFAULT, row_quads, situation_quads
+from pmk_cli.storage.dataset import DEFAULT, Key, key_quads, row_quads, situation_quads
 from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
 from pmk_cli.storage.reader import KB, Reader, opened
 
+# A partial index holds at most a quarter of the KB's quads (and at least PART_MIN may go in
+# one), and all of a state's partial indexes together at most as many as the whole index: a
+# partial index costs what the whole one does per quad, so past that the whole one, built
+# once for every later query, is the cheaper wait.
+PART_MIN = 100_000
+PARTS_MAX = 8  # partial indexes of one state, at most: then the whole one
+PART_FORMAT = 1  # of a partial index's keys.json: another is not used
 
-def _graph(store: Backend):
-    """The knowledge base as an Oxigraph store: the persistent index beside the file when it
-    is current or can be built, else loaded into memory for this process (the same quads)."""
+
+def _graph(reader: Reader, keys: frozenset[Key] | None):
+    """The Oxigraph store a query with ``keys`` (:func:`query_keys.keys`; None: any quad) runs
+    on: the persistent index of the KB's state or a partial one (:func:`_index`), else, where
+    no folder can be written beside the KB, the same quads loaded into memory. Kept by the
+    reader (a server's until the next write): each store opened once, and once the whole
+    dataset is open it answers every query."""
     import pyoxigraph as ox
 
-    index = _index(store)
-    if index is not None:
-        return index
+    kept: dict = reader.memo("oxigraph", dict)
+    if "whole" in kept:
+        return kept["whole"]
+    if keys in kept:
+        return kept[keys]
+    store = reader.store
+    if not keys and keys is not None:  # no pattern (SELECT (1 AS ?x) {}): no quad is read
+        return ox.Store()
+    where = _index(store, keys)
+    if where is not None:
+        if where not in kept:
+            try:
+                kept[where] = ox.Store.read_only(str(where))
+            except OSError:
+                where = None
+        if where is not None:
+            if where.name == store.generation():
+                kept["whole"] = kept[where]
+            elif keys is not None:
+                kept[keys] = kept[where]
+            return kept[where]
+    if keys is not None and len(kept) < PARTS_MAX:
+        quads = key_quads(store, keys, _budget(store))
+        if quads is not None:
+            graph = ox.Store()
+            _load(graph, quads)
+            kept[keys] = graph
+            return graph
     graph = ox.Store()
     with tempfile.TemporaryFile("w+b") as dump:
         _dump(store, dump)
         graph.bulk_load(dump, format=ox.RdfFormat.N_QUADS)
+    kept["whole"] = graph
     return graph
 
 
-def _index(store: Backend):
-    """The on-disk SPARQL index of the knowledge base's current state, ``<kb>.sparql/<token>``.
+def _index(store: Backend, keys: frozenset[Key] | None = None) -> Path | None:
+    """The on-disk SPARQL index a query with ``keys`` (None: any quad) runs on, for the
+    knowledge base's current state: ``<kb>.sparql/<generation token>``, or a partial index of
+    that state holding every quad the keys match, ``<kb>.sparql/<token>-<digest>/store``.
 
-    Made once per committed write (by the first query after it, not by the write: asserts
-    stay as fast as before), then opened read-only by every later query, in any process, in
-    milliseconds (a 10,000-object KB otherwise reloads millions of quads per query). Made from
-    the index of an earlier state and the writes' log of what they changed where it can be
-    (:mod:`pmk_cli.storage.delta.index`: milliseconds after a write of a few objects), else whole. Crash-safe
-    by construction: made in a temporary folder and renamed to the write's token, so a
-    half-made index is never seen and a stale one never matches. None when the folder cannot
-    be written (a read-only KB): the caller loads into memory as before."""
-    import pyoxigraph as ox
-
+    In this order: the whole index of the state, when a query made it; a partial index of the
+    state that covers the keys; the whole index made from the index of an earlier state and
+    the writes' log of what they changed (:mod:`pmk_cli.storage.delta.index`: milliseconds after
+    a write of a few objects); a partial index of the quads the keys match, when they are few
+    (:func:`_part`; a 10,000-object KB's whole index is 3.1 million quads, ten seconds to make);
+    else the whole index, made from every quad (:func:`_build`). Made by the first query that
+    needs it (asserts stay as fast as before), then opened read-only by every later query, in
+    any process, in milliseconds. Crash-safe by construction: made in a temporary folder and
+    renamed to the write's token, so a half-made index is never seen and a stale one never
+    matches. None when the folder cannot be written (a read-only KB): the caller loads into
+    memory as before."""
     from pmk_cli.storage.delta import index as index_delta
 
     token = store.generation()
@@ -60,18 +108,25 @@ def _index(store: Backend):
         return None
     root = Path(where).with_name(Path(where).name + ".sparql")
     current = root / token
-    if not current.is_dir():
-        try:
-            root.mkdir(exist_ok=True)
-            token = index_delta.follow(store, root) or _build(store, root)
-        except OSError:
-            return None
-        current = root / token
-        _sweep(root, token)
+    if current.is_dir():
+        return current
+    if keys is not None:
+        part = _covering(root, token, keys)
+        if part is not None:
+            return part
     try:
-        return ox.Store.read_only(str(current))
+        root.mkdir(exist_ok=True)
+        token = index_delta.follow(store, root) or ""
+        if not token and keys is not None:
+            part = _part(store, root, keys)
+            if part is not None:
+                _sweep(root, part.parent.name.split("-")[0], parts=True)
+                return part
+        token = token or _build(store, root)
     except OSError:
         return None
+    _sweep(root, token)
+    return root / token
 
 
 def _build(store: Backend, root: Path) -> str:
@@ -103,12 +158,98 @@ def _build(store: Backend, root: Path) -> str:
     return token
 
 
-def _sweep(root: Path, token: str) -> None:
-    """Remove the indexes of earlier states, and builds a crash left an hour ago (best effort:
-    another process may be sweeping too)."""
+def _budget(store: Backend, used: int = 0) -> int:
+    """How many quads a partial index of the store's state may hold when its partial indexes
+    hold ``used``: a quarter of the whole index's (about: the rows twice, in their graph and
+    the union graph, SITUATION's packed facts once, INFERRED's twice), at least PART_MIN, and
+    what is left of the whole index's size."""
+    size = 2 * store.count() - store.part_count(G.SITUATION)
+    return min(max(PART_MIN, size // 4), size - used)
+
+
+def _parts(root: Path, token: str) -> list[tuple[Path, dict]]:
+    """The partial indexes of the state ``token``: (folder, its keys.json)."""
+    out = []
+    try:
+        for folder in root.iterdir():
+            if folder.name.startswith(f"{token}-") and not folder.name.endswith(".building"):
+                try:
+                    about = json.loads((folder / "keys.json").read_text())
+                except (OSError, ValueError):
+                    continue
+                if about.get("format") == PART_FORMAT:
+                    out.append((folder, about))
+    except OSError:
+        pass
+    return out
+
+
+def _covering(root: Path, token: str, keys: frozenset[Key]) -> Path | None:
+    """A partial index of the state ``token`` that holds every quad ``keys`` match: each key
+    one of its own, or its predicate with any object."""
+    for folder, about in _parts(root, token):
+        have = {tuple(k) for k in about.get("keys", [])}
+        if all(k in have or (k[0], None) in have for k in keys):
+            return folder / "store"
+    return None
+
+
+def _part(store: Backend, root: Path, keys: frozenset[Key]) -> Path | None:
+    """Make a partial index of the store's state: the dataset's quads that ``keys`` match
+    (:func:`dataset.key_quads`), exactly as the whole index holds them, so a query whose
+    patterns only match those answers the same, rows in the same order (an on-disk store
+    lists quads in its keys' order, whatever else it holds; an in-memory one in the order
+    they were added). None when there would be too many (the budget, counted before any quad
+    is made; past the state's share for partial indexes; PARTS_MAX of them already)."""
+    import pyoxigraph as ox
+
+    with store.snapshot():
+        token = str(store.generation())
+        made = _parts(root, token)
+        budget = _budget(store, sum(int(about.get("count", 0)) for _f, about in made))
+        if len(made) >= PARTS_MAX or budget <= 0:
+            return None
+        quads = key_quads(store, keys, budget)
+    if quads is None:
+        return None
+    ordered = sorted([list(k) for k in keys], key=lambda k: (k[0], k[1] or ""))
+    name = f"{token}-{hashlib.sha256(json.dumps(ordered).encode()).hexdigest()[:16]}"
+    building = Path(tempfile.mkdtemp(prefix=f"{name}.", suffix=".building", dir=root))
+    try:
+        index = ox.Store(str(building / "store"))
+        _load(index, quads)
+        index.flush()
+        del index
+        about = {"format": PART_FORMAT, "keys": ordered, "count": sum(map(len, quads))}
+        (building / "keys.json").write_text(json.dumps(about))
+        os.rename(building, root / name)
+    except OSError:  # another process made it first: theirs serves
+        shutil.rmtree(building, ignore_errors=True)
+        if not (root / name).is_dir():
+            raise
+    return root / name / "store"
+
+
+def _load(index, batches: list[list[tuple[str, str, str, str]]], step: int = 50_000) -> None:
+    """Add the quads to an Oxigraph store, parsed (as the whole index's are: the store's
+    loader would rename blank nodes) and added ``step`` at a time: the bulk loader holds what
+    it is given in memory (462,000 rdf:type quads at once: 250 MB more; 50,000: 20 MB)."""
+    import pyoxigraph as ox
+
+    quads = [q for batch in batches for q in batch]
+    for at in range(0, len(quads), step):
+        text = "".join(f"{s} {p} {o} <{g}> .\n" for g, s, p, o in quads[at:at + step]).encode()
+        index.bulk_extend(ox.parse(text, format=ox.RdfFormat.N_QUADS))
+
+
+def _sweep(root: Path, token: str, parts: bool = False) -> None:
+    """Remove the indexes of earlier states (and, unless ``parts``, the partial indexes of
+    this one: its whole index answers every query), and builds a crash left an hour ago (best
+    effort: another process may be sweeping too)."""
     try:
         for old in root.iterdir():
-            if old.name != token and (not old.name.endswith(".building") or time.time() - old.stat().st_mtime > 3600):
+            kept = old.name == token or (parts and old.name.startswith(f"{token}-"))
+            if not kept and (not old.name.endswith(".building") or time.time() - old.stat().st_mtime > 3600):
                 shutil.rmtree(old, ignore_errors=True)
     except OSError:
         pass
@@ -134,9 +275,9 @@ def query_sparql(path: KB, query: str, full_iris: bool = False) -> Result:
     if not isinstance(path, Reader) and backends.is_remote(path):
         return _on_server(path, query, full_iris)
     with opened(path) as reader:
-        graph = reader.memo("oxigraph", lambda: _graph(reader.store))  # opened once per open KB
         theirs = reader.memo("prefixes", lambda: ontology_prefixes(reader.store))
-    prefixes = {**theirs, **t.PREFIXES}
+        prefixes = {**theirs, **t.PREFIXES}
+        graph = _graph(reader, query_keys.keys(query, prefixes))
     try:
         answer = graph.query(query, prefixes=prefixes, default_graph=[ox.NamedNode(g) for g in DEFAULT],
                              named_graphs=[ox.NamedNode(GRAPH_IRI[g]) for g in G])
