@@ -158,8 +158,8 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
     import numpy as np
 
     single = set(store.meta("single_valued", []) or [])  # type: ignore[arg-type]
-    whole = {p for p, o in keys if o is None or p in single}
-    objects: dict[str, set[str]] = {}
+    whole = {p for p, o in keys if o is None}  # any object
+    objects: dict[str, set[str]] = {}  # these objects only
     for p, o in keys:
         if p not in whole:
             objects.setdefault(p, set()).add(o)  # type: ignore[arg-type]
@@ -172,14 +172,15 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
     if typed:
         for _g, c, _p, d in store.predicate_rows([SUBCLASS]):
             supers.setdefault(c, set()).add(d)
-    fetch = {p: set(o) for p, o in objects.items()}
+    read = whole | (single & set(objects))  # every row of these is read, then filtered
+    fetch = {p: set(o) for p, o in objects.items() if p not in read}
     if TYPE in fetch:  # a type is implied by a stored type of a subclass of it
         fetch[TYPE] |= {c for c, up in supers.items() if up & objects[TYPE]}
-    episodes = [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples() if p in whole or o in fetch.get(p, ())]
+    episodes = [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples() if p in read or o in fetch.get(p, ())]
     # each row in its graph and the union graph; the implied types: a stored type's superclasses
     # (a scene object keeps only its most specific types: 25,000 stored, 206,000 implied at 10,000 objects)
-    count = store.predicate_count(sorted(whole), fetch) + len(episodes)
-    if TYPE in whole:
+    count = store.predicate_count(sorted(read), fetch) + len(episodes)
+    if TYPE in read:
         count += sum(n * len(supers.get(c, ())) for c, n in store.object_counts(TYPE).items())
     elif TYPE in fetch:
         count += store.predicate_count([], {TYPE: fetch[TYPE]})
@@ -204,7 +205,7 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
         if budget is not None and count > budget:
             return None
         packed.append((graphs, names, triples[keep]))
-    rows = list(store.predicate_rows(sorted(whole))) if whole else []
+    rows = list(store.predicate_rows(sorted(read))) if read else []
     if fetch:
         rows += store.predicate_object_rows(fetch)
     rows += episodes

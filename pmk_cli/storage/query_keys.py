@@ -149,7 +149,14 @@ class _Reader:
         while not self.is_punct("{"):
             self.next()
         self.group()
-        # solution modifiers and a final VALUES block: expressions and data, no patterns
+        # solution modifiers and a final VALUES block: expressions and data, no patterns (and
+        # no brace but VALUES's: one would mean the group above ended where it does not)
+        while self.peek()[0] != "end":
+            if self.is_word("VALUES"):
+                self.next()
+                self.values()
+            elif self.next()[1] in ("{", "}"):
+                raise Unknown("a brace after the query's group")
         return self.found
 
     def group(self) -> None:
@@ -213,6 +220,7 @@ class _Reader:
             kind, text = self.next()
             if kind == "punct" and text in "{[":
                 raise Unknown("VALUES data")
+        self.next()
 
     # ---- triples ---------------------------------------------------------------------
     def triples(self) -> None:

@@ -162,9 +162,9 @@ def _budget(store: Backend, used: int = 0) -> int:
     """How many quads a partial index of the store's state may hold when its partial indexes
     hold ``used``: a quarter of the whole index's (about: the rows twice, in their graph and
     the union graph, SITUATION's packed facts once, INFERRED's twice), at least PART_MIN, and
-    what is left of the whole index's size."""
+    what is left of the whole index's size (or of PART_MIN, for a small KB)."""
     size = 2 * store.count() - store.part_count(G.SITUATION)
-    return min(max(PART_MIN, size // 4), size - used)
+    return min(max(PART_MIN, size // 4), max(PART_MIN, size) - used)
 
 
 def _parts(root: Path, token: str) -> list[tuple[Path, dict]]:
