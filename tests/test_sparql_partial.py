@@ -1,7 +1,7 @@
 """Issue 36: the first SPARQL query after a write, when its patterns name their predicates, runs
-on a partial index of only the quads they can match (storage/query_keys.py reads the keys from
+on a partial index of only the quads they can match (storage/sparql/keys.py reads the keys from
 the query's text, dataset.key_quads makes their quads): the same answers as the whole index,
-rows in the same order; and query_keys never leaves out a predicate a pattern can match (checked
+rows in the same order; and sparql.keys never leaves out a predicate a pattern can match (checked
 against rdflib's SPARQL algebra on generated queries), nor takes a variable predicate."""
 
 from __future__ import annotations
@@ -16,8 +16,9 @@ from hypothesis import strategies as st
 
 from conftest import PREFIXES, SCENES, Run
 from pmk_cli.service.server import Server
-from pmk_cli.storage import dataset, query_keys, sparql
+from pmk_cli.storage import dataset, sparql
 from pmk_cli.storage import terms as t
+from pmk_cli.storage.sparql import keys as query_keys
 from pmk_cli.storage.sqlite import SQLiteStore
 
 ON, MASS, MATERIAL = t.pmk("on"), t.pmk("mass"), t.pmk("hasMaterial")
@@ -238,7 +239,7 @@ def test_a_server_answers_from_partial_indexes_then_the_whole_one(rich, whole, t
     assert sorted(p.name for p in _folder(kb).iterdir()) == [_token(kb)]
 
 
-# ---- query_keys: never a predicate left out ------------------------------------------------------
+# ---- sparql.keys: never a predicate left out ------------------------------------------------------
 
 P = {**t.PREFIXES, "p": "http://example.org/p#"}
 NAMES = ["pmk:on", "pmk:mass", "<https://w3id.org/pmk#inside>", "rdfs:subClassOf", "p:x", "p:y.z"]

@@ -7,7 +7,7 @@ SPARQL 1.1 server, docs/shared-kb.md), :mod:`dataset` (the quads every SPARQL vi
 :mod:`sqlite` (the embedded file, the default) with
 :mod:`packed` (the situation's packed parts) and :mod:`lock`, :mod:`terms` (N-Triples terms),
 :mod:`reader` (one value per single-valued property, types, names, poses; :func:`reader.opened`),
-:mod:`sparql` (SELECT/ASK over the union graph), :mod:`backup` (export, backup files), :mod:`files`
+:mod:`sparql` (SELECT/ASK over the union graph; :mod:`sparql.keys`, what a query can read), :mod:`backup` (export, backup files), :mod:`files`
 (the other files pmk writes, atomically) and :mod:`integrity` (`pmk kb check`).
 
 The Backend's operations, in groups (each documented in :mod:`protocol`):

@@ -155,8 +155,6 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
 
     The stored terms are N-Triples as :mod:`terms` writes them (IRIs unescaped, as Oxigraph
     reads them back), so an object is matched by its string."""
-    import numpy as np
-
     single = set(store.meta("single_valued", []) or [])  # type: ignore[arg-type]
     whole = {p for p, o in keys if o is None}  # any object
     objects: dict[str, set[str]] = {}  # these objects only
@@ -176,15 +174,18 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
     fetch = {p: set(o) for p, o in objects.items() if p not in read}
     if TYPE in fetch:  # a type is implied by a stored type of a subclass of it
         fetch[TYPE] |= {c for c, up in supers.items() if up & objects[TYPE]}
-    episodes = [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples() if p in read or o in fetch.get(p, ())]
-    # each row in its graph and the union graph; the implied types: a stored type's superclasses
-    # (a scene object keeps only its most specific types: 25,000 stored, 206,000 implied at 10,000 objects)
-    count = store.predicate_count(sorted(read), fetch) + len(episodes)
+    rows = [(int(G.TEMPORAL), s, p, o) for s, p, o in store.episode_triples() if p in read or o in fetch.get(p, ())]
+    # each row in its graph and the union graph; the implied types about a stored type's
+    # superclasses each (a scene object keeps only its most specific types: 25,000 stored, 206,000
+    # implied at 10,000 objects), so the type rows are read to count them (milliseconds)
+    others = {p: o for p, o in fetch.items() if p != TYPE}
     if TYPE in read:
-        count += sum(n * len(supers.get(c, ())) for c, n in store.object_counts(TYPE).items())
-    elif TYPE in fetch:
-        count += store.predicate_count([], {TYPE: fetch[TYPE]})
-    count *= 2
+        types = list(store.predicate_rows([TYPE]))
+        implied = sum(len(supers.get(r[3], ())) for r in types)
+    else:  # the rows of the types that imply the wanted ones: one wanted type each, at most
+        types = list(store.predicate_rows([], {TYPE: fetch[TYPE]})) if TYPE in fetch else []
+        implied = len(types)
+    count = 2 * (store.predicate_rows(sorted(read - {TYPE}), others, count=True) + len(rows) + len(types) + implied)
     if budget is not None and count > budget:
         return None
     packed = []
@@ -194,7 +195,9 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
         some = [ids[p] for p in whole if p in ids]
         pairs = [(ids[p], ids[o]) for p, os in objects.items() if p in ids for o in os if o in ids]
         if not some and not pairs:
-            continue  # no predicate of this part: its facts are not read
+            continue  # no predicate of this part: its facts are not read (nor numpy imported)
+        import numpy as np
+
         names, flat = store.situation_ids(g)
         triples = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3) if len(flat) else np.zeros((0, 3), np.uint32)
         keep = np.isin(triples[:, 1], some)
@@ -205,10 +208,7 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
         if budget is not None and count > budget:
             return None
         packed.append((graphs, names, triples[keep]))
-    rows = list(store.predicate_rows(sorted(read))) if read else []
-    if fetch:
-        rows += store.predicate_object_rows(fetch)
-    rows += episodes
+    rows += types + store.predicate_rows(sorted(read - {TYPE}), others)
     if typed:
         rows = _with_implied_types(rows, supers)
     iris = {int(g): GRAPH_IRI[g] for g in G}

@@ -100,14 +100,10 @@ class Backend(Protocol):
     def subjects_src(self, p: str, o: str) -> list[tuple[int, str, str]]:
         """(g, src, s) of the rows ?s p o, as stored (no subclass members)."""
     def subjects_with(self, p: str) -> list[tuple[int, str]]: ...
-    def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
-        """(g, s, p, o) of every row whose predicate is one of ``predicates``."""
-    def predicate_object_rows(self, pairs: Mapping[str, Collection[str]]) -> list[tuple[int, str, str, str]]:
-        """(g, s, p, o) of every row whose predicate is a key of ``pairs`` and object one of its values."""
-    def predicate_count(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]]) -> int:
-        """How many rows :meth:`predicate_rows` and :meth:`predicate_object_rows` would give."""
-    def object_counts(self, p: str) -> dict[str, int]:
-        """o -> how many rows have predicate ``p`` and object o."""
+    def predicate_rows(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]] | None = None,
+                       count: bool = False) -> list[tuple[int, str, str, str]]:
+        """(g, s, p, o) of every row whose predicate is one of ``predicates``, or a key of
+        ``pairs`` and whose object is one of that key's values; with ``count``, how many."""
     def rows_for_subjects(self, subjects: Sequence[str]) -> list[tuple[int, str, str, str]]: ...
     def quads_for_subjects(self, subjects: Sequence[str]) -> list[Row]: ...
     def supers(self, classes: Iterable[str]) -> set[str]:

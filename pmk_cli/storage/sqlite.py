@@ -348,36 +348,14 @@ class SQLiteStore(PackedParts):
     def subjects_src(self, p: str, o: str) -> list[tuple[int, str, str]]:
         return self.conn.execute("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
 
-    def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
-        marks = ",".join("?" * len(predicates))
-        return self.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(predicates)).fetchall()
-
-    def predicate_object_rows(self, pairs: Mapping[str, Collection[str]]) -> list[tuple[int, str, str, str]]:
-        """(g, s, p, o) of every row whose predicate is a key of ``pairs`` and whose object is
-        one of that key's values (an index search each)."""
-        out: list[tuple[int, str, str, str]] = []
-        for p, objects in sorted(pairs.items()):
-            for chunk in _chunks(sorted(objects), 500):
-                out.extend(self.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p = ? AND o IN ({','.join('?' * len(chunk))})",
-                                             (p, *chunk)).fetchall())
-        return out
-
-    def predicate_count(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]]) -> int:
-        """How many rows :meth:`predicate_rows` of ``predicates`` and :meth:`predicate_object_rows`
-        of ``pairs`` give, counted in the (p, o) index, not read."""
-        n = 0
-        if predicates:
-            n += self.conn.execute(f"SELECT COUNT(*) FROM quads WHERE p IN ({','.join('?' * len(predicates))})",
-                                   list(predicates)).fetchone()[0]
-        for p, objects in sorted(pairs.items()):
-            for chunk in _chunks(sorted(objects), 500):
-                n += self.conn.execute(f"SELECT COUNT(*) FROM quads WHERE p = ? AND o IN ({','.join('?' * len(chunk))})",
-                                       (p, *chunk)).fetchone()[0]
-        return n
-
-    def object_counts(self, p: str) -> dict[str, int]:
-        """o -> how many rows ``? p o`` there are (counted in the (p, o) index)."""
-        return dict(self.conn.execute("SELECT o, COUNT(*) FROM quads WHERE p = ? GROUP BY o", (p,)).fetchall())
+    def predicate_rows(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]] | None = None, count: bool = False):
+        """(g, s, p, o) of the rows whose predicate is one of ``predicates``, or a key of ``pairs`` and their object one
+        of its values (index searches); with ``count``, how many, counted in the (p, o) index."""
+        wheres = [(f"p IN ({','.join('?' * len(predicates))})", list(predicates))] if predicates else []
+        wheres += [(f"p = ? AND o IN ({','.join('?' * len(c))})", [p, *c])
+                   for p, objects in sorted((pairs or {}).items()) for c in _chunks(sorted(objects), 500)]
+        found = [self.conn.execute(f"SELECT {'COUNT(*)' if count else 'g, s, p, o'} FROM quads WHERE {w}", a).fetchall() for w, a in wheres]
+        return sum(f[0][0] for f in found) if count else [r for f in found for r in f]
 
     def quads(self, graphs: Sequence[G], skip_src: str | None = None) -> Iterator[Row]:
         marks = ",".join("?" * len(graphs))

@@ -9,7 +9,7 @@ What a query runs on, cheapest first (:func:`_index`): the persistent index of t
 beside the file; that index followed from an earlier state's by the writes' log (milliseconds
 after a small write); a partial index of only the quads the query can read (a COUNT of pmk:on
 right after a 10,000-object assert reads 10,000 of its 3.1 million quads:
-:mod:`query_keys`, :func:`dataset.key_quads`); else the whole index, built once per state.
+:mod:`.keys`, :func:`dataset.key_quads`); else the whole index, built once per state.
 """
 
 from __future__ import annotations
@@ -25,11 +25,11 @@ from pathlib import Path
 
 from pmk_cli.errors import UsageError
 from pmk_cli.results import Result, Table
-from pmk_cli.storage import query_keys
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.dataset import DEFAULT, Key, key_quads, row_quads, situation_quads
 from pmk_cli.storage.protocol import GRAPH_IRI, Backend, G
 from pmk_cli.storage.reader import KB, Reader, opened
+from pmk_cli.storage.sparql import keys as query_keys
 
 # A partial index holds at most a quarter of the KB's quads (and at least PART_MIN may go in
 # one), and all of a state's partial indexes together at most as many as the whole index: a
@@ -41,7 +41,7 @@ PART_FORMAT = 1  # of a partial index's keys.json: another is not used
 
 
 def _graph(reader: Reader, keys: frozenset[Key] | None):
-    """The Oxigraph store a query with ``keys`` (:func:`query_keys.keys`; None: any quad) runs
+    """The Oxigraph store a query with ``keys`` (:func:`keys.keys`; None: any quad) runs
     on: the persistent index of the KB's state or a partial one (:func:`_index`), else, where
     no folder can be written beside the KB, the same quads loaded into memory. Kept by the
     reader (a server's until the next write): each store opened once, and once the whole
