@@ -123,11 +123,16 @@ def test_the_key_quads_are_the_dataset_quads_the_keys_match(rich, quads, keys):
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.data())
-def test_any_keys_of_the_kb(rich, quads, data):
-    pairs = sorted({(q[2], q[3]) for q in quads})
+def test_any_keys_of_the_kb(rich, quads, moved, data):
+    kb, everything = data.draw(st.sampled_from([(rich, quads), (moved, None)]))
+    if everything is None:  # the KB whose packed part has a delta
+        store = SQLiteStore.open_read(kb)
+        everything = dataset.dataset_quads(store)
+        store.close()
+    pairs = sorted({(q[2], q[3]) for q in everything})
     picked = data.draw(st.lists(st.sampled_from(pairs), min_size=1, max_size=4))
     keys = {(p, o if data.draw(st.booleans()) else None) for p, o in picked}
-    assert _key_quads(rich, keys) == _matched(quads, keys)
+    assert _key_quads(kb, keys) == _matched(everything, keys)
 
 
 # ---- the same answers, rows in the same order --------------------------------------------------
@@ -388,3 +393,39 @@ def test_the_keys_of_some_queries():
                     "CONSTRUCT { ?s pmk:on ?o } WHERE { ?s pmk:on ?o }", "DESCRIBE ?s WHERE { ?s pmk:on ?o }",
                     "SELECT * { ?s pmk:on ?o } ; SELECT * { ?s ?p ?o }", "SELECT * { ?s <\\u0070> ?o }"):
         assert query_keys.keys(refused, P) is None, refused
+
+
+def _floor(n: int, k: int = 0) -> dict:
+    """Two tables of n objects each (bench/scale.py's warehouse, small), the k-th object moved 2 cm."""
+    objs = [{"id": f"t{t}", "class": "Table", "pose": {"position": [2.0 * t, 0.0, 0.375]}, "size": [1.2, 0.8, 0.75]} for t in range(2)]
+    for i in range(2 * n):
+        t, j = i % 2, i // 2
+        x, y = 2.0 * t - 0.45 + (j % 4) * 0.3 + (0.02 if i == k else 0.0), -0.2 + (j // 4 % 2) * 0.4
+        objs.append({"id": f"o{i}", "class": ["Can", "Cup", "Box"][i % 3], "pose": {"position": [round(x, 3), y, 0.8]}, "size": [0.08, 0.08, 0.1]})
+    return {"pmk": 1, "objects": objs}
+
+
+@pytest.fixture(scope="module")
+def moved(template_kb, tmp_path_factory) -> Path:
+    """A KB whose packed situation has a delta: 16 objects asserted, then one of them moved."""
+    folder = tmp_path_factory.mktemp("moved")
+    kb = folder / "pmk.kb"
+    shutil.copy(template_kb, kb)
+    for k, doc in enumerate((_floor(8, -1), {"pmk": 1, "objects": [o for o in _floor(8, 3)["objects"] if o["id"] == "o3"]})):
+        (folder / f"s{k}.json").write_text(json.dumps(doc))
+        assert Run(kb)("assert", str(folder / f"s{k}.json")).exit_code == 0
+    return kb
+
+
+def test_a_packed_part_as_a_numpy_array_is_its_ids(moved):
+    from pmk_cli.storage.protocol import SITUATION_PARTS, G
+
+    store = SQLiteStore.open_read(moved)
+    try:
+        assert store.situation_delta(G.SITUATION)  # the stamped asserts wrote the part's delta
+        for g in SITUATION_PARTS:
+            names, flat = store.situation_ids(g)
+            terms, triples = store.situation_array(g)
+            assert terms == names and triples.reshape(-1).tolist() == list(flat)
+    finally:
+        store.close()

@@ -198,8 +198,7 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
             continue  # no predicate of this part: its facts are not read (nor numpy imported)
         import numpy as np
 
-        names, flat = store.situation_ids(g)
-        triples = np.frombuffer(flat, dtype=np.uint32).reshape(-1, 3) if len(flat) else np.zeros((0, 3), np.uint32)
+        names, triples = store.situation_array(g)
         keep = np.isin(triples[:, 1], some)
         for p, o in pairs:
             keep |= (triples[:, 1] == p) & (triples[:, 2] == o)

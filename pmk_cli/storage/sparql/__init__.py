@@ -14,7 +14,6 @@ right after a 10,000-object assert reads 10,000 of its 3.1 million quads:
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import re
@@ -212,6 +211,8 @@ def _part(store: Backend, root: Path, keys: frozenset[Key]) -> Path | None:
         quads = key_quads(store, keys, budget)
     if quads is None:
         return None
+    import hashlib
+
     ordered = sorted([list(k) for k in keys], key=lambda k: (k[0], k[1] or ""))
     name = f"{token}-{hashlib.sha256(json.dumps(ordered).encode()).hexdigest()[:16]}"
     building = Path(tempfile.mkdtemp(prefix=f"{name}.", suffix=".building", dir=root))
