@@ -417,7 +417,7 @@ def moved(template_kb, tmp_path_factory) -> Path:
     return kb
 
 
-def test_a_packed_part_as_a_numpy_array_is_its_ids(moved):
+def test_a_packed_part_read_in_numpy_is_its_ids(moved):
     from pmk_cli.storage.protocol import SITUATION_PARTS, G
 
     store = SQLiteStore.open_read(moved)
@@ -425,7 +425,10 @@ def test_a_packed_part_as_a_numpy_array_is_its_ids(moved):
         assert store.situation_delta(G.SITUATION)  # the stamped asserts wrote the part's delta
         for g in SITUATION_PARTS:
             names, flat = store.situation_ids(g)
-            terms, triples = store.situation_array(g)
-            assert terms == names and triples.reshape(-1).tolist() == list(flat)
+            every = list(zip(flat[0::3], flat[1::3], flat[2::3]))
+            terms, triples = store.situation_where(g, lambda t: t[:, 0] == t[:, 0])
+            assert terms == names and [tuple(x) for x in triples.tolist()] == every
+            p = names.index(ON) if ON in names else -1
+            assert [tuple(x) for x in store.situation_where(g, lambda t: t[:, 1] == p)[1].tolist()] == [x for x in every if x[1] == p]
     finally:
         store.close()

@@ -24,7 +24,7 @@ The Backend's operations, in groups (each documented in :mod:`protocol`):
 - episodes: ``episodes``, ``open_episodes``, ``close_episodes``, ``add_episodes``,
   ``last_stamp``, ``episode_triples``;
 - the packed situation: ``set_situation``, ``set_situation_delta``, ``situation_terms``,
-  ``situation_delta``, ``situation_ids``, ``situation_array``, ``subject_ids``, ``situation_triples``,
+  ``situation_delta``, ``situation_ids``, ``situation_where``, ``subject_ids``, ``situation_triples``,
   ``whole_chunks``, ``part_count``, ``set_boxes``, ``boxes``.
 
 Imports: only :mod:`pmk_cli.errors` and :mod:`pmk_cli.results`; no SQL outside :mod:`sqlite`,

@@ -198,15 +198,17 @@ def key_quads(store: Backend, keys: Collection[Key], budget: int | None = None) 
             continue  # no predicate of this part: its facts are not read (nor numpy imported)
         import numpy as np
 
-        names, triples = store.situation_array(g)
-        keep = np.isin(triples[:, 1], some)
-        for p, o in pairs:
-            keep |= (triples[:, 1] == p) & (triples[:, 2] == o)
+        def test(triples, some=some, pairs=pairs):
+            keep = np.isin(triples[:, 1], some)
+            for p, o in pairs:
+                keep |= (triples[:, 1] == p) & (triples[:, 2] == o)
+            return keep
+        names, kept = store.situation_where(g, test)
         graphs = [GRAPH_IRI[g]] if g == G.SITUATION else [GRAPH_IRI[g], SPATIAL_EXTRA]
-        count += int(keep.sum()) * len(graphs)
+        count += len(kept) * len(graphs)
         if budget is not None and count > budget:
             return None
-        packed.append((graphs, names, triples[keep]))
+        packed.append((graphs, names, kept))
     rows += types + store.predicate_rows(sorted(read - {TYPE}), others)
     if typed:
         rows = _with_implied_types(rows, supers)

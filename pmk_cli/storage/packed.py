@@ -153,23 +153,32 @@ class PackedParts:
             flat.extend(added)
         return terms, flat
 
-    def situation_array(self, graph: G):
-        """:meth:`situation_ids` as a numpy (n, 3) uint32 array, made in numpy (no copy of each
-        chunk into an array, the delta's removals as one mask): a scan of a whole part, such as
-        the facts of one relation a SPARQL query reads (2.2 million at 10,000 objects: 20 ms,
-        not 130)."""
+    def situation_where(self, graph: G, test: Callable):
+        """(terms, the triples of one packed part that ``test`` keeps, its delta applied) in
+        numpy: ``test`` maps an (n, 3) uint32 array of triples to a mask of them, and is given
+        each chunk where SQLite returned it and the delta's added triples; only what it keeps is
+        copied (the facts of one relation among 2.2 million at 10,000 objects: 20 ms, where
+        :meth:`situation_ids` takes 130)."""
         import numpy as np
 
         terms = self.situation_terms(graph)
-        blobs = [np.frombuffer(blob, dtype="<u4") for blob in self._whole_blobs(graph)] if terms is not None else []
-        triples = np.concatenate(blobs).reshape(-1, 3) if blobs else np.zeros((0, 3), np.uint32)
+        out = [np.zeros((0, 3), np.uint32)]
+        if terms is None:
+            return [], out[0]
         delta = self.situation_delta(graph)
+        removed = np.frombuffer(delta[1], dtype=delta[1].typecode).astype(np.int64) if delta else None
+        offset = 0
+        for blob in self._whole_blobs(graph):
+            chunk = np.frombuffer(blob, dtype="<u4").reshape(-1, 3)
+            at = np.flatnonzero(test(chunk))
+            if removed is not None and len(removed):
+                at = at[~np.isin(at + offset, removed)]
+            out.append(chunk[at].astype(np.uint32))
+            offset += len(chunk)
         if delta:
-            _terms, removed, added = delta
-            keep = np.ones(len(triples), dtype=bool)
-            keep[np.frombuffer(removed, dtype=removed.typecode).astype(np.int64)] = False
-            triples = np.concatenate([triples[keep], np.frombuffer(added, dtype=added.typecode).reshape(-1, 3)])
-        return terms or [], triples.astype(np.uint32, copy=False)
+            added = np.frombuffer(delta[2], dtype=delta[2].typecode).reshape(-1, 3)
+            out.append(added[test(added)].astype(np.uint32))
+        return terms, np.concatenate(out)
 
     def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]:
         """(terms, flat indexes) of one subject's triples in a packed part: the part is sorted

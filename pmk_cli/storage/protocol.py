@@ -9,7 +9,7 @@ backend (a SPARQL 1.1 server) is a new module beside :mod:`sqlite`, chosen by th
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import AbstractContextManager
 from enum import IntEnum
 from pathlib import Path
@@ -147,8 +147,9 @@ class Backend(Protocol):
     def situation_terms(self, graph: G) -> list[str] | None: ...
     def situation_delta(self, graph: G) -> tuple[list[str], array, array] | None: ...
     def situation_ids(self, graph: G) -> tuple[list[str], array]: ...
-    def situation_array(self, graph: G):
-        """(terms, numpy (n, 3) uint32 triples) of one packed part, as :meth:`situation_ids`."""
+    def situation_where(self, graph: G, test: Callable):
+        """(terms, the triples of one packed part that ``test`` keeps): numpy (n, 3) uint32
+        arrays; ``test`` maps such an array to a mask of its rows."""
     def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]: ...
     def situation_triples(self, graph: G) -> list[tuple[str, str, str]]: ...
     def whole_chunks(self, graph: G) -> Iterator[tuple[int, array]]: ...
