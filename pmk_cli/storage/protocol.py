@@ -9,7 +9,7 @@ backend (a SPARQL 1.1 server) is a new module beside :mod:`sqlite`, chosen by th
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Iterator, Sequence
+from collections.abc import Callable, Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import AbstractContextManager
 from enum import IntEnum
 from pathlib import Path
@@ -101,8 +101,10 @@ class Backend(Protocol):
     def subjects_src(self, p: str, o: str) -> list[tuple[int, str, str]]:
         """(g, src, s) of the rows ?s p o, as stored (no subclass members)."""
     def subjects_with(self, p: str) -> list[tuple[int, str]]: ...
-    def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
-        """(g, s, p, o) of every row whose predicate is one of ``predicates``."""
+    def predicate_rows(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]] | None = None,
+                       count: bool = False) -> list[tuple[int, str, str, str]]:
+        """(g, s, p, o) of every row whose predicate is one of ``predicates``, or a key of
+        ``pairs`` and whose object is one of that key's values; with ``count``, how many."""
     def rows_for_subjects(self, subjects: Sequence[str], graphs: Sequence[G] | None = None) -> list[tuple[int, str, str, str]]: ...
     def quads_for_subjects(self, subjects: Sequence[str], graphs: Sequence[G] | None = None) -> list[Row]: ...
     def supers(self, classes: Iterable[str]) -> set[str]:
@@ -147,6 +149,9 @@ class Backend(Protocol):
     def situation_terms(self, graph: G) -> list[str] | None: ...
     def situation_delta(self, graph: G) -> tuple[list[str], array, array] | None: ...
     def situation_ids(self, graph: G) -> tuple[list[str], array]: ...
+    def situation_where(self, graph: G, test: Callable):
+        """(terms, the triples of one packed part that ``test`` keeps): numpy (n, 3) uint32
+        arrays; ``test`` maps such an array to a mask of its rows."""
     def subject_ids(self, graph: G, subject: str) -> tuple[list[str], array]: ...
     def situation_triples(self, graph: G) -> list[tuple[str, str, str]]: ...
     def whole_chunks(self, graph: G) -> Iterator[tuple[int, array]]: ...

@@ -17,7 +17,7 @@ import json
 import os
 import sqlite3
 import uuid
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Collection, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
@@ -367,9 +367,14 @@ class SQLiteStore(PackedParts, EpisodeRows):
     def subjects_src(self, p: str, o: str) -> list[tuple[int, str, str]]:
         return self.conn.execute("SELECT g, src, s FROM quads WHERE p = ? AND o = ?", (p, o)).fetchall()
 
-    def predicate_rows(self, predicates: Sequence[str]) -> list[tuple[int, str, str, str]]:
-        marks = ",".join("?" * len(predicates))
-        return self.conn.execute(f"SELECT g, s, p, o FROM quads WHERE p IN ({marks})", list(predicates)).fetchall()
+    def predicate_rows(self, predicates: Sequence[str], pairs: Mapping[str, Collection[str]] | None = None, count: bool = False):
+        """(g, s, p, o) of the rows whose predicate is one of ``predicates``, or a key of ``pairs`` and their object one
+        of its values (index searches); with ``count``, how many, counted in the (p, o) index."""
+        wheres = [(f"p IN ({','.join('?' * len(predicates))})", list(predicates))] if predicates else []
+        wheres += [(f"p = ? AND o IN ({','.join('?' * len(c))})", [p, *c])
+                   for p, objects in sorted((pairs or {}).items()) for c in _chunks(sorted(objects), 500)]
+        found = [self.conn.execute(f"SELECT {'COUNT(*)' if count else 'g, s, p, o'} FROM quads WHERE {w}", a).fetchall() for w, a in wheres]
+        return sum(f[0][0] for f in found) if count else [r for f in found for r in f]
 
     def quads(self, graphs: Sequence[G], skip_src: str | None = None) -> Iterator[Row]:
         marks = ",".join("?" * len(graphs))
