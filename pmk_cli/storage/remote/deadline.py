@@ -1,13 +1,12 @@
 """One deadline per request to a SPARQL server: connecting, sending and every byte of the
 answer, all of it within PMK_KB_TIMEOUT (:mod:`http`). Standard library only.
 
-urllib's timeout bounds each socket operation, not the request: a server that sends a byte
-every 2 s answers every read in time, and with PMK_KB_TIMEOUT=10 a command ran past 400 s
-(issue 34). So the connection's socket is seen through :class:`TimedSocket`, which gives each
-send and receive only the time left of the request. The connect gets the time left too, and
-a TLS handshake is bounded as a whole by that (CPython gives the handshake one deadline).
-When the time is up, the next wait raises TimeoutError, which :mod:`http` reports as the
-deadline's. Kept apart from :mod:`http` so that commands on a file KB never import urllib.
+A timeout per socket operation does not bound the request: a server that sends a byte every
+2 s answers every read in time, and with PMK_KB_TIMEOUT=10 a command ran past 400 s (issue
+34). So the connection's socket is seen through :class:`TimedSocket`, which gives each send
+and receive only the time left of the request; the connect gets the time left too. When the
+time is up, the next wait raises TimeoutError, which :mod:`http` reports as the deadline's.
+Both ways a request goes out keep it: :mod:`wire` (pmk's own client) and :mod:`viaurllib`.
 """
 
 from __future__ import annotations
