@@ -75,6 +75,7 @@ def test_a_writer_killed_at_any_stage_leaves_a_kb_the_next_writer_uses_at_once(u
     assert _pmk("kb", "check", "--kb", url).returncode == 0
 
 
+@pytest.mark.long  # waits out a dead writer's lease
 def test_a_live_writer_holds_the_lease_and_a_dead_one_does_not(url, tmp_path):
     assert _pmk("assert", _scene(tmp_path, "a", "mainTable"), "--kb", url).returncode == 0
     holder = subprocess.Popen([sys.executable, "-c", (

@@ -90,7 +90,7 @@ def test_export_and_import_move_a_kb_between_a_file_and_a_server(url, kb, scene_
 
 
 
-@pytest.mark.long_on("virtuoso")
+@pytest.mark.long  # a writer storm, if a small one
 def test_two_writers_lose_nothing(url, kb, scene_file, tmp_path):
     assert Run(url)("assert", scene_file("serve-wineglass")).exit_code == 0
     env = dict(os.environ)  # the installed pmk (not the source tree: its ontology is mapped at install)

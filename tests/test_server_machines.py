@@ -27,7 +27,8 @@ def _first_writes(scene_file) -> dict[str, tuple[list[str], dict[str, str]]]:
     }
 
 
-@pytest.mark.parametrize("first", ["one request", "staged", "kb init"])
+# the one-request path in the quick suite, the others (staging, kb init) in the long runs
+@pytest.mark.parametrize("first", ["one request", pytest.param("staged", marks=pytest.mark.long), pytest.param("kb init", marks=pytest.mark.long)])
 def test_a_new_kb_is_read_from_another_machine(url, scene_file, tmp_path, first):
     args, env = _first_writes(scene_file)[first]
     robot1 = Machine(tmp_path / "robot1", url, **env)
