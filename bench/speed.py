@@ -7,7 +7,8 @@ F1  the first assert into a fresh KB, case-study scene, against `python -c "impo
 F2  a fresh KB with the IEEE 1872 union (cold: no kept closure; warm: kept), against owlrl's
     closure of the union alone
 F3  `pmk query sparql` on a 10,000-object KB (a COUNT, a three-way join): the first query
-    after the write (it builds the index) and the next ones, time and peak memory
+    after the write (it makes the partial index of the quads it reads, or the whole index) and
+    the next ones, time and peak memory (bench/sparql_after_write.py --first: beside a baseline)
 F5  asserting a 10,000-object scene given as YAML against the same scene as JSON
 """
 
@@ -105,7 +106,7 @@ def main() -> None:
                 shutil.rmtree(tmp / "big.kb.sparql", ignore_errors=True)
                 build, build_mb = timed(PMK + ["query", "sparql", query, "--kb", str(big)], env=env)
                 steady, mb = median(PMK + ["query", "sparql", query, "--kb", str(big)], env=env)
-                row(f"F3 sparql {label}, 10,000 objects (index built: {build:.1f} s, {build_mb:.0f} MB)", steady,
+                row(f"F3 sparql {label}, 10,000 objects (first query: {build:.1f} s, {build_mb:.0f} MB)", steady,
                     "import rdflib, numpy", floor, f"<= 3, {mb:.0f} MB (<= 200)")
 
 

@@ -11,10 +11,13 @@ import shutil
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, assume, event, given, settings
 from hypothesis import strategies as st
 
 from conftest import PREFIXES, SCENES, Run
+from test_sparql_delta import _scene
+from test_sparql_delta import objects as scene_objects
+from test_sparql_delta import steps as write_steps
 from pmk_cli.service.server import Server
 from pmk_cli.storage import dataset, sparql
 from pmk_cli.storage import terms as t
@@ -432,3 +435,92 @@ def test_a_packed_part_read_in_numpy_is_its_ids(moved):
             assert [tuple(x) for x in store.situation_where(g, lambda t: t[:, 1] == p)[1].tolist()] == [x for x in every if x[1] == p]
     finally:
         store.close()
+
+
+# ---- a partial index followed by a write's delta --------------------------------------------------
+
+def _stored(quads: set) -> set:
+    """The quads as an Oxigraph store holds them (it writes a double's "11.0" as "11")."""
+    import pyoxigraph as ox
+
+    store = ox.Store()
+    store.bulk_extend(ox.parse("".join(f"{s} {p} {o} <{g}> .\n" for g, s, p, o in quads).encode(), format=ox.RdfFormat.N_QUADS))
+    return set(store)
+
+
+FOLLOWED_QUERIES = [QUERIES[0], "SELECT ?x ?m WHERE { ?x a ioc:Cup ; pmk:mass ?m }", "SELECT ?s ?o WHERE { ?s pmk:left ?o }",
+                    "SELECT ?e ?s WHERE { ?e a pmk:Episode ; pmk:episodeSubject ?s ; pmk:end ?t }"]
+
+
+@settings(max_examples=6, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(st.data())
+def test_a_partial_index_after_a_delta_is_the_one_made_from_the_kb(template_kb, monkeypatch, data):
+    """Random small scenes and writes (tests/test_sparql_delta.py's), a query with keys after
+    each: its partial index is followed from the one before by the write's log, and holds
+    exactly the dataset's quads the keys match."""
+    import tempfile
+
+    import pyoxigraph as ox
+
+    from pmk_cli.storage.delta import index as index_delta
+
+    made: list = []
+    follow = index_delta.follow_part
+
+    def spy(store, root, bases):
+        made.append(follow(store, root, bases))
+        return made[-1]
+    monkeypatch.setattr(index_delta, "follow_part", spy)
+    query = data.draw(st.sampled_from(FOLLOWED_QUERIES))
+    first = data.draw(st.lists(scene_objects, min_size=2, max_size=4, unique_by=lambda o: o["id"]))
+    then = data.draw(st.lists(write_steps, min_size=2, max_size=3))
+    with tempfile.TemporaryDirectory() as tmp:
+        kb = Path(tmp) / "pmk.kb"
+        shutil.copy(template_kb, kb)
+        run = Run(kb)
+        assert run("assert", _scene(Path(tmp), first, None)).exit_code == 0
+        run.json("query", "sparql", query)  # the first partial index: made from the KB
+        for k, (kind, payload, stamped) in enumerate(then):
+            result = run("retract", payload) if kind == "retract" else run("assert", _scene(Path(tmp), payload, 10.0 + k if stamped else None))
+            if result.exit_code == 2:
+                continue
+            made.clear()
+            got = run.json("query", "sparql", query)
+            folders = [p for p in _folder(kb).iterdir()]
+            # followed (or, where the delta cannot say it, made from the KB again)
+            assert len(folders) == 1 and made and made[0] in (None, folders[0]), (k, kind, made, folders)
+            event("followed" if made[0] else "made again")
+            about = json.loads((folders[0] / "keys.json").read_text())
+            keys = {(p, o) for p, o in about["keys"]}
+            want = _stored(_key_quads(kb, keys))
+            assert set(ox.Store.read_only(str(folders[0] / "store"))) == want, (k, kind, made)
+            assert about["count"] == len(want)
+            monkeypatch.setattr(index_delta, "follow_part", lambda store, root, bases: None)
+            shutil.rmtree(_folder(kb))
+            assert run.json("query", "sparql", query) == got  # as the partial index made from the KB answers
+            shutil.rmtree(_folder(kb))
+            run.json("query", "sparql", query)  # (the next write's base, made from the KB)
+            monkeypatch.setattr(index_delta, "follow_part", spy)
+
+
+def test_a_moved_object_is_followed_in_the_partial_index(moved, tmp_path, monkeypatch):
+    """16 objects, a partial index of pmk:on's quads, one object moved: the next query's partial
+    index is the earlier one and the write's delta (not read from the KB again), and it holds
+    what the one read from the KB holds."""
+    import pyoxigraph as ox
+
+    from pmk_cli.storage.delta import index as index_delta
+
+    kb = tmp_path / "pmk.kb"
+    shutil.copy(moved, kb)
+    run = Run(kb)
+    before = run.json("query", "sparql", "SELECT ?s ?o WHERE { ?s pmk:on ?o } ORDER BY ?s")
+    monkeypatch.setattr(sparql, "_part", lambda store, root, keys: pytest.fail("made from the KB"))
+    (tmp_path / "m.json").write_text(json.dumps({"pmk": 1, "objects": [o for o in _floor(8, 5)["objects"] if o["id"] in ("o5", "o6")]}))
+    assert run("assert", str(tmp_path / "m.json")).exit_code == 0
+    after = run.json("query", "sparql", "SELECT ?s ?o WHERE { ?s pmk:on ?o } ORDER BY ?s")
+    assert after == before  # moved 2 cm on their table: still on it
+    [folder] = _folder(kb).iterdir()
+    assert folder.name.startswith(_token(kb))
+    assert set(ox.Store.read_only(str(folder / "store"))) == _stored(_key_quads(kb, {(ON, None)}))
+    assert index_delta.follow_part  # (followed: _part was never called)

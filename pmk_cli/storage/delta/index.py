@@ -93,6 +93,55 @@ def follow(store: Backend, root: Path) -> str | None:
         shutil.rmtree(building, ignore_errors=True)
 
 
+def follow_part(store: Backend, root: Path, bases: dict[str, tuple[Path, dict]]) -> Path | None:
+    """A partial index of the store's state (sparql._part: the dataset's quads that its keys
+    match) made from one of an earlier state by the writes' log, as :func:`follow` makes the
+    whole index: the same plan, of only the quads the keys match (a filter of quads commutes
+    with the plan's deletes and inserts). ``bases``: an earlier state's token -> (its partial
+    index's folder, that folder's keys.json). The new folder, or None (the caller makes the
+    partial index from the knowledge base)."""
+    import json
+
+    since = getattr(store, "changes_since", None)
+    if since is None or not bases:
+        return None
+    with store.snapshot():
+        token = store.generation()
+        found = since(set(bases), token) if token else None
+        plan = _plan(store, token, *found) if found else None
+    if plan is None:
+        return None
+    folder, about = bases[plan.base]
+    keys = {(k[0], k[1]) for k in about["keys"]}
+
+    def wanted(q: Quad) -> bool:
+        return (q[2], None) in keys or (q[2], q[3]) in keys
+    plan = Plan(plan.token, plan.base, plan.keys, {q for q in plan.rows if wanted(q)},
+                [q for q in plan.adds if wanted(q)], [q for q in plan.removes if wanted(q)])
+    name = f"{token}-{folder.name.split('-', 1)[1]}"
+    building = root / f"{name}.{uuid.uuid4().hex[:8]}.building"
+    try:
+        import pyoxigraph as ox
+
+        building.mkdir()
+        ox.Store.read_only(str(folder / "store")).backup(str(building / "store"))
+        index = ox.Store(str(building / "store"))
+        _apply(index, plan)
+        index.flush()
+        count = len(index)
+        del index
+        (building / "keys.json").write_text(json.dumps({**about, "count": count}))
+        try:
+            os.rename(building, root / name)
+        except OSError:  # another process made it first: theirs serves
+            pass
+        return root / name if (root / name).is_dir() else None
+    except Exception:  # noqa: BLE001 - the partial index made from the KB is always right: fall back to it
+        return None
+    finally:
+        shutil.rmtree(building, ignore_errors=True)
+
+
 def patterns(store: Backend, rows: dict[int, set[Key]]) -> dict[str, set[Key]]:
     """Graph IRI -> the patterns whose quads there can differ when the rows of ``rows`` (graph
     -> keys) were inserted or deleted: a named graph's own rows; in INFERRED, a subject's

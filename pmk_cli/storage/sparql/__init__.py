@@ -117,7 +117,7 @@ def _index(store: Backend, keys: frozenset[Key] | None = None) -> Path | None:
         root.mkdir(exist_ok=True)
         token = index_delta.follow(store, root) or ""
         if not token and keys is not None:
-            part = _part(store, root, keys)
+            part = _follow_part(store, root, keys) or _part(store, root, keys)
             if part is not None:
                 _sweep(root, part.parent.name.split("-")[0], parts=True)
                 return part
@@ -191,6 +191,27 @@ def _covering(root: Path, token: str, keys: frozenset[Key]) -> Path | None:
         if all(k in have or (k[0], None) in have for k in keys):
             return folder / "store"
     return None
+
+
+def _follow_part(store: Backend, root: Path, keys: frozenset[Key]) -> Path | None:
+    """A partial index of the store's state made from a partial index of an earlier state
+    that covers ``keys`` and the writes' log (:func:`delta.index.follow_part`: after a write of
+    a few objects, cheaper than reading the quads again); None when there is none to follow."""
+    from pmk_cli.storage.delta import index as index_delta
+
+    token = store.generation()
+    bases: dict[str, tuple[Path, dict]] = {}
+    try:
+        names = sorted(p.name.split("-")[0] for p in root.iterdir() if re.fullmatch(r"[0-9a-f]{32}-[0-9a-f]{16}", p.name))
+    except OSError:
+        return None
+    for earlier in sorted(set(names) - {str(token)}):
+        for folder, about in _parts(root, earlier):
+            have = {tuple(k) for k in about.get("keys", [])}
+            if all(k in have or (k[0], None) in have for k in keys):
+                bases.setdefault(earlier, (folder, about))
+    found = index_delta.follow_part(store, root, bases)
+    return found / "store" if found is not None else None
 
 
 def _part(store: Backend, root: Path, keys: frozenset[Key]) -> Path | None:
