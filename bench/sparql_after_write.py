@@ -12,7 +12,8 @@ scene of them moved, asserted: nudged by up to 3 cm, as a perception stream sees
 handled; with --jump, anywhere on their table, so that most of their relations change), times
 `pmk query sparql COUNT` right after the write, then the same query again (warm: no write
 before). 1,000 objects: bench/run.py's scene; 10,000: bench/scale.py's warehouse. Medians of
-whole processes; "after/warm" is the goal's ratio (<= 2).
+whole processes, wall clock and CPU time (user + system: less disturbed by a shared machine);
+"after/warm" is the goal's ratio (<= 2).
 
 --first (issue 36): the first `pmk query sparql` right after asserting 10,000 objects into a
 fresh KB (no index of any state yet: today's whole build, 3.1 million quads), a COUNT of pmk:on
@@ -52,11 +53,15 @@ def env_for(tree: Path, tmp: Path) -> dict[str, str]:
     return dict(env, PYTHONPATH=str(tree), PMK_LAB="ioc-lab", XDG_CACHE_HOME=str(tmp / "cache"))
 
 
-def timed(args: list[str], env: dict[str, str]) -> float:
-    start = time.perf_counter()
+CPU: dict[str, list[float]] = {}  # CPU seconds (user + system) of each timed command, by its first words
+
+
+def timed(args: list[str], env: dict[str, str], what: str = "") -> float:
     # run from / : `python -m` puts the working directory first on sys.path, before PYTHONPATH's tree
-    subprocess.run(PMK + args, check=True, stdout=subprocess.DEVNULL, env=env, cwd="/")
-    return time.perf_counter() - start
+    wall, cpu, _peak = measured(PMK + args, env)
+    if what:
+        CPU.setdefault(what, []).append(cpu)
+    return wall
 
 
 def moved(objects: list[dict], rng: random.Random, jump: bool) -> dict:
@@ -84,10 +89,11 @@ def loop(tree: Path, tmp: Path, n: int, rounds: int, jump: bool) -> dict[str, fl
     for k in range(rounds):
         step = tmp / f"move{k}.json"
         step.write_text(json.dumps(moved(objects, rng, jump)))
-        writes.append(timed(["assert", str(step), "--kb", str(kb)], env))
-        after.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env))
-        warm.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env))
-    return {"write": statistics.median(writes), "after": statistics.median(after), "warm": statistics.median(warm)}
+        writes.append(timed(["assert", str(step), "--kb", str(kb)], env, f"{tree}/{n}/write"))
+        after.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env, f"{tree}/{n}/after"))
+        warm.append(timed(["query", "sparql", COUNT, "--kb", str(kb)], env, f"{tree}/{n}/warm"))
+    return {"write": statistics.median(writes), "after": statistics.median(after), "warm": statistics.median(warm),
+            **{f"{key} CPU": statistics.median(CPU[f"{tree}/{n}/{key}"]) for key in ("write", "after", "warm")}}
 
 
 def measured(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float, float]:
@@ -160,6 +166,7 @@ def main() -> None:
             label = f"{n:,} objects, 10 {'jump' if args.jump else 'nudged'}"
             for key, name in (("after", "query right after the write"), ("warm", "query warm"), ("write", "the write")):
                 rows.append((f"{label}: {name}", [g[key] for g in got]))
+                rows.append((f"{label}: {name}, CPU", [g[f"{key} CPU"] for g in got]))
             rows.append((f"{label}: after / warm (goal <= 2)", [g["after"] / g["warm"] for g in got]))
     head = f"{'measure (medians)':58} {'this tree':>10}" + (f" {'baseline':>10} {'ratio':>7}" if args.baseline else "")
     print(head)

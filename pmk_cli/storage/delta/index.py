@@ -19,6 +19,9 @@ What changes, given what the writes changed (:class:`log.Change`):
   and the packed facts that match in the graphs rows and a packed part share), and only the
   difference is deleted and inserted;
 - each packed triple that changed, in its part's graphs, unless a row of that graph holds it.
+
+A partial index (sparql._part: the dataset's quads some keys match) is followed the same way
+(:func:`follow_part`), by the same plan's quads the keys match.
 """
 
 from __future__ import annotations

@@ -7,9 +7,12 @@ under its own IRI (store.GRAPH_IRI) for those who want to see what was asserted 
 
 What a query runs on, cheapest first (:func:`_index`): the persistent index of the KB's state
 beside the file; that index followed from an earlier state's by the writes' log (milliseconds
-after a small write); a partial index of only the quads the query can read (a COUNT of pmk:on
-right after a 10,000-object assert reads 10,000 of its 3.1 million quads:
-:mod:`.keys`, :func:`dataset.key_quads`); else the whole index, built once per state.
+after a small write); a partial index of only the quads the query can read, when its patterns
+name their predicates (:mod:`.keys`, :func:`dataset.key_quads`): a COUNT of pmk:on right after
+a 10,000-object assert reads 10,000 of the 3.1 million quads, half a second where the whole
+index takes ten, and after a small write it too is followed by the log; else the whole index,
+made once per state. The same answers on each, rows in the same order (on-disk stores list
+quads in key order, whatever else they hold; tests/test_sparql_partial.py).
 """
 
 from __future__ import annotations
@@ -91,9 +94,11 @@ def _index(store: Backend, keys: frozenset[Key] | None = None) -> Path | None:
     In this order: the whole index of the state, when a query made it; a partial index of the
     state that covers the keys; the whole index made from the index of an earlier state and
     the writes' log of what they changed (:mod:`pmk_cli.storage.delta.index`: milliseconds after
-    a write of a few objects); a partial index of the quads the keys match, when they are few
-    (:func:`_part`; a 10,000-object KB's whole index is 3.1 million quads, ten seconds to make);
-    else the whole index, made from every quad (:func:`_build`). Made by the first query that
+    a write of a few objects); a partial index of the quads the keys match made the same way
+    from an earlier state's that covers them (:func:`_follow_part`), else from the knowledge
+    base when they are few (:func:`_part`; a 10,000-object KB's whole index is 3.1 million
+    quads, ten seconds to make); else the whole index, made from every quad (:func:`_build`),
+    which then serves every query (the partial ones are swept). Made by the first query that
     needs it (asserts stay as fast as before), then opened read-only by every later query, in
     any process, in milliseconds. Crash-safe by construction: made in a temporary folder and
     renamed to the write's token, so a half-made index is never seen and a stale one never
