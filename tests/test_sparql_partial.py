@@ -347,9 +347,7 @@ def _valid(query: str) -> bool:
     return True
 
 
-@settings(max_examples=250, deadline=None)
-@given(queries)
-def test_the_keys_cover_every_pattern_of_rdflibs_algebra(query):
+def _covers(query):
     assume(_valid(query))
     got = query_keys.keys(query, P)
     want = _algebra_keys(query)
@@ -360,11 +358,36 @@ def test_the_keys_cover_every_pattern_of_rdflibs_algebra(query):
         assert not missing, (query, missing)
 
 
-@settings(max_examples=200, deadline=None)
+# 40 generated queries in the quick suite, 250 in the long runs (pytest -m long)
+@settings(max_examples=40, deadline=None)
+@given(queries)
+def test_the_keys_cover_every_pattern_of_rdflibs_algebra(query):
+    _covers(query)
+
+
+@pytest.mark.long
+@settings(max_examples=250, deadline=None)
+@given(queries)
+def test_the_keys_cover_every_pattern_of_rdflibs_algebra_at_length(query):
+    _covers(query)
+
+
+@settings(max_examples=30, deadline=None)
 @given(queries, st.data())
 def test_a_variable_predicate_anywhere_gives_no_keys(query, data):
     """A verb that is a variable, put into a generated query's first pattern (as its verb, after
     a ';' or inside a blank node's [ ]): the query can match any predicate."""
+    _no_keys(query, data)
+
+
+@pytest.mark.long
+@settings(max_examples=200, deadline=None)
+@given(queries, st.data())
+def test_a_variable_predicate_anywhere_gives_no_keys_at_length(query, data):
+    _no_keys(query, data)
+
+
+def _no_keys(query, data):
     where = data.draw(st.sampled_from(["verb", "after ;", "in []"]))
     var = data.draw(st.sampled_from(["?p", "$p", "?a"]))
     start = query.index("{") + 1
@@ -452,9 +475,20 @@ FOLLOWED_QUERIES = [QUERIES[0], "SELECT ?x ?m WHERE { ?x a ioc:Cup ; pmk:mass ?m
                     "SELECT ?e ?s WHERE { ?e a pmk:Episode ; pmk:episodeSubject ?s ; pmk:end ?t }"]
 
 
-@settings(max_examples=6, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@settings(max_examples=2, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(st.data())
 def test_a_partial_index_after_a_delta_is_the_one_made_from_the_kb(template_kb, monkeypatch, data):
+    _followed(template_kb, monkeypatch, data)
+
+
+@pytest.mark.long
+@settings(max_examples=8, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(st.data())
+def test_a_partial_index_after_a_delta_is_the_one_made_from_the_kb_at_length(template_kb, monkeypatch, data):
+    _followed(template_kb, monkeypatch, data)
+
+
+def _followed(template_kb, monkeypatch, data):
     """Random small scenes and writes (tests/test_sparql_delta.py's), a query with keys after
     each: its partial index is followed from the one before by the write's log, and holds
     exactly the dataset's quads the keys match."""
