@@ -107,10 +107,11 @@ def test_the_grant_lets_sparql_write_and_what_a_writer_left_is_swept(debian, sce
                       f"<https://w3id.org/pmk/store#kb> <https://w3id.org/pmk/store#staging> {marker} }} "
                       f"GRAPH <{graph}> {{ <urn:x> <https://w3id.org/pmk/staged/urn:p> <urn:y> }} }}")
         assert len(leftovers(debian.url)) == 3
+        monkeypatch.setattr(lease, "LEASE_S", 60.0)  # a claim that held would make the write wait a minute
         start = time.monotonic()
         run = Run(debian.url)
         assert run("assert", scene_file("serve-wineglass")).exit_code == 0
-        assert time.monotonic() - start < 10  # the dead claim did not hold it
+        assert time.monotonic() - start < 40  # the dead claim did not hold it (the write alone: 3-11 s)
         assert leftovers(debian.url) == []
         assert run("kb", "check").exit_code == 0
         debian.clear()
