@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from owl_families import EX, HEAD, aboxes, ontologies
@@ -24,7 +25,8 @@ from pmk_cli.reasoning.shapes import entail_individuals
 from pmk_cli.reasoning.tbox import INTEGERS, value_in
 from pmk_cli.storage import terms as t
 
-EXAMPLES = int(os.environ.get("PMK_DIFF_EXAMPLES", "60"))
+EXAMPLES = int(os.environ.get("PMK_DIFF_EXAMPLES", "20"))  # the quick suite's; the long runs 150 (bench/differential.py more)
+LONG_EXAMPLES = max(EXAMPLES, 150)
 INDIVIDUALS = {f"<{EX}i{k}>" for k in range(3)}
 
 
@@ -74,6 +76,13 @@ def test_the_engine_gives_owlrl_closure(ontology, facts):
     assert engine_differences(ontology, facts) == {}
 
 
+@pytest.mark.long
+@settings(max_examples=LONG_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(ontologies(), aboxes())
+def test_the_engine_gives_owlrl_closure_at_length(ontology, facts):
+    assert engine_differences(ontology, facts) == {}
+
+
 EQUALITY = ("characteristic", "key", "max", "chain", "same-different", "has-value", "inverse", "sub-property",
             "some", "domain-range", "ontology-abox")
 
@@ -83,6 +92,13 @@ EQUALITY = ("characteristic", "key", "max", "chain", "same-different", "has-valu
 def test_the_engine_gives_owlrl_closure_with_equality(ontology, facts):
     """The equality families need denser ABoxes to fire: two values of one functional
     property, two members of a keyed class with alike values."""
+    assert engine_differences(ontology, facts) == {}
+
+
+@pytest.mark.long
+@settings(max_examples=LONG_EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(ontologies(EQUALITY, min_size=3, max_size=8), aboxes(min_size=5, max_size=14))
+def test_the_engine_gives_owlrl_closure_with_equality_at_length(ontology, facts):
     assert engine_differences(ontology, facts) == {}
 
 

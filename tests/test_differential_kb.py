@@ -96,8 +96,9 @@ steps = st.one_of(
 )
 
 
-# one family in the quick suite, every family in the long runs (pytest -m long)
-@pytest.mark.parametrize("name", [n if n == "spatial" else pytest.param(n, marks=pytest.mark.long) for n in sorted(ONTOLOGIES)])
+# every family in the long runs (pytest -m long); the quick suite closes one KB with owlrl below
+@pytest.mark.long
+@pytest.mark.parametrize("name", sorted(ONTOLOGIES))
 def test_every_step_equals_owlrl(name, ontology_kbs, tmp_path_factory):
     @settings(max_examples=EXAMPLES, deadline=None, database=None, phases=[Phase.explicit, Phase.generate],  # no shrinking: minutes
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])

@@ -138,9 +138,20 @@ def pairs(draw):
     return objects, keep or targets[:1]
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(pairs())
 def test_random_pairs_plan_or_say_why_and_never_exit_3(tmp_path_factory, pair):
+    _random_pair(tmp_path_factory, pair)
+
+
+@pytest.mark.long
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(pairs())
+def test_random_pairs_plan_or_say_why_and_never_exit_3_at_length(tmp_path_factory, pair):
+    _random_pair(tmp_path_factory, pair)
+
+
+def _random_pair(tmp_path_factory, pair):
     objects, targets = pair
     tmp = tmp_path_factory.mktemp("random")
     folder = tmp / "pair"
