@@ -16,6 +16,8 @@ lacks, a failure) is n/a.
 
 Rows (--only takes their names):
   case      `query spatial --json`, `reach wineglass01 --json` on the case-study KB, 3 a round
+  why       `why` (a type, a spatial relation with its figures, --not) beside `query features`, the
+            same KB, 3 a round (why.md: within 2x of query features)
   assert1k  bench/run.py's scene(1000) asserted into a new copy of a `kb init` KB (as run.py)
   big       bench/scale.py's warehouse(10000) asserted into a new copy of a `kb init` KB; the
             same file re-asserted, unchanged, into a copy of the KB that assert left; the first
@@ -141,6 +143,14 @@ def case(t: Tree, k: int) -> dict[str, list[float]]:
             "reach": [run(t, "reach", "wineglass01", "--json", "--kb", kb)[0] for _ in range(3)]}
 
 
+def why(t: Tree, k: int) -> dict[str, list[float]]:
+    """`pmk why` beside `pmk query features` on the case-study KB (why.md: within 2x), 3 a round."""
+    kb = str(t.once("case", lambda: t.kb("case.kb", t.path / SCENE)))
+    asks = {"features": ["query", "features", "wineglass01"], "why": ["why", "wineglass01", "a", "MovableObject"],
+            "why spatial": ["why", "wineglass01", "inside", "box01"], "why not": ["why", "--not", "can01", "on", "box01"]}
+    return {key: [run(t, *args, "--json", "--kb", kb)[0] for _ in range(3)] for key, args in asks.items()}
+
+
 def assert1k(t: Tree, k: int) -> dict[str, float]:
     big, kb = data(t, "scene1000.json", lambda: scene(1000)), t.tmp / "a.kb"
     remove(kb)
@@ -221,11 +231,17 @@ def goal(t: Tree, k: int) -> dict[str, float]:
     return {"goal": took, "goal search": json.loads(out)["seconds"]}
 
 
-ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "assert1k": assert1k, "big": big, "serve": serve,
+ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "why": why, "assert1k": assert1k, "big": big, "serve": serve,
                                                 "stream": stream, "plan": plan, "goal": goal}
 FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tree or not)
     "spatial": ("case-study read: query spatial --json", "s", None),
     "reach": ("case-study read: reach wineglass01 --json", "s", None),
+    "features": ("case-study read: query features wineglass01", "s", None),
+    "why": ("why wineglass01 a MovableObject", "s", None),
+    "why/features": ("  why / query features", "x", 2),
+    "why spatial": ("why wineglass01 inside box01 (figures, 26 leaves)", "s", None),
+    "why spatial/features": ("  why spatial / query features", "x", 2),
+    "why not": ("why --not can01 on box01", "s", None),
     "assert1k": ("assert 1,000 objects, fresh KB", "s", 0.40),
     "big first": ("assert 10,000 objects, fresh KB (first)", "s", None),
     "big again": ("  re-assert of the same file, unchanged", "s", None),
@@ -242,7 +258,8 @@ FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tre
     "goal": ("plan --goal tidy 10 mugs (wall)", "s", None),
     "goal search": ("  its search (the JSON's seconds)", "s", None),
 }
-DERIVED = {"big again/first": ("big again", "big first"), "big q1/floor": ("big q1", "floor")}
+DERIVED = {"big again/first": ("big again", "big first"), "big q1/floor": ("big q1", "floor"),
+           "why/features": ("why", "features"), "why spatial/features": ("why spatial", "features")}
 
 
 def show(v: float | None, unit: str) -> str:

@@ -92,6 +92,14 @@ def kbs_with_ontologies(tmp_path_factory, ontologies: dict[str, str]) -> dict[st
     return out
 
 
+PROVENANCE = "<https://w3id.org/pmk#assertedIn>"  # which file said it: differs between equal KBs made from other files
+
+
+def without_provenance(rows):
+    """Rows (triples or quads) less the scene files' provenance (pmk:assertedIn)."""
+    return {row for row in rows if PROVENANCE not in row}
+
+
 def golden(name: str):
     return json.loads((GOLDEN / name).read_text())
 

@@ -10,7 +10,7 @@ import random
 
 from owl_reference import differences, kb_view
 
-from conftest import Run
+from conftest import Run, without_provenance
 from pmk_cli.assertion import scenes as kbmod
 from pmk_cli.perception import scene as scenes
 from pmk_cli.reasoning import engine as reasoner
@@ -173,7 +173,7 @@ def test_a_reassert_under_rules_on_the_spatial_properties_is_written_whole(tmp_p
 
 
 def _view(kb):
-    return {tr for tr in kb_view(kb)[0] if not any(map(t.is_bnode, tr))}
+    return {tr for tr in without_provenance(kb_view(kb)[0]) if not any(map(t.is_bnode, tr))}
 
 
 def _part(kb, g):

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
-from conftest import PREFIXES, Run, kbs_with_ontologies
+from conftest import PREFIXES, Run, kbs_with_ontologies, without_provenance
 from pmk_cli.situation.stored import differences
 from pmk_cli.storage import backends, dataset
 from pmk_cli.storage import terms as t
@@ -78,7 +78,7 @@ def _state(kb: Path) -> tuple[set, list[str]]:
     from what its facts give (kb check's test)."""
     store = backends.open_read(kb)
     try:
-        return dataset.dataset_quads(store), differences(store)
+        return without_provenance(dataset.dataset_quads(store)), differences(store)
     finally:
         store.close()
 

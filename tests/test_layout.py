@@ -9,7 +9,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent / "pmk_cli"
 # The packages in the order data flows through them: each may import only those before it.
-LAYERS = ["errors", "results", "bounds", "commits", "storage", "reasoning", "situation", "kinematics", "world", "perception", "lab", "planning",
+LAYERS = ["errors", "results", "bounds", "commits", "storage", "reasoning", "situation", "kinematics", "world", "perception", "lab", "explain", "planning",
           "picture", "assertion", "service", "cli"]
 SHARED = {"errors", "results", "bounds", "commits"}  # the vocabulary every floor speaks; they import nothing of pmk
 

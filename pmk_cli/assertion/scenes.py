@@ -40,6 +40,7 @@ from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
 
 Triple = tuple[str, str, str]
 MASS, FILLED = t.pmk("mass"), t.pmk("filled")
+ASSERTED_IN = t.pmk("assertedIn")
 REASONERS = ("incremental", "owlrl")
 
 
@@ -82,8 +83,15 @@ def _default_size(tb: TBox, types: Iterable[str]) -> bool:
     return any(tb.has_value.get(r, [None])[0] == HAS_SIZE for c in types for r in tb.superclasses(c))
 
 
+def scene_origin(file: str) -> str:
+    """What pmk:assertedIn records of a scene file: its absolute path (`pmk why` reads the lines
+    there, from any directory), or the name it was given (standard input, a server request)."""
+    path = Path(file)
+    return str(path.resolve()) if file not in ("-", "<stdin>") and path.is_file() else file
+
+
 def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: float | None,
-                    pose) -> list[Triple]:
+                    pose, file: str | None = None) -> list[Triple]:
     lid = t.local_name(x)
     position, orientation = obj.position, obj.orientation
     if pose:
@@ -115,6 +123,8 @@ def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: flo
         if src.stamp is not None:
             out.append((pose_node, t.pmk("stamp"), t.double(src.stamp)))
         out.append((pose_node, t.pmk("origin"), t.string(src.origin)))
+    elif file:  # which file and entry said it: `pmk why` finds the lines there
+        out.append((x, ASSERTED_IN, t.string(f"{file}#{obj.index}")))
     return out
 
 
@@ -127,6 +137,7 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
                                 "use 'world' or the id of a sensor or object with a pose"))
         return plan
     names = view.store.lookup_many([obj.id for obj in sc.objects])  # one query per 500, not one per object
+    origin = scene_origin(sc.file)
     # what the knowledge base says of the known ones, read at once (a re-asserted 10,000-object
     # scene: two queries per 500 objects, not three per object)
     known_iris = [found[0] for found in names.values() if found]
@@ -190,7 +201,7 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
         if far:  # a detection far from its sensor, or a scene in a frame far from the world's origin
             problems.append(Problem(sc.file, where, "pose.position", f"in the world frame, {far}"))
             continue
-        plan[x] = _object_triples(x, obj, cls, sc.stamp, pose or None)
+        plan[x] = _object_triples(x, obj, cls, sc.stamp, pose or None, origin)
     return plan
 
 

@@ -29,7 +29,7 @@ def __getattr__(name: str):
 # define): a command run from the shell loads and converts only its own module's commands (typer
 # converts every command it is given, signature and all: a tenth of `pmk list`'s start-up).
 # tests/test_cli.py checks every command of the whole app is listed here or in query.
-HOME = {"assert": "commands", "retract": "commands", "list": "commands", "ontology": "commands", "kb": "commands",
+HOME = {"assert": "commands", "retract": "commands", "why": "commands", "list": "commands", "ontology": "commands", "kb": "commands",
         "lab": "labs", "feasible": "planning", "reach": "planning", "plan": "planning", "pddl": "planning",
         "serve": "planning", "show": "show"}
 

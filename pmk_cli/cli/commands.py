@@ -278,16 +278,44 @@ def query_spatial(
 @command
 def query_features(
     obj: Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's wineglass01.", autocompletion=names("object"))],
+    why: Annotated[bool, typer.Option("--why", help="Also say where each class and value comes from: its rule and its leaves' files and lines (`pmk why` shows a whole derivation).")] = False,
     iri: IriOpt = False,
     kb: KbOpt = None,
 ):
     """Everything known and inferred about an object: classes, pose, size, mass, material...
 
-    Example: pmk query features wineglass01 --json
+    Example: pmk query features wineglass01 --json; pmk query features wineglass01 --why
     """
+    if why:
+        from pmk_cli.explain.answer import features_why
+
+        return features_why(kb, obj, iri)
     from pmk_cli.world.features import query_features as run
 
     return run(kb, obj, iri)
+
+
+@app.command("why")
+@command
+def why(
+    fact: Annotated[list[str], typer.Argument(metavar="FACT...", help="Subject, predicate, object: `beaker01 a Fragile`, `wineglass01 inside box01`, `can01 mass 0.55` (or one quoted argument).")],
+    not_: Annotated[bool, typer.Option("--not", help="Say why the fact does not hold: the rules that would give it and what each misses, or the spatial condition that fails and by how much. Exit 0 when it indeed does not hold.")] = False,
+    all_: Annotated[bool, typer.Option("--all", help="Every derivation pmk finds (up to --max), the smallest first.")] = False,
+    most: Annotated[int, typer.Option("--max", min=1, max=100, metavar="N", help="With --all, at most N derivations.")] = 10,
+    kb: KbOpt = None,
+):
+    """Why a fact holds: one derivation, down to what was asserted, with each leaf's file and line.
+
+    Rules are OWL 2 RL's by their W3C names (cax-sco, cls-hv1, prp-inv1...) and pmk's own
+    (pmk:on, pmk:inside... with the boxes' figures against the tolerance; pmk:occupies;
+    pmk:filled-mass). Exit 0 when the fact holds, 1 when it does not (then what is missing);
+    with --not, the other way round. docs/reasoning.md shows it on the case study.
+
+    Example: pmk why wineglass01 a MovableObject; pmk why wineglass01 inside box01 --json; pmk why --not can01 on smallTable
+    """
+    from pmk_cli.explain.answer import why as run
+
+    return run(kb, fact, not_, all_, most)
 
 
 @query_app.command("sparql")

@@ -104,6 +104,12 @@ def _goal(a: Args) -> str | bytes:
     raise UsageError("'goal' is a goal file's path or the goal document itself ({\"pmk-goal\": 1, \"goal\": [...]})")
 
 
+def _count(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100:
+        raise UsageError(f"'{name}' must be a whole number from 1 to 100")
+    return value
+
+
 def _strings(value: Any, name: str) -> list[str]:
     if isinstance(value, str):
         return [value]
@@ -117,6 +123,8 @@ QUERIES: dict[str, Query] = {
                                                                     a.get("eps"), a.get("frame"), a.get("max_distance"), bool(a.get("iri"))),
                      optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri")),
     "features": Query(lambda kb, a: _q("world.features", "query_features")(kb, a["object"], bool(a.get("iri"))), ("object",), ("iri",)),
+    "why": Query(lambda kb, a: _q("explain.answer", "why")(kb, _strings(a["fact"], "fact"), bool(a.get("not")), bool(a.get("all")),
+                                                        _count(a.get("max", 10), "max")), ("fact",), ("not", "all", "max")),
     "sparql": Query(lambda kb, a: _q("storage.sparql", "query_sparql")(kb, a["query"], bool(a.get("iri"))), ("query",), ("iri",)),
     "show": Query(lambda kb, a: _show(kb, a), optional=("view", "object", "plan", "goal", "robot")),
     "list": Query(lambda kb, a: _q("world.catalog", "list_kind")(kb, a["kind"]), ("kind",)),

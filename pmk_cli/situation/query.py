@@ -26,6 +26,22 @@ def stored_facts(store: Backend, predicates: set[str], subject: str | None = Non
     return out
 
 
+def stored_boxes(store: Backend) -> dict[str, tuple[list[float], list[float]]]:
+    """Each physical object's AABB (lo, hi) as the stored situation was computed from it: what
+    `pmk why` shows a relation's figures of, so the figures and the stored facts cannot differ."""
+    import sys
+    from array import array
+
+    kept = store.boxes()
+    if not kept:
+        return {}
+    terms, data = kept
+    flat = array("d", data)
+    if sys.byteorder == "big":
+        flat.byteswap()  # written little-endian (<f8)
+    return {term: (list(flat[6 * k:6 * k + 3]), list(flat[6 * k + 3:6 * k + 6])) for k, term in enumerate(terms)}
+
+
 def stored_occupancy(store: Backend) -> list[tuple[str, str]] | None:
     """(object, region) IRI terms of the stored occupancy; None for a KB that predates it."""
     rows = store.meta("occupancy")
