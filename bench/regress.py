@@ -143,7 +143,7 @@ def case(t: Tree, k: int) -> dict[str, list[float]]:
             "reach": [run(t, "reach", "wineglass01", "--json", "--kb", kb)[0] for _ in range(3)]}
 
 
-def why(t: Tree, k: int) -> dict[str, list[float]]:
+def explain(t: Tree, k: int) -> dict[str, list[float]]:
     """`pmk why` beside `pmk query features` on the case-study KB (why.md: within 2x), 3 a round."""
     kb = str(t.once("case", lambda: t.kb("case.kb", t.path / SCENE)))
     asks = {"features": ["query", "features", "wineglass01"], "why": ["why", "wineglass01", "a", "MovableObject"],
@@ -231,7 +231,7 @@ def goal(t: Tree, k: int) -> dict[str, float]:
     return {"goal": took, "goal search": json.loads(out)["seconds"]}
 
 
-ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "why": why, "assert1k": assert1k, "big": big, "serve": serve,
+ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "why": explain, "assert1k": assert1k, "big": big, "serve": serve,
                                                 "stream": stream, "plan": plan, "goal": goal}
 FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tree or not)
     "spatial": ("case-study read: query spatial --json", "s", None),
