@@ -5,8 +5,10 @@ objects on their sides, and after a retract."""
 
 from __future__ import annotations
 
+import importlib.resources
 import json
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -30,11 +32,18 @@ def case(run, scene_file) -> Run:
     return run
 
 
-def test_a_class_default_exactly(case, monkeypatch):
+def _shown(path: Path) -> str:
+    """A file as the tree shows it: relative to the working directory when under it."""
+    rel = os.path.relpath(path)
+    return path.as_posix() if rel.startswith("..") else rel
+
+
+def test_a_class_default_exactly(case, scene_file, monkeypatch):
     monkeypatch.chdir(ROOT)  # files under the working directory are shown relative to it
     result = case("why", "wineglass01", "mass", "0.15")
     assert result.exit_code == 0, result.output
-    lab, scene = Path("ontology") / "labs" / "ioc-lab.yaml", Path("scenes") / "serve-wineglass.yaml"
+    bundled = Path(str(importlib.resources.files("pmk_cli.ontology")))  # the installed lab (in a clone: ontology/)
+    lab, scene = _shown(bundled / "labs" / "ioc-lab.yaml"), _shown(Path(scene_file("serve-wineglass")).resolve())
     assert result.stdout == (
         "wineglass01 mass 0.15  [cls-hv1]\n"
         "└─ wineglass01 a (mass value 0.15)  [cax-sco]\n"
@@ -183,3 +192,13 @@ def test_spatial_answers_agree_with_query_spatial(tmp_path_factory, boxes):
                 else:
                     assert any(m.get("failing_by", 0) > 0 and m.get("test") for m in doc["missing"]), (a, rel, b, doc)
     store.close()
+
+
+def test_schema_facts_and_names_read_as_a_scene_reads_classes(case):
+    """`Artifact` names pmk's class and IEEE 1872's; as a scene's `class: Artifact` does, it is pmk's."""
+    doc = case.json("why", "Wineglass", "subClassOf", "Artifact")
+    assert doc["rule"] == "scm-sco" and doc["fact"][2] == t.PMK + "Artifact" and check(doc) == []
+    assert case.json("why", "Artifact", "subClassOf", "WSubject")["rule"] is None  # stated in pmk.ttl
+    text = case("why", "--not", "Wineglass", "subClassOf", "Can").stdout
+    assert "no chain of subClassOf" in text and "MovableObject" in text
+    assert case.json("why", "yumi_left_arm", "armOf", "yumi")["rule"] == "prp-inv2"

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from pmk_cli.explain import spatial
 from pmk_cli.explain.derive import derive
-from pmk_cli.explain.facts import Names, split_words
+from pmk_cli.explain.facts import CLASS_OBJECTS, Names, split_words
 from pmk_cli.explain.missing import why_not
 from pmk_cli.explain.origins import Origins
 from pmk_cli.explain.shown import Shown
@@ -40,8 +40,8 @@ def why(path: KB, words: list[str], negate: bool = False, every: bool = False, m
 def answer(view: View, words: list[str], negate: bool = False, every: bool = False, most: int = 10) -> Result:
     names = Names(view)
     s_word, p_word, o_word = split_words(words)
-    s = names.term(s_word, "subject")
     p = names.predicate(p_word)
+    s = names.term(s_word, "class" if p in CLASS_OBJECTS and p != t.TYPE else "subject")  # Artifact subClassOf ...: pmk's
     o = names.value(s, p, o_word)
     fact = (s, p, o)
     holds = view.holds(fact)

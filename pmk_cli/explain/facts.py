@@ -17,6 +17,8 @@ from pmk_cli.storage.reader import close_names
 
 Triple = tuple[str, str, str]
 TYPE_WORDS = {"a", "type", "rdf:type", "is", "isa"}
+CLASS_OBJECTS = {t.TYPE, t.SUBCLASS, f"<{t.OWL}equivalentClass>", f"<{t.RDFS}domain>", f"<{t.RDFS}range>", f"<{t.OWL}disjointWith>"}
+PROPERTY_OBJECTS = {f"<{t.RDFS}subPropertyOf>", f"<{t.OWL}equivalentProperty>", f"<{t.OWL}inverseOf>"}
 SPATIAL_WORDS = {"on", "inside", "left", "right", "above", "below", "behind", "in_front_of", "contains", "occupies"}
 
 
@@ -76,7 +78,8 @@ class Names:
             raise NotFoundError(f"'{word}' names {len(named)} terms: {', '.join(named[:6])}", hint="give a prefixed name or the full IRI")
         candidates = sorted(self.by_local) + [n for n in self._individual_names()]
         close = close_names(word, candidates)
-        hint = f"did you mean {' or '.join(close)}?" if close else "`pmk list objects` lists the objects; `pmk ontology classes` the classes"
+        hint = (f"did you mean {' or '.join(close)}?" if close else
+                "`pmk list objects` lists the objects; classes and properties are the ontology's (`pmk query sparql 'SELECT ?c WHERE { ?c a owl:Class }'`)")
         raise NotFoundError(f"unknown {role} '{word}': the knowledge base has no term of that name", hint=hint)
 
     def _classes(self):
@@ -113,8 +116,10 @@ class Names:
     def value(self, s: str, p: str, word: str) -> str:
         """The object: a class for rdf:type, a number or a boolean compared with the subject's
         values, else a name."""
-        if p == t.TYPE:
+        if p in CLASS_OBJECTS:
             return self.term(word, "class")
+        if p in PROPERTY_OBJECTS:
+            return self.term(word, "property")
         if word.startswith('"') and ('"^^<' in word or '"@' in word):
             return word  # an N-Triples literal, as --json prints it back
         literal = _literal(word)

@@ -46,7 +46,8 @@ def _values(view: View, s: str, p: str, shown, origins) -> str:
     parts = []
     for o in found[:4]:
         origin = origins.of((s, p, o), view.leaf_src.get((s, p, o))) if view.is_leaf((s, p, o)) else None
-        parts.append(shown.name(o) + (f" ({shown.origin_text(origin)})" if origin else " (inferred: pmk why shows how)"))
+        parts.append(shown.name(o) + (f" ({shown.origin_text(origin)})" if origin else
+                                      f" (inferred: `pmk why {shown.name(s)} {shown.name(p)} {shown.name(o)}` shows how)"))
     return f"it is {', '.join(parts)}"
 
 
@@ -105,6 +106,11 @@ def _expression(view: View, x: str, r: str, c: str, rule: str | None, shown, ori
 
 def _property(view: View, s: str, p: str, o: str, shown, origins) -> Iterator[dict[str, object]]:
     name, prop, value = shown.name(s), shown.name(p), shown.name(o)
+    if p == t.SUBCLASS:
+        supers = shown.names(c for c in view.objects(s, p) if not t.is_bnode(c) and c not in (s, t.THING))
+        yield {"rule": "scm-sco", "text": f"no chain of subClassOf or equivalentClass axioms leads from {name} to {value}: "
+               f"{name}'s superclasses are {', '.join(supers) or 'none'}"}
+        return
     single = t.pmk("singleValued")
     if view.holds((p, single, t.boolean(True))) and view.objects(s, p):
         yield {"rule": "pmk:single-valued", "text": f"{prop} is single-valued and {name} keeps one value: {_values(view, s, p, shown, origins)}"}

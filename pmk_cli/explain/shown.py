@@ -67,6 +67,13 @@ class Shown:
             return f"({self.expression(term)})"
         return SHORT.get(term) or t.local_name(term)
 
+    def names(self, terms) -> list[str]:
+        """Display names of ``terms``, sorted; a local name two terms share is given prefixed
+        (pmk:Artifact, sumo:Artifact)."""
+        terms = sorted(set(terms), key=t.local_name)
+        local = [self.name(x) for x in terms]
+        return sorted(t.compact(x[1:-1]) if t.is_iri(x) and local.count(n) > 1 else n for x, n in zip(terms, local))
+
     def expression(self, node: str, depth: int = 0) -> str:
         """A class expression as Manchester syntax writes it: (hasMaterial value Glass)."""
         v, O = self.view, t.OWL
