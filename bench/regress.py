@@ -18,6 +18,8 @@ Rows (--only takes their names):
   case      `query spatial --json`, `reach wineglass01 --json` on the case-study KB, 3 a round
   why       `why` (a type, a spatial relation with its figures, --not) beside `query features`, the
             same KB, 3 a round (why.md: within 2x of query features)
+  prob      50 cups asserted with and without uncertain poses; `query spatial` and `query spatial
+            --prob` on the uncertain ones' KB (uncertainty.md: within 1.5x and 3x)
   assert1k  bench/run.py's scene(1000) asserted into a new copy of a `kb init` KB (as run.py)
   big       bench/scale.py's warehouse(10000) asserted into a new copy of a `kb init` KB; the
             same file re-asserted, unchanged, into a copy of the KB that assert left; the first
@@ -151,6 +153,30 @@ def explain(t: Tree, k: int) -> dict[str, list[float]]:
     return {key: [run(t, *args, "--json", "--kb", kb)[0] for _ in range(3)] for key, args in asks.items()}
 
 
+def _cups(n: int, sigma: bool) -> str:
+    objects = [{"id": f"u{i}", "class": "Cup", "pose": {"position": [0.25 + 0.07 * (i % 7), -0.6 + 0.09 * (i // 7), 0.05]}}
+               for i in range(n)]
+    if sigma:
+        for o in objects:
+            o["pose"] |= {"sigma": [0.01, 0.01, 0.0], "sigma_yaw": 0.1}
+    return json.dumps({"pmk": 1, "objects": objects})
+
+
+def prob(t: Tree, k: int) -> dict[str, float]:
+    """50 cups with uncertain poses (uncertainty.md: `query spatial --prob` within 3x of `query
+    spatial`, the assert within 1.5x of the same without uncertainty)."""
+    got = {}
+    for sigma in (False, True):
+        doc, kb = data(t, f"cups50{'s' if sigma else ''}.json", lambda: _cups(50, sigma)), t.tmp / "p.kb"
+        remove(kb)
+        shutil.copy(t.template(), kb)
+        got["assert50 sigma" if sigma else "assert50"] = run(t, "assert", str(doc), "--kb", str(kb))[0]
+        if sigma:
+            got["spatial50"] = run(t, "query", "spatial", "--json", "--kb", str(kb))[0]
+            got["spatial50 prob"] = run(t, "query", "spatial", "--prob", "--json", "--kb", str(kb))[0]
+    return got
+
+
 def assert1k(t: Tree, k: int) -> dict[str, float]:
     big, kb = data(t, "scene1000.json", lambda: scene(1000)), t.tmp / "a.kb"
     remove(kb)
@@ -231,7 +257,7 @@ def goal(t: Tree, k: int) -> dict[str, float]:
     return {"goal": took, "goal search": json.loads(out)["seconds"]}
 
 
-ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "why": explain, "assert1k": assert1k, "big": big, "serve": serve,
+ROWS: dict[str, Callable[[Tree, int], dict]] = {"case": case, "why": explain, "prob": prob, "assert1k": assert1k, "big": big, "serve": serve,
                                                 "stream": stream, "plan": plan, "goal": goal}
 FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tree or not)
     "spatial": ("case-study read: query spatial --json", "s", None),
@@ -242,6 +268,12 @@ FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tre
     "why spatial": ("why wineglass01 inside box01 (figures, 26 leaves)", "s", None),
     "why spatial/features": ("  why spatial / query features", "x", 2),
     "why not": ("why --not can01 on box01", "s", None),
+    "assert50": ("assert 50 cups, fresh KB", "s", None),
+    "assert50 sigma": ("  the same with uncertain poses (sigma)", "s", None),
+    "assert50 sigma/plain": ("  uncertain / certain", "x", 1.5),
+    "spatial50": ("query spatial, the 50 uncertain cups' KB", "s", None),
+    "spatial50 prob": ("query spatial --prob, the same KB (1,000 draws)", "s", None),
+    "spatial50 prob/plain": ("  --prob / without", "x", 3),
     "assert1k": ("assert 1,000 objects, fresh KB", "s", 0.40),
     "big first": ("assert 10,000 objects, fresh KB (first)", "s", None),
     "big again": ("  re-assert of the same file, unchanged", "s", None),
@@ -259,7 +291,8 @@ FIGS = {  # key: (label, unit, goal: an upper bound in the unit, met by this tre
     "goal search": ("  its search (the JSON's seconds)", "s", None),
 }
 DERIVED = {"big again/first": ("big again", "big first"), "big q1/floor": ("big q1", "floor"),
-           "why/features": ("why", "features"), "why spatial/features": ("why spatial", "features")}
+           "why/features": ("why", "features"), "why spatial/features": ("why spatial", "features"),
+           "assert50 sigma/plain": ("assert50 sigma", "assert50"), "spatial50 prob/plain": ("spatial50 prob", "spatial50")}
 
 
 def show(v: float | None, unit: str) -> str:

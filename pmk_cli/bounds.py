@@ -46,8 +46,10 @@ STAMP = Bound("a time stamp", "s", -1e11, 1e11)  # about 3,000 years either side
 OPENING = Bound("a gripper's opening", "m", 0.0, 10.0)
 NANOSECONDS = Bound("a stamp's nanoseconds", "ns", 0, 1e9)
 TAG = Bound("a tag id", "", 0, 2**31 - 1)  # ROS fiducial ids are int32
+SIGMA = Bound("a position's standard deviation", "m", 0.0, 1.0)  # uncertainty.md: beyond a metre a pose says nothing
+SIGMA_ANGLE = Bound("an angle's standard deviation", "rad", 0.0, math.pi)
 
-ALL = (OPENING, POSITION, SIZE, MASS, FORCE, RANGE, TOLERANCE, FRICTION, ANGLE, QUATERNION, STAMP, NANOSECONDS, TAG)
+ALL = (OPENING, POSITION, SIZE, MASS, FORCE, RANGE, TOLERANCE, FRICTION, ANGLE, QUATERNION, STAMP, NANOSECONDS, TAG, SIGMA, SIGMA_ANGLE)
 
 
 def check(value: float, bound: Bound) -> str | None:

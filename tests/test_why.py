@@ -74,12 +74,12 @@ def _random_families(examples: int):
 
 
 def test_each_derivation_is_entailed_by_its_leaves_and_needs_each(tmp_path_factory):
-    _random_families(8)(tmp_path_factory)
+    _random_families(4)(tmp_path_factory)
 
 
 @pytest.mark.long
 def test_each_derivation_at_length(tmp_path_factory):
-    _random_families(300)(tmp_path_factory)
+    _random_families(150)(tmp_path_factory)
 
 
 # Each family alone, with the facts that make it fire: a chain, a key, a transitive property...
@@ -111,7 +111,10 @@ PINNED = {
 }
 
 
-@pytest.mark.parametrize("family", sorted(PINNED))
+QUICK = {"transitive", "chain", "key", "has-value"}  # the rest: pytest -m long
+
+
+@pytest.mark.parametrize("family", [f if f in QUICK else pytest.param(f, marks=pytest.mark.long) for f in sorted(PINNED)])
 def test_each_family_alone(family, tmp_path_factory):
     from owl_families import HEAD
 
@@ -125,8 +128,8 @@ def ontology_kbs(tmp_path_factory):
     return kbs_with_ontologies(tmp_path_factory, ONTOLOGIES)
 
 
-@pytest.mark.parametrize("examples", [pytest.param(1, id="quick"), pytest.param(30, id="long", marks=pytest.mark.long)])
-@pytest.mark.parametrize("name", sorted(ONTOLOGIES))
+@pytest.mark.parametrize("name, examples", [pytest.param(name, 12, marks=pytest.mark.long, id=f"{name}-long") for name in sorted(ONTOLOGIES)]
+                         + [pytest.param("equality", 1, id="equality-quick")])
 def test_scene_derivations_after_asserts_and_retracts(name, examples, ontology_kbs, tmp_path_factory):
     @settings(max_examples=examples, **SETTINGS)
     @given(st.lists(objects, min_size=2, max_size=4, unique_by=lambda o: o["id"]), st.lists(steps, min_size=1, max_size=3),

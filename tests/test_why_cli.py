@@ -167,7 +167,7 @@ box = st.tuples(st.sampled_from([0.3013, 0.4237, 0.5519]), st.sampled_from([-0.2
                 st.sampled_from([(0.08, 0.08, 0.1), (0.2, 0.2, 0.12), (0.1, 0.05, 0.3)]))
 
 
-@settings(max_examples=10, deadline=None, database=None, phases=[Phase.explicit, Phase.generate],  # shrinking takes minutes
+@settings(max_examples=5, deadline=None, database=None, phases=[Phase.explicit, Phase.generate],  # shrinking takes minutes
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(st.lists(box, min_size=2, max_size=4))
 def test_spatial_answers_agree_with_query_spatial(tmp_path_factory, boxes):

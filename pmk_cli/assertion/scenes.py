@@ -41,6 +41,7 @@ from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
 Triple = tuple[str, str, str]
 MASS, FILLED = t.pmk("mass"), t.pmk("filled")
 ASSERTED_IN = t.pmk("assertedIn")
+COVARIANCE = t.pmk("poseCovariance")
 REASONERS = ("incremental", "owlrl")
 
 
@@ -103,6 +104,11 @@ def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: flo
     out += [(x, HAS_POSE, pose_node), (pose_node, t.TYPE, t.pmk("Pose"))]
     out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("x", "y", "z"), position)]
     out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("qx", "qy", "qz", "qw"), orientation)]
+    if obj.covariance is not None:  # uncertainty.md: kept in the world frame, as the pose is
+        from pmk_cli.situation.uncertain import encode, rotated
+
+        cov = rotated(obj.covariance, pose[1]) if pose else obj.covariance
+        out.append((pose_node, COVARIANCE, t.string(encode(cov))))
     if obj.size:
         out += [(x, HAS_SIZE, size_node), (size_node, t.TYPE, t.pmk("Size"))]
         out += [(size_node, t.pmk(k), t.double(v)) for k, v in zip(("dx", "dy", "dz"), obj.size)]

@@ -7,7 +7,22 @@ from typing import Annotated, Optional
 
 import typer
 
-from pmk_cli.cli.options import IriOpt, KbOpt, LabOpt, OntologyOpt, PackagePathOpt, ParentsOpt, command, names, use_package_path
+from pmk_cli.cli.options import (
+    IriOpt,
+    KbOpt,
+    LabOpt,
+    MinProbOpt,
+    OntologyOpt,
+    PackagePathOpt,
+    ParentsOpt,
+    ProbOpt,
+    SamplesOpt,
+    SeedOpt,
+    chance,
+    command,
+    names,
+    use_package_path,
+)
 from pmk_cli.cli.render import progress, warn
 
 HELP = ("pmk: perception and manipulation knowledge for robot manipulation planning.\n\n"
@@ -261,17 +276,24 @@ def query_spatial(
     eps: Annotated[Optional[float], typer.Option(help="Tolerance in metres [default: 0.01].")] = None,
     frame: Annotated[Optional[str], typer.Option(help="Reference frame: world or a sensor/object id.")] = None,
     max_distance: Annotated[Optional[float], typer.Option(help="Only pairs whose boxes are at most this far apart (m).")] = None,
+    prob: ProbOpt = False,
+    min_prob: MinProbOpt = None,
+    samples: SamplesOpt = 1000,
+    seed: SeedOpt = 0,
     iri: IriOpt = False,
     kb: KbOpt = None,
 ):
     """Spatial relations between objects (on, inside, left, right, above, below, behind,
     in_front_of, contains), computed from their bounding boxes.
 
-    Example: pmk query spatial --relation inside --json
+    With --prob, each with its probability given the poses' uncertainty (docs/uncertainty.md).
+
+    Example: pmk query spatial --relation inside --json; pmk query spatial --prob --min-prob 0.5
     """
     from pmk_cli.situation.query import query_spatial as run
 
-    return run(kb, subject, relation.value if relation else None, object_, eps, frame, max_distance, iri)
+    return run(kb, subject, relation.value if relation else None, object_, eps, frame, max_distance, iri,
+               chance(prob, min_prob, samples, seed))
 
 
 @query_app.command("features")

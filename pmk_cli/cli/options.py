@@ -48,6 +48,19 @@ def use_package_path(dirs: Optional[list[str]]) -> None:
 
 
 IriOpt = Annotated[bool, typer.Option("--iri", help="Print full IRIs instead of local names.")]
+ProbOpt = Annotated[bool, typer.Option("--prob", help="With each answer, how likely it is given the poses' uncertainty (sigma or covariance in the scene; docs/uncertainty.md).")]
+MinProbOpt = Annotated[Optional[float], typer.Option("--min-prob", metavar="P", help="With --prob: only answers at least this likely [default: 0.05].")]
+SamplesOpt = Annotated[int, typer.Option("--samples", metavar="N", help="With --prob: poses drawn per uncertain object.")]
+SeedOpt = Annotated[int, typer.Option("--seed", help="With --prob: the draws' seed (the same seed, the same numbers).")]
+
+
+def chance(prob: bool, min_prob: float | None, samples: int, seed: int):
+    """The core's Chance when a probability is asked for (--prob, or --min-prob alone), else None."""
+    if not prob and min_prob is None:
+        return None
+    from pmk_cli.situation.query import Chance
+
+    return Chance(0.05 if min_prob is None else min_prob, samples, seed)
 OntologyOpt = Annotated[Optional[list[str]], typer.Option("--ontology", "-o", metavar="FILE",
                         help="Add an ontology file (Turtle or RDF/XML); the knowledge base remembers it. Repeatable.")]
 

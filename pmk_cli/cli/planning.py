@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.commands import app, query_app
-from pmk_cli.cli.options import KbOpt, command, missing, names
+from pmk_cli.cli.options import KbOpt, MinProbOpt, ProbOpt, SamplesOpt, SeedOpt, chance, command, missing, names
 
 RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].", autocompletion=names("robot"))]
 ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's can01.", autocompletion=names("object"))]
@@ -27,17 +27,22 @@ def feasible(
     action: Annotated[Optional[Action], typer.Option(help="Ask about one action: exit 1 when it is infeasible.")] = None,
     robot: RobotOpt = None,
     arm: Annotated[Optional[str], typer.Option(help="Only this arm.", autocompletion=names("arm"))] = None,
+    prob: ProbOpt = False,
+    min_prob: MinProbOpt = None,
+    samples: SamplesOpt = 1000,
+    seed: SeedOpt = 0,
     kb: KbOpt = None,
 ):
     """Which actions (pick, push, place) the robot can do on an object, and why not.
 
-    Per arm; every failed condition is a reason with its figures.
+    Per arm; every failed condition is a reason with its figures. With --prob, each arm's
+    chance given the object's pose uncertainty; feasible means at --min-prob or above.
 
-    Example: pmk feasible can01 --action pick || pmk feasible can01 --action push
+    Example: pmk feasible can01 --action pick || pmk feasible can01 --action push; pmk feasible mug01 --prob
     """
     from pmk_cli.planning.feasibility import feasible as run
 
-    return run(kb, obj, action.value if action else None, robot, arm)
+    return run(kb, obj, action.value if action else None, robot, arm, chance(prob, min_prob, samples, seed))
 
 
 @app.command()
@@ -47,11 +52,18 @@ def reach(
     arm: Annotated[Optional[str], typer.Option(help="With --placement: the arm whose placement regions to list.", autocompletion=names("arm"))] = None,
     placement: Annotated[bool, typer.Option("--placement", help="List the placement regions --arm reaches.")] = False,
     robot: Annotated[Optional[str], typer.Option("--robot", help="Only this robot's arms [default: every robot].")] = None,
+    prob: ProbOpt = False,
+    min_prob: MinProbOpt = None,
+    samples: SamplesOpt = 1000,
+    seed: SeedOpt = 0,
     kb: KbOpt = None,
 ):
     """Arm reachability: the arms that reach an object, or the placement regions an arm reaches.
 
-    Example: pmk reach wineglass01 --json; pmk reach --arm yumi_left_arm --placement
+    With --prob, each arm's chance of reaching the object given its pose's uncertainty; the arms
+    listed as reaching it are those at --min-prob or above (docs/uncertainty.md).
+
+    Example: pmk reach wineglass01 --json; pmk reach --arm yumi_left_arm --placement; pmk reach mug01 --prob --min-prob 0.9
     """
     from pmk_cli.errors import UsageError
     from pmk_cli.planning.reach import reach_object, reach_placement
@@ -64,19 +76,22 @@ def reach(
         raise UsageError("give an object id, or --arm ARM --placement", hint="pmk reach wineglass01")
     if arm:
         raise UsageError("--arm goes with --placement; to ask whether one arm can act on an object, use `pmk feasible OBJ --arm ARM`")
-    return reach_object(kb, obj, robot)
+    return reach_object(kb, obj, robot, chance(prob, min_prob, samples, seed))
 
 
 @query_app.command("placement")
 @command
-def query_placement(obj: ObjArg, robot: RobotOpt = None, kb: KbOpt = None):
+def query_placement(obj: ObjArg, robot: RobotOpt = None, prob: ProbOpt = False, min_prob: MinProbOpt = None,
+                    samples: SamplesOpt = 1000, seed: SeedOpt = 0, kb: KbOpt = None):
     """An object's tagged placement regions: what occupies each, whether it is free, which arms reach it.
+
+    With --prob, each region's chance of being free given the poses' uncertainty (docs/uncertainty.md).
 
     Example: pmk query placement wineglass01 --json
     """
     from pmk_cli.planning.placement import query_placement as run
 
-    return run(kb, obj, robot)
+    return run(kb, obj, robot, chance(prob, min_prob, samples, seed))
 
 
 @query_app.command("constraints")
@@ -149,6 +164,9 @@ def plan(
     planner: Annotated[Optional[Planner], typer.Option(help="A task plan's planner: pyperplan (built in) or fd (Fast Downward: pip install \"pmk-cli[fd]\") [default: pyperplan]. A goal is planned by pmk's own search.")] = None,
     angle_tolerance: Annotated[Optional[float], typer.Option("--angle-tolerance", metavar="RAD", help="A target scene's tolerance on each box's orientation, up to its symmetries [default: 0.2].")] = None,
     timeout: Annotated[float, typer.Option(metavar="SECONDS", help="A search (a goal's, or a task planner's) that runs longer is cut off: exit 1, saying so.")] = 60.0,
+    min_prob: Annotated[Optional[float], typer.Option("--min-prob", metavar="P", help="A task plan reaches an object only where an arm reaches it with probability at least P, given its pose's uncertainty (docs/uncertainty.md); no plan names the figure.")] = None,
+    samples: SamplesOpt = 1000,
+    seed: SeedOpt = 0,
     kb: KbOpt = None,
 ):
     """Plan from the current situation with a real planner (exit 1: no plan, and why): a task
@@ -163,6 +181,9 @@ def plan(
     if goal is not None:
         if task or obj or to:
             raise UsageError("--goal FILE plans to the goal alone: leave out TASK, OBJ and --to")
+        if min_prob is not None:
+            raise UsageError("--min-prob gates a task plan (TASK OBJ --to REGION); a goal's plan answers from the mean poses",
+                             hint="pmk plan serve wineglass01 --to PR5 --min-prob 0.9")
         from pmk_cli.planning.plan import plan_goal
 
         return plan_goal(kb, goal, robot, planner.value if planner else None, tolerance, match.value if match else None,
@@ -175,7 +196,7 @@ def plan(
                       "missing option '--to' (or plan to a goal: --goal FILE)")
     from pmk_cli.planning.plan import plan as run
 
-    return run(kb, task, obj, to, robot, planner.value if planner else "pyperplan", timeout)
+    return run(kb, task, obj, to, robot, planner.value if planner else "pyperplan", timeout, chance(False, min_prob, samples, seed))
 
 
 pddl_app = typer.Typer(help="PDDL for external planners: the domain, and the problem of the current situation.", no_args_is_help=True)
@@ -205,6 +226,9 @@ def pddl_problem(
     tolerance: Annotated[Optional[float], typer.Option(help="A target scene's tolerance on each box centre, m [default: 0.03].")] = None,
     match: Annotated[Optional[Match], typer.Option(help="As for `pmk plan --goal`: class or identity.")] = None,
     robot: RobotOpt = None,
+    min_prob: Annotated[Optional[float], typer.Option("--min-prob", metavar="P", help="A task's problem states (reaches ARM OBJ) only where the arm reaches the object with probability at least P (docs/uncertainty.md).")] = None,
+    samples: SamplesOpt = 1000,
+    seed: SeedOpt = 0,
     kb: KbOpt = None,
 ):
     """The PDDL problem of the current situation: a task's (--task --object --to) or a goal's (--goal FILE).
@@ -219,6 +243,8 @@ def pddl_problem(
     if goal is not None:
         if task or obj or to:
             raise UsageError("--goal FILE is the problem of the goal alone: leave out --task, --object and --to")
+        if min_prob is not None:
+            raise UsageError("--min-prob gates a task's problem (--task --object --to); a goal's answers from the mean poses")
         from pmk_cli.planning.plan import goal_problem
 
         return goal_problem(kb, goal, robot, tolerance, match.value if match else None)
@@ -226,7 +252,7 @@ def pddl_problem(
         raise missing(ctx, f"missing option '{'--task' if not task else '--object' if not obj else '--to'}' (or a goal's problem: --goal FILE)")
     from pmk_cli.planning.pddl import pddl_problem as run
 
-    return run(kb, task, obj, to, robot)
+    return run(kb, task, obj, to, robot, chance(False, min_prob, samples, seed))
 
 
 @app.command()
@@ -238,7 +264,7 @@ def serve(
 
     A request: {"id": 1, "query": "reach", "args": {"object": "wineglass01"}}; queries are the
     CLI's (list, spatial, features, sparql, feasible, reach, reach_placement, placement,
-    constraints, perception, task, plan, pddl_domain, pddl_problem, show, assert, retract,
+    constraints, perception, task, plan, pddl_domain, pddl_problem, show, why, assert, retract,
     ping). With --http, GET /show?view=top (or ?task=serve&plan=wineglass01&to=PR5) answers
     with the picture's SVG, for a browser.
 

@@ -216,8 +216,8 @@ def _subproperty(v: View, p: str, q: str) -> Iterator[Instance]:
 
 
 def _property(v: View, s: str, p: str, o: str) -> Iterator[Instance]:
-    for q in v.pos[SUBP].get(p, ()):  # prp-spo1
-        if q != p and v.holds((s, q, o)):
+    for q in v.pos[SUBP].get(p, ()):  # prp-spo1 (through a default pmk did not keep, too: View.replaced)
+        if q != p and (v.holds((s, q, o)) or v.replaced((s, q, o))):
             yield Instance("prp-spo1", ((s, q, o), (q, SUBP, p)))
     for q in v.objects(p, EQP) | v.pos[EQP].get(p, set()):  # prp-eqp1/2
         if q != p and v.holds((s, q, o)):

@@ -138,7 +138,8 @@ class Shown:
         figures = dict(d.figures)
         if "eps" in figures and "conditions" in figures:
             note = f", tolerance {figures['eps']:g} m"
-        lines.append(f"{lead}{self.fact(d.fact)}  [{d.rule}{note}]")
+        kept = "" if self.view.holds(d.fact) else "  (OWL 2 RL's value; pmk keeps another: one value per single-valued feature)"
+        lines.append(f"{lead}{self.fact(d.fact)}  [{d.rule}{note}]{kept}")
         for cond in figures.get("conditions", ()):  # type: ignore[union-attr]
             lines.append(f"{child}  · {cond['text']}")  # type: ignore[index]
         groups = self._grouped(d.premises, origins)

@@ -35,6 +35,7 @@ class View:
         self._spatial_loaded: set[str] = set()
         self._asked: set[tuple[str, str]] = set()
         self.boxes: dict[str, tuple[list[float], list[float]]] | None = None  # the stored AABBs, read when a spatial rule asks
+        self.single = set(store.meta("single_valued", []) or [])  # type: ignore[arg-type]
         self.ontology: set[Triple] = set()
         # what the ontology files say, apart: a class expression is read from its own triples,
         # never from the closure's copies (eq-rep-o rewrites a restriction's hasValue too)
@@ -122,6 +123,16 @@ class View:
     def holds(self, fact: Triple) -> bool:
         s, p, o = fact
         return o in self.objects(s, p)
+
+    def replaced(self, fact: Triple) -> bool:
+        """A value OWL 2 RL entails by a class default (cls-hv1) that pmk does not keep: a
+        single-valued feature keeps one value (a filled object's mass is its sum). Its copies on
+        super-properties stay, so their derivations go through it."""
+        s, p, o = fact
+        if p not in self.single or self.holds(fact):
+            return False
+        on = f"<{t.OWL}onProperty>"
+        return any(self.one(r, on) == p for r in self.told(f"<{t.OWL}hasValue>", o) if r in self.types(s))
 
     def about(self, x: str) -> set[tuple[str, str]]:
         """(p, o) of x's facts (the situation's too)."""

@@ -165,8 +165,13 @@ class Interpreter:
             report.skip(msg, det, f"at ({position[0]:.2f}, {position[1]:.2f}), outside {sensor.region}, the region {sensor.id} observes")
             return None
         source = Provenance(sensor.term, sensor.process, msg.stamp, f"{msg.source} #{msg.index} {det.field}")
+        covariance = None
+        if det.covariance is not None:  # in the camera's frame: turned into the world's with it
+            from pmk_cli.situation.uncertain import rotated
+
+            covariance = rotated(det.covariance, pose[1])
         obj = SceneObject(ident, t.lexical(cls) if cls else None, position, orientation, size if term is None else None,  # type: ignore[arg-type]
-                          None, None, None, k, source)
+                          None, None, None, k, source, covariance)
         return (term or ident), obj
 
     def read(self, messages: list[Message], name: str, problems: list[Problem]) -> Perceived:

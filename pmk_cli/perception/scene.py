@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
-from pmk_cli.bounds import ANGLE, MASS, POSITION, SIZE, STAMP, TAG, Bound, check
+from pmk_cli.bounds import ANGLE, MASS, POSITION, SIGMA, SIGMA_ANGLE, SIZE, STAMP, TAG, Bound, check
 from pmk_cli.errors import InputError, Problem
 from pmk_cli.perception.documents import kind
 from pmk_cli.situation.geometry import IDENTITY, Quat, Vec3, quat_from_rpy
@@ -25,7 +25,7 @@ DEFAULT_MAX_BYTES = 64 * 1024 * 1024
 ID_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]*$")
 _TOP_KEYS = ("pmk", "scene", "lab", "frame", "stamp", "objects")
 _OBJECT_KEYS = ("id", "class", "pose", "size", "mass", "filled", "tag")
-_POSE_KEYS = ("position", "orientation", "rpy")
+_POSE_KEYS = ("position", "orientation", "rpy", "sigma", "sigma_yaw", "covariance")
 
 
 @dataclass(frozen=True)
@@ -50,6 +50,7 @@ class SceneObject:
     tag: int | None
     index: int
     source: Provenance | None = None
+    covariance: tuple[float, ...] | None = None  # 6x6 row-major, in the scene's frame (uncertainty.md)
 
 
 @dataclass(frozen=True)
@@ -188,6 +189,46 @@ def _vector(value: object, n: int, bound: Bound | None, positive: bool = False) 
     return tuple(float(v) for v in value), None
 
 
+def _uncertainty(pose: dict, where: str, bad) -> tuple[float, ...] | None:
+    """pose.sigma (metres: one number, or x, y, z), pose.sigma_yaw (radians) or pose.covariance
+    (36 numbers, 6x6 row-major) as one covariance; None for a certain pose."""
+    if "covariance" in pose:
+        if "sigma" in pose or "sigma_yaw" in pose:
+            bad(where, "pose.covariance", "give either covariance or sigma / sigma_yaw, not both")
+            return None
+        values, why = _vector(pose["covariance"], 36, None)
+        if why:
+            bad(where, "pose.covariance", why + " (6x6, row-major: x, y, z, rotation about x, y, z)")
+            return None
+        from pmk_cli.situation.uncertain import problem
+
+        why = problem(values)  # type: ignore[arg-type]
+        if why:
+            bad(where, "pose.covariance", why)
+            return None
+        return values
+    if "sigma" not in pose and "sigma_yaw" not in pose:
+        return None
+    sigma: tuple[float, ...] = (0.0, 0.0, 0.0)
+    if "sigma" in pose:
+        raw = pose["sigma"]
+        values, why = _vector(raw if isinstance(raw, list) else [raw], 3 if isinstance(raw, list) else 1, SIGMA)
+        if why:
+            bad(where, "pose.sigma", why + " (metres: one number, or one per axis x, y, z)")
+            return None
+        sigma = values if len(values) == 3 else values * 3  # type: ignore[arg-type,operator]
+    yaw = 0.0
+    if "sigma_yaw" in pose:
+        why = _number_problem(pose["sigma_yaw"], SIGMA_ANGLE)
+        if why:
+            bad(where, "pose.sigma_yaw", why + " (radians)")
+            return None
+        yaw = float(pose["sigma_yaw"])
+    from pmk_cli.situation.uncertain import from_sigma
+
+    return from_sigma(sigma, yaw)
+
+
 def _unknown_keys(value: dict[object, object], allowed: tuple[str, ...]) -> list[str]:
     out = []
     for key in value:
@@ -278,7 +319,7 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
     cls = item.get("class")
     if cls is not None and (not isinstance(cls, str) or not cls):
         bad(where, "class", f"must be a class name, got {kind(cls)}")
-    position, orientation = None, IDENTITY
+    position, orientation, covariance = None, IDENTITY, None
     pose = item.get("pose")
     if "pose" not in item:
         bad(where, "pose", "missing: give pose.position [x, y, z] in metres")
@@ -312,6 +353,7 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
                 bad(where, "pose.rpy", why)
             elif rpy is not None:
                 orientation = quat_from_rpy(*rpy)
+        covariance = _uncertainty(pose, where, bad)
     size = None
     if "size" in item:
         size, why = _vector(item["size"], 3, SIZE, positive=True)
@@ -339,4 +381,4 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
         return None
     return SceneObject(ident, cls if isinstance(cls, str) else None, position, orientation,  # type: ignore[arg-type]
                        size, mass, filled if isinstance(filled, bool) else None,  # type: ignore[arg-type]
-                       tag if type(tag) is int else None, index)
+                       tag if type(tag) is int else None, index, covariance=covariance)

@@ -21,7 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from pmk_cli.errors import UsageError
-from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region
+from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, reach_chance
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, opened
@@ -209,8 +209,23 @@ def _figures(checks: list[ArmCheck]) -> list[str]:
     return seen
 
 
+def chance_of(world: World, action: str, obj: Target, arm: Arm, prob) -> float:
+    """The chance that the action is feasible given the object's pose uncertainty: what does
+    not depend on where it is (its grasp, mass, what rests on it) decided at the mean, then the
+    arm's chance of reaching it (a pick's, a push's; a place holds what it carries: 1 or 0)."""
+    check = checked(world, action, obj, arm)
+    reach_why = arm_reaches_object(world, arm, obj.term)
+    if [r for r in check.reasons if r != reach_why]:
+        return 0.0
+    if action in ("pick", "push"):
+        return reach_chance(world, arm, obj.term, prob)
+    return 1.0 if check.feasible else 0.0
+
+
 def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = None,
-             arm: str | None = None) -> Result:
+             arm: str | None = None, prob=None) -> Result:
+    """Each action's feasibility per arm, with every reason; with ``prob``, each arm's chance
+    (uncertainty.md) and the action feasible for the arms at ``prob.min_prob`` or above."""
     if action is not None and action not in CHECKS:
         raise UsageError(f"unknown action '{action}'; choose one of {', '.join(CHECKS)}")
     with opened(path) as reader:
@@ -223,11 +238,23 @@ def feasible(path: KB, obj: str, action: str | None = None, robot: str | None = 
         actions = []
         for name in [action] if action else list(CHECKS):
             checks = [checked(world, name, thing, a) for a in arms]
-            actions.append({"action": name, "feasible": any(c.feasible for c in checks),
-                            "arms": sorted(c.arm for c in checks if c.feasible), "reasons": _merge(checks),
-                            "figures": _figures(checks), "checks": [c.as_json() for c in checks]})
+            entry = {"action": name, "feasible": any(c.feasible for c in checks),
+                     "arms": sorted(c.arm for c in checks if c.feasible), "reasons": _merge(checks),
+                     "figures": _figures(checks), "checks": [c.as_json() for c in checks]}
+            if prob is not None:
+                chances = {a.id: chance_of(world, name, thing, a, prob) for a in arms}
+                entry["probability"] = dict(sorted(chances.items()))
+                entry["arms"] = sorted(a for a, p in chances.items() if p >= prob.min_prob)
+                entry["feasible"] = bool(entry["arms"])
+                entry["reasons"] = entry["reasons"] + [f"{a}: feasible with probability {p:.3g}, below --min-prob {prob.min_prob:g}"
+                                                       for a, p in sorted(chances.items()) if 0 < p < prob.min_prob]
+            actions.append(entry)
     data = {"object": thing.id, "robot": r.id, "actions": actions}
     rows = [[a["action"], "yes" if a["feasible"] else "no", a["arms"], "; ".join(a["reasons"]) or None,
              "; ".join(a["figures"]) or None] for a in actions]
-    table = Table(["action", "feasible", "arms", "reasons", "figures"], rows, title=f"feasibility for {thing.id} ({r.id})")
+    columns = ["action", "feasible", "arms", "reasons", "figures"]
+    if prob is not None:
+        columns.append("probability")
+        rows = [[*row, "; ".join(f"{k} {v:g}" for k, v in a["probability"].items())] for row, a in zip(rows, actions)]
+    table = Table(columns, rows, title=f"feasibility for {thing.id} ({r.id})")
     return Result(data, [table], answer=actions[0]["feasible"] if action else None)

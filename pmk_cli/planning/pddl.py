@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.planning.feasibility import can_hold, can_push
 from pmk_cli.planning.pushes import PATH_FREE, push_paths, uses_paths
-from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, point
+from pmk_cli.planning.reach import arm_reaches_object, arm_reaches_region, point, reach_chance
 from pmk_cli.results import Result
 from pmk_cli.situation.query import stored_facts
 from pmk_cli.storage import terms as t
@@ -221,7 +221,10 @@ def covered(world: World, term: str) -> bool:
     return bool(resting_on(world, term))
 
 
-def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None) -> Problem:
+def build_problem(world: World, task: str, obj: str, to: str, robot: str | None = None, prob=None) -> Problem:
+    """The PDDL problem of a task; with ``prob`` (a situation.query.Chance), an object counts as
+    reached by an arm only with probability at least ``prob.min_prob`` (uncertainty.md), and
+    the problem's notes keep each reach that fell below it, with its figure."""
     task_node = task_term(world, task)
     task_id = t.local_name(task_node)
     r: Robot = world.robot(robot)
@@ -235,6 +238,7 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
     movable_terms = relevant_movables(world, goal_term, occupied_by)
     init: list[tuple[str, ...]] = []
     movables, places, unplaced = [], {}, []
+    gated: list[tuple[str, str, float]] = []  # (object, arm, chance) of reaches below --min-prob
     for m in movable_terms:
         where = _standing(world, m, occupied_by)
         if where is None:
@@ -259,7 +263,11 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
         for m in movables:
             thing = target(world, t.local_name(m))
             if START + thing.id in places and arm_reaches_object(world, arm, m) is None:
-                init.append(("reaches", arm.id, START + thing.id))
+                chance = 1.0 if prob is None else reach_chance(world, arm, m, prob)
+                if chance >= (prob.min_prob if prob is not None else 0.0):
+                    init.append(("reaches", arm.id, START + thing.id))
+                else:
+                    gated.append((thing.id, arm.id, chance))
             if can_hold(thing, arm).feasible:
                 init.append(("graspable", thing.id, arm.id))
             if can_push(thing, arm).feasible:
@@ -284,7 +292,8 @@ def build_problem(world: World, task: str, obj: str, to: str, robot: str | None 
     objects = {"arm": [a.id for a in r.arms], "movable": movable_ids,
                "location": sorted({g.id for g in regions} | set(places))}
     problem = Problem(task_id, r.id, objects, sorted(set(init)), [("at", goal_obj, goal_region)],
-                      notes={"unplaced": unplaced, "occupied_by": occupied_by, "pushes": paths, "per_object": per_object},
+                      notes={"unplaced": unplaced, "occupied_by": occupied_by, "pushes": paths, "per_object": per_object,
+                             "gated": gated, "min_prob": prob.min_prob if prob is not None else None},
                       places=places)
     ids = [i for ids in objects.values() for i in ids]
     clash = sorted({i for i in ids if [j.lower() for j in ids].count(i.lower()) > 1})
@@ -322,10 +331,10 @@ def pddl_domain(path: KB) -> Result:
     return Result({"domain": text}, [], text=text)
 
 
-def pddl_problem(path: KB, task: str, obj: str, to: str, robot: str | None = None) -> Result:
+def pddl_problem(path: KB, task: str, obj: str, to: str, robot: str | None = None, prob=None) -> Result:
     with opened(path) as reader:
         world = World.of(reader)
-        problem = build_problem(world, task, obj, to, robot)
+        problem = build_problem(world, task, obj, to, robot, prob)
     text = problem.text()
     return Result({"problem": text, "task": problem.task, "robot": problem.robot, "init": [list(f) for f in problem.init],
                    "goal": [list(g) for g in problem.goal]}, [], text=text)

@@ -154,10 +154,15 @@ def explain(world: World, problem: Problem) -> list[str]:
         reasons += [f"{why}: a task plan moves {obj} alone (`pmk plan --goal` moves it first, docs/goals.md)"
                     for why in not_clear(world, term)]
     at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == obj), None)
+    gated = [(o, arm, p) for o, arm, p in problem.notes.get("gated", []) if o == obj]  # type: ignore[union-attr]
     if at and not any(f[0] == "reaches" and f[2] == at for f in problem.init):
-        shown = problem.place(at)
-        where = f"at {shown}" if str(shown).startswith("(") else f"where it is ({shown})"
-        reasons.append(f"no arm of {robot.id} reaches {obj} {where}")
+        if gated:  # reached at the mean pose, not surely enough (uncertainty.md)
+            limit = problem.notes.get("min_prob")
+            reasons += [f"{obj} is reached by {arm} with probability {p:.2f}, below --min-prob {limit:g}" for _o, arm, p in gated]
+        else:
+            shown = problem.place(at)
+            where = f"at {shown}" if str(shown).startswith("(") else f"where it is ({shown})"
+            reasons.append(f"no arm of {robot.id} reaches {obj} {where}")
     if not any(f[0] == "reaches" and f[2] == goal for f in problem.init):
         reasons.append(f"no arm of {robot.id} reaches {goal}")
     occupied = problem.notes.get("occupied_by", {})
@@ -181,13 +186,17 @@ def explain(world: World, problem: Problem) -> list[str]:
 
 
 def plan(path: KB, task: str, obj: str, to: str, robot: str | None = None, planner: str = "pyperplan",
-         timeout: float = DEFAULT_TIMEOUT) -> Result:
+         timeout: float = DEFAULT_TIMEOUT, prob=None) -> Result:
+    """A task's plan by a real planner; with ``prob``, only from what holds with probability at
+    least ``prob.min_prob`` (uncertainty.md: an arm reaches an object only that surely)."""
     if planner not in PLANNERS:
         raise UsageError(f"unknown planner '{planner}'; choose one of {', '.join(PLANNERS)}")
     with opened(path) as reader:
         world = World.of(reader)
         ops = operators(world)
-        problem = build_problem(world, task, obj, to, robot)
+        if prob is not None and prob.problem():
+            raise UsageError(prob.problem())
+        problem = build_problem(world, task, obj, to, robot, prob)
         start = time.perf_counter()
         name = "fast-downward" if planner == "fd" else planner
         try:

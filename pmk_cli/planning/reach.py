@@ -10,7 +10,7 @@ the region's centre, at the height of its surface's top, does. Both are decided 
 
 from __future__ import annotations
 
-from pmk_cli.errors import NotFoundError
+from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.results import Result, Table
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, opened
@@ -54,7 +54,10 @@ def arm_reaches_region(arm: Arm, region: Region) -> str | None:
     return f"{arm.id} does not reach {region.id} (centre {point(centre)}{beyond})"
 
 
-def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
+def reach_object(path: KB, obj: str, robot: str | None = None, prob=None) -> Result:
+    """The arms that reach an object; with ``prob`` (a situation.query.Chance), each arm's chance
+    of reaching it given its pose's uncertainty, and the arms reaching it with at least
+    ``prob.min_prob`` (uncertainty.md)."""
     with opened(path) as reader:
         world = World.of(reader)
         term = world.object_term(obj)
@@ -66,12 +69,41 @@ def reach_object(path: KB, obj: str, robot: str | None = None) -> Result:
         for r in world.robots(robot):
             for arm in r.arms:  # the same decision as the PDDL problem's and feasibility's
                 rows.append((arm.id, r.id, arm_reaches_object(world, arm, term) is None, arm.reaches(centre)))
-    arms = sorted(a for a, _r, ok, _areas in rows if ok)
+        chances = _chances(reader.store, world, term, centre, prob) if prob is not None else None
+    if chances is None:
+        arms = sorted(a for a, _r, ok, _areas in rows if ok)
+    else:
+        arms = sorted(a for a, _r, _ok, _areas in rows if chances[a] >= prob.min_prob)
     data = {"object": t.local_name(term), "arms": arms, "position": list(centre)}
-    table = Table(["arm", "robot", "reaches", "areas"],
-                  [[a, r, "yes" if ok else "no", list(areas)] for a, r, ok, areas in sorted(rows)],
-                  title=f"arms reaching {t.local_name(term)} at {point(centre)}")
+    columns, cells = ["arm", "robot", "reaches", "areas"], [[a, r, "yes" if ok else "no", list(areas)] for a, r, ok, areas in sorted(rows)]
+    if chances is not None:
+        data["probability"] = {a: chances[a] for a, *_rest in sorted(rows)}
+        columns.append("probability")
+        cells = [[*row, chances[row[0]]] for row in cells]
+    table = Table(columns, cells, title=f"arms reaching {t.local_name(term)} at {point(centre)}")
     return Result(data, [table])
+
+
+def _chances(store, world: World, term: str, centre, prob) -> dict[str, float]:
+    """Each arm's chance of reaching the object."""
+    why = prob.problem()
+    if why:
+        raise UsageError(why)
+    return {arm.id: reach_chance(world, arm, term, prob) for r in world.robots(None) for arm in r.arms}
+
+
+def reach_chance(world: World, arm: Arm, term: str, prob) -> float:
+    """The chance that ``arm`` reaches the object given its pose's uncertainty: the share of
+    its drawn centres the arm reaches (1 or 0 for a certain pose: the answer at the mean).
+    `reach --prob`, the PDDL problem's reaches facts at --min-prob and the plan's reasons ask
+    it here, of draws made once per object while the knowledge base is open."""
+    from pmk_cli.situation.likely import centres
+
+    drawn = world.memo(("drawn centres", term, prob.samples, prob.seed),
+                       lambda: centres(world.view.store, term, world.centre(term), prob.samples, prob.seed))
+    if drawn is None:
+        return 1.0 if arm_reaches_object(world, arm, term) is None else 0.0
+    return round(sum(1 for c in drawn if arm.reaches(c)) / len(drawn), 4)
 
 
 def reach_placement(path: KB, arm_name: str) -> Result:

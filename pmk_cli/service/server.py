@@ -104,9 +104,23 @@ def _goal(a: Args) -> str | bytes:
     raise UsageError("'goal' is a goal file's path or the goal document itself ({\"pmk-goal\": 1, \"goal\": [...]})")
 
 
-def _count(value: Any, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 100:
-        raise UsageError(f"'{name}' must be a whole number from 1 to 100")
+CHANCE = ("prob", "min_prob", "samples", "seed")  # uncertainty.md: as the CLI's --prob, --min-prob, --samples, --seed
+
+
+def _chance(a: Args):
+    if not a.get("prob") and a.get("min_prob") is None:
+        return None
+    from pmk_cli.situation.query import Chance
+
+    min_prob = a.get("min_prob", 0.05)
+    if isinstance(min_prob, bool) or not isinstance(min_prob, (int, float)):
+        raise UsageError("'min_prob' must be a number from 0 to 1")
+    return Chance(float(min_prob), _count(a.get("samples", 1000), "samples", 1_000_000), _count(a.get("seed", 0), "seed", 2**63, low=0))
+
+
+def _count(value: Any, name: str, high: int = 100, low: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise UsageError(f"'{name}' must be a whole number from {low} to {high:,}")
     return value
 
 
@@ -120,19 +134,22 @@ def _strings(value: Any, name: str) -> list[str]:
 
 QUERIES: dict[str, Query] = {
     "spatial": Query(lambda kb, a: _q("situation.query", "query_spatial")(kb, a.get("subject"), a.get("relation"), a.get("object"),
-                                                                    a.get("eps"), a.get("frame"), a.get("max_distance"), bool(a.get("iri"))),
-                     optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri")),
+                                                                    a.get("eps"), a.get("frame"), a.get("max_distance"), bool(a.get("iri")),
+                                                                    _chance(a)),
+                     optional=("subject", "relation", "object", "eps", "frame", "max_distance", "iri", *CHANCE)),
     "features": Query(lambda kb, a: _q("world.features", "query_features")(kb, a["object"], bool(a.get("iri"))), ("object",), ("iri",)),
     "why": Query(lambda kb, a: _q("explain.answer", "why")(kb, _strings(a["fact"], "fact"), bool(a.get("not")), bool(a.get("all")),
                                                         _count(a.get("max", 10), "max")), ("fact",), ("not", "all", "max")),
     "sparql": Query(lambda kb, a: _q("storage.sparql", "query_sparql")(kb, a["query"], bool(a.get("iri"))), ("query",), ("iri",)),
     "show": Query(lambda kb, a: _show(kb, a), optional=("view", "object", "plan", "goal", "robot")),
     "list": Query(lambda kb, a: _q("world.catalog", "list_kind")(kb, a["kind"]), ("kind",)),
-    "feasible": Query(lambda kb, a: _q("planning.feasibility", "feasible")(kb, a["object"], a.get("action"), a.get("robot"), a.get("arm")),
-                      ("object",), ("action", "robot", "arm")),
-    "reach": Query(lambda kb, a: _q("planning.reach", "reach_object")(kb, a["object"], a.get("robot")), ("object",), ("robot",)),
+    "feasible": Query(lambda kb, a: _q("planning.feasibility", "feasible")(kb, a["object"], a.get("action"), a.get("robot"), a.get("arm"),
+                                                                        _chance(a)),
+                      ("object",), ("action", "robot", "arm", *CHANCE)),
+    "reach": Query(lambda kb, a: _q("planning.reach", "reach_object")(kb, a["object"], a.get("robot"), _chance(a)), ("object",), ("robot", *CHANCE)),
     "reach_placement": Query(lambda kb, a: _q("planning.reach", "reach_placement")(kb, a["arm"]), ("arm",)),
-    "placement": Query(lambda kb, a: _q("planning.placement", "query_placement")(kb, a["object"], a.get("robot")), ("object",), ("robot",)),
+    "placement": Query(lambda kb, a: _q("planning.placement", "query_placement")(kb, a["object"], a.get("robot"), _chance(a)),
+                       ("object",), ("robot", *CHANCE)),
     "constraints": Query(lambda kb, a: _q("planning.constraints", "query_constraints")(kb, a["object"]), ("object",)),
     "perception": Query(lambda kb, a: _q("perception.sensors", "query_perception")(kb, a.get("robot"), a.get("object"),
                                                                             _strings(a.get("without", []), "without")),

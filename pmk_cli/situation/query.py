@@ -3,6 +3,8 @@ that the other families read (a subject's run of the packed parts, not the whole
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from pmk_cli.bounds import RANGE, TOLERANCE, check
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.results import Result, Table
@@ -50,13 +52,16 @@ def stored_occupancy(store: Backend) -> list[tuple[str, str]] | None:
 
 def query_spatial(path: KB, subject: str | None = None, relation: str | None = None,
                   obj: str | None = None, eps: float | None = None, frame: str | None = None,
-                  max_distance: float | None = None, iri: bool = False) -> Result:
+                  max_distance: float | None = None, iri: bool = False, prob: Chance | None = None) -> Result:
     """The stored situation, filtered; recomputed from the boxes only when the question
-    differs from what was stored (another eps, frame or distance limit)."""
+    differs from what was stored (another eps, frame or distance limit). With ``prob``, each
+    relation with how likely it is (uncertainty.md)."""
     from pmk_cli.situation.relations import RELATIONS
 
     if relation is not None and relation not in RELATIONS:
         raise UsageError(f"unknown relation '{relation}'; choose one of {', '.join(RELATIONS)}")
+    if prob is not None:
+        return _likely(path, subject, relation, obj, eps, frame, max_distance, iri, prob)
     for flag, value, bound in (("--eps", eps, TOLERANCE), ("--max-distance", max_distance, RANGE)):
         why = None if value is None else check(value, bound)
         if why:
@@ -93,3 +98,42 @@ def query_spatial(path: KB, subject: str | None = None, relation: str | None = N
     rows = sorted((name(s), r, name(o)) for s, r, o in facts)
     data = [{"subject": s, "relation": r, "object": o} for s, r, o in rows]
     return Result(data, [Table(["subject", "relation", "object"], [list(r) for r in rows])])
+
+
+@dataclass(frozen=True)
+class Chance:
+    """How a probability is asked for (uncertainty.md): at least ``min_prob`` to be listed
+    (or to count as true), from ``samples`` draws of a generator seeded with ``seed``."""
+
+    min_prob: float = 0.05
+    samples: int = 1000
+    seed: int = 0
+
+    def problem(self) -> str | None:
+        if not 0.0 <= self.min_prob <= 1.0:
+            return f"--min-prob: {self.min_prob:g} is not a probability (0 to 1)"
+        if not 10 <= self.samples <= 1_000_000:
+            return f"--samples: {self.samples} is outside 10..1,000,000"
+        return None
+
+
+def _likely(path: KB, subject, relation, obj, eps, frame, max_distance, iri: bool, prob: Chance) -> Result:
+    from pmk_cli.situation.likely import probabilities
+
+    why = prob.problem()
+    if why:
+        raise UsageError(why)
+    if frame not in (None, "world") or max_distance is not None:
+        raise UsageError("--prob answers in the world frame, every pair: leave out --frame and --max-distance")
+    with opened(path) as view:
+        store = view.store
+        want = {name: view.resolve(name) for name in (subject, obj) if name}
+        stored = store.meta("situation", {}) or {}
+        found = probabilities(store, float(stored.get("eps", DEFAULT_EPS) if eps is None else eps), prob.samples, prob.seed)
+    name = (lambda term: t.lexical(term)) if iri else t.local_name
+    rows = sorted((name(s), r, name(o), round(p, 4)) for s, r, o, p in found
+                  if p >= prob.min_prob and (not subject or s == want[subject]) and (not obj or o == want[obj])
+                  and (not relation or r == relation))
+    data = [{"subject": s, "relation": r, "object": o, "probability": p} for s, r, o, p in rows]
+    return Result(data, [Table(["subject", "relation", "object", "probability"], [list(r) for r in rows],
+                               title=f"spatial relations with probability >= {prob.min_prob:g} ({prob.samples} draws, seed {prob.seed})")])

@@ -24,6 +24,7 @@ class Detection:
     size: Vec3 | None
     frame: str
     field: str  # where in the message, for errors: markers[2]
+    covariance: tuple[float, ...] | None = None  # the pose's 6x6, in the message's frame (uncertainty.md)
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,25 @@ def _pose(d: object, field: str) -> tuple[Vec3, Quat]:
     return _vec(d, "position", field), _quat(d, "orientation", field)  # type: ignore[return-value]
 
 
+def _covariance(result: object, field: str) -> tuple[float, ...] | None:
+    """A hypothesis's PoseWithCovariance covariance: None when absent, all zeros (what detectors
+    that know no better send) or unknown (REP-145: -1 first)."""
+    pose = _field(result, "pose")
+    values = _field(pose, "covariance") if pose is not None else None
+    if values is None or (isinstance(values, list) and not any(values)):
+        return None
+    if not isinstance(values, list) or len(values) != 36 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        raise Bad(field, "must be 36 numbers (6x6, row-major)")
+    if values[0] == -1:
+        return None
+    from pmk_cli.situation.uncertain import problem
+
+    why = problem(values)
+    if why:
+        raise Bad(field, why)
+    return tuple(float(v) for v in values)
+
+
 def _array(msg: dict, key: str) -> tuple[object, str, list]:
     """(header, its frame, the list under ``key``) of an array message."""
     header = _field(msg, "header", {})
@@ -178,13 +198,13 @@ def detection3d(msg: dict, source: str, index: int) -> Message:
             label = _get(hyp, "class_id" if _field(hyp, "class_id") is not None else "id", f"{f}.results[{j}]")
             score = _num(_get(hyp, "score", f"{f}.results[{j}]"), f"{f}.results[{j}].score")
             if best is None or score > best[1]:
-                best = (str(label), score)
+                best = (str(label), score, _covariance(r, f"{f}.results[{j}].pose.covariance"))
         assert best is not None
         position, orientation = _pose(_get(d, "bbox.center", f), f"{f}.bbox.center")
         size = _vec(d, "bbox.size", f, bound=SIZE)
         instance = _field(d, "id")
         out.append(Detection(None, best[0], str(instance) if instance not in (None, "") else None, best[1], position, orientation,
-                             size, _frame(_field(d, "header", {}), f"{f}.header", frame), f))  # type: ignore[arg-type]
+                             size, _frame(_field(d, "header", {}), f"{f}.header", frame), f, best[2]))  # type: ignore[arg-type]
     return Message(source, index, stamp(header, "header"), frame, tuple(out))
 
 
