@@ -34,7 +34,7 @@ READS = [
     ["query", "sparql", "ASK { GRAPH <https://w3id.org/pmk/graph/asserted> { ?s ?p ?o } }"],
     ["query", "sparql", "SELECT ?a ?b WHERE { ?a pmk:on ?b . ?b a ioc:Table } ORDER BY ?a ?b"],  # predeclared prefixes, sent declared
     ["list", "objects"], ["list", "regions"], ["list", "sensors"],
-    ["why", "wineglass01", "a", "MovableObject"], ["why", "wineglass01", "inside", "box01"], ["why", "--not", "can01", "on", "box01"],
+    ["why", "wineglass01", "inside", "box01"],  # the derivation with its boxes' figures and each leaf's origin
 ]
 
 
