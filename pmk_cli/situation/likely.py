@@ -72,26 +72,74 @@ def sampled_boxes(store: Backend, samples: int, seed: int | None):
 
 def probabilities(store: Backend, eps: float, samples: int, seed: int | None) -> list[tuple[str, str, str, float]]:
     """(subject IRI, relation, object IRI, probability) of every relation with a probability
-    above 0, for ordered pairs of distinct boxes."""
+    above 0, for ordered pairs of distinct boxes. A pair whose every relation is decided by the
+    boxes' envelopes over all draws (always or never, as for two far apart or two certain
+    boxes) is not drawn pair by pair: the answer is the same, at a fraction of the work."""
     import numpy as np
 
-    ids, iris, lo, hi, uncertain = sampled_boxes(store, samples, seed)
-    pairs = [(i, j) for i in range(len(ids)) for j in range(len(ids)) if i != j]
+    ids, iris, lo, hi, _uncertain = sampled_boxes(store, samples, seed)
+    n = len(ids)
+    ii, jj = np.nonzero(~np.eye(n, dtype=bool))
+    decided, sure = _decided(lo, hi, ii, jj, eps)
     out: list[tuple[str, str, str, float]] = []
-    for start in range(0, len(pairs), CHUNK):
-        chunk = np.array(pairs[start:start + CHUNK]).reshape(-1, 2)
-        a, b = chunk[:, 0], chunk[:, 1]
+    for name, always in sure.items():
+        for k in np.nonzero(always & decided)[0].tolist():
+            out.append((iris[ids[int(ii[k])]], name, iris[ids[int(jj[k])]], 1.0))
+    todo = np.nonzero(~decided)[0]
+    for start in range(0, len(todo), CHUNK):
+        rows = todo[start:start + CHUNK]
+        a, b = ii[rows], jj[rows]
         # axis first (3, draws, pairs), as _block takes candidate pairs
         a_lo, a_hi = np.moveaxis(lo[:, a], 2, 0), np.moveaxis(hi[:, a], 2, 0)
         b_lo, b_hi = np.moveaxis(lo[:, b], 2, 0), np.moveaxis(hi[:, b], 2, 0)
         for name, holds in _block(a_lo, a_hi, b_lo, b_hi, eps, _COMPUTED):
             share = holds.mean(axis=0)
             for k in np.nonzero(share)[0].tolist():
-                i, j = int(a[k]), int(b[k])
-                out.append((iris[ids[i]], name, iris[ids[j]], float(share[k])))
+                out.append((iris[ids[int(a[k])]], name, iris[ids[int(b[k])]], float(share[k])))
     by_converse = {c: r for r, c in CONVERSE.items()}
     out += [(o, by_converse[r], s, p) for s, r, o, p in out if r in by_converse]
     return out
+
+
+def _decided(lo, hi, ii, jj, eps: float):
+    """Per ordered pair: whether every computed relation is the same in every draw, and which
+    hold always. Each axis test of relations.md is bounded by the two boxes' envelopes (the
+    least and greatest of each face over the draws): always where its lower bound passes,
+    never where its upper bound fails."""
+    import numpy as np
+
+    lo_min, lo_max, hi_min, hi_max = lo.min(0), lo.max(0), hi.min(0), hi.max(0)
+    al, ah, bl, bh = (lo_min[ii], lo_max[ii]), (hi_min[ii], hi_max[ii]), (lo_min[jj], lo_max[jj]), (hi_min[jj], hi_max[jj])
+
+    def at_least(low, high, bound):  # (always, never) of "x >= bound" for x in [low, high]
+        return low >= bound, high < bound
+
+    def within(k):  # a_lo >= b_lo - eps and a_hi <= b_hi + eps
+        t1 = at_least(al[0][:, k] - bl[1][:, k], al[1][:, k] - bl[0][:, k], -eps)
+        t2 = at_least(bh[0][:, k] - ah[1][:, k], bh[1][:, k] - ah[0][:, k], -eps)
+        return t1[0] & t2[0], t1[1] | t2[1]
+
+    def overlap(k):  # min(a_hi, b_hi) - max(a_lo, b_lo) > eps
+        low = np.minimum(ah[0][:, k], bh[0][:, k]) - np.maximum(al[1][:, k], bl[1][:, k])
+        high = np.minimum(ah[1][:, k], bh[1][:, k]) - np.maximum(al[0][:, k], bl[0][:, k])
+        return low > eps, high <= eps
+
+    def beyond(k):  # a_lo >= b_hi - eps
+        return at_least(al[0][:, k] - bh[1][:, k], al[1][:, k] - bh[0][:, k], -eps)
+
+    def contiguous():  # |a_lo_z - b_hi_z| <= eps
+        low, high = al[0][:, 2] - bh[1][:, 2], al[1][:, 2] - bh[0][:, 2]
+        return (low >= -eps) & (high <= eps), (low > eps) | (high < -eps)
+
+    def both(*tests):
+        return np.logical_and.reduce([x[0] for x in tests]), np.logical_or.reduce([x[1] for x in tests])
+
+    on = both(within(0), within(1), contiguous())
+    above_off = both(overlap(0), overlap(1), beyond(2))
+    relations = {"on": on, "inside": both(within(0), within(1), overlap(2)), "left": both(overlap(0), overlap(2), beyond(1)),
+                 "above": (on[0] | above_off[0], on[1] & above_off[1]), "behind": both(overlap(1), overlap(2), beyond(0))}
+    decided = np.logical_and.reduce([always | never for always, never in relations.values()])
+    return decided, {name: always for name, (always, _never) in relations.items()}
 
 
 def free_chances(store: Backend, exclude: str, eps: float, samples: int, seed: int | None) -> dict[str, float]:
