@@ -10,8 +10,10 @@ import math
 import random
 
 import pytest
+from typer.testing import CliRunner
 
 from conftest import Run
+from pmk_cli.cli import app
 from pmk_cli.situation.likely import probabilities
 from pmk_cli.situation.relations import RELATIONS, Box, relations
 from pmk_cli.storage import backends
@@ -233,3 +235,23 @@ def test_feasible_and_placement_with_probabilities(far_glass):
     regions = {r["region"]: r for r in far_glass.json("query", "placement", "wineglass01", "--prob")["regions"]}
     assert 0.05 < regions["PR3"]["probability_free"] < 0.5 and regions["PR5"]["probability_free"] == 1.0  # can01 may stand on PR3
     assert far_glass.json("query", "placement", "wineglass01")["regions"][1]["free"] is False  # at the mean it does
+
+
+@pytest.mark.long_on("virtuoso")
+def test_a_server_kb_keeps_the_uncertainty_and_answers_alike(url, tmp_path):
+    scene = tmp_path / "s.yaml"
+    scene.write_text("pmk: 1\nlab: ioc-lab\nobjects:\n"
+                     "  - {id: mugA, class: Cup, pose: {position: [0.40, 0.10, 0.05], sigma: [0.01, 0.01, 0.0], sigma_yaw: 0.1}}\n"
+                     "  - {id: mugF, class: Cup, pose: {position: [0.74, -0.3, 0.05], sigma: [0.02, 0.02, 0.0]}}\n")
+    file_kb = Run(tmp_path / "f.kb")
+    runner = CliRunner()
+
+    def on_server(*args):
+        result = runner.invoke(app, [*args, "--json", "--kb", url], catch_exceptions=False)
+        assert result.exit_code in (0, 1), result.output
+        return json.loads(result.stdout)
+
+    assert file_kb("assert", str(scene)).exit_code == 0
+    on_server("assert", str(scene))
+    for ask in (["query", "spatial", "--prob", "--min-prob", "0"], ["reach", "mugF", "--prob"], ["feasible", "mugA", "--prob"]):
+        assert on_server(*ask) == file_kb.json(*ask), ask

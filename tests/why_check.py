@@ -65,7 +65,9 @@ def entails(doc: dict, without: Triple | None = None) -> bool:
     against owlrl where owlrl is right."""
     reference = "pmk" if without is not None and "prp-key" in rules_of(doc) else "owlrl"
     kept = [leaf for leaf in leaves(doc) if fact_of(leaf) != without]
-    given = [tr for leaf in kept for tr in triples_of(leaf)]
+    # the leaf's triple goes wherever it is written: also inside another leaf's class expression
+    # (an anonymous inverse property is written with the restriction that names it)
+    given = [tr for leaf in kept for tr in triples_of(leaf) if tr != without]
     kept_facts = {fact_of(leaf) for leaf in kept}
     for step in pmk_steps(doc):  # pmk's rules: their conclusion, when every leaf under them is there
         if all(fact_of(leaf) in kept_facts for leaf in leaves(step)):

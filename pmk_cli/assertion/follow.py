@@ -75,8 +75,9 @@ def follow_stream(stream: str, path: str | None, report: Callable[[Written], Non
             handle = open(stream, "rb")
         except OSError as exc:
             raise explain_os_error(exc, "read") from None
-        with handle:
-            done = follow(handle, write, noted, rate)
+        done = follow(handle, write, noted, rate)
+        if not done.interrupted:  # an interrupt leaves the reading thread blocked in a read of it: closing would
+            handle.close()        # wait for that read (a FIFO whose writer keeps it open: forever), so it is left
     done.refused, done.kb = kept, str(kb_path(path))
     return done
 

@@ -28,8 +28,12 @@ def retract(path: str | None, ids: Sequence[str]) -> RetractResult:
             asserted = set(store.sources(G.ASSERTED))
             missing = [i for i in ids if i not in asserted]
             if missing:
-                raise NotFoundError(f"not asserted: {', '.join(missing)}",
-                                    hint="only individuals asserted by a scene can be retracted; ontology knowledge stays")
+                from pmk_cli.storage.reader import close_names
+
+                nearest = sorted({c for i in missing for c in close_names(i, sorted(asserted))})
+                hint = ("only individuals asserted by a scene can be retracted; ontology knowledge stays"
+                        + (f"; did you mean {' or '.join(nearest)}?" if nearest else "; `pmk list objects` lists them (from: scene)"))
+                raise NotFoundError(f"not asserted: {', '.join(missing)}", hint=hint)
             with store.transaction():
                 gone = {iri for i in ids for iri in store.lookup(i)}
                 store.delete_src(G.ASSERTED, list(ids))

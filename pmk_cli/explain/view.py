@@ -79,9 +79,17 @@ class View:
                     self._put(terms[a], terms[p], terms[b])
 
     # ---- what holds -----------------------------------------------------------------------
+    def _inverse_of(self, p: str) -> str | None:
+        """The named property an anonymous one ([ owl:inverseOf q ]) inverts: its facts are
+        generalised RDF, which the knowledge base does not store; they are read from q's."""
+        return self.one(p, f"<{t.OWL}inverseOf>") if t.is_bnode(p) else None
+
     def objects(self, s: str, p: str) -> set[str]:
         if t.is_literal(s):
             return self.literal_same(s) if p == f"<{t.OWL}sameAs>" else set()
+        q = self._inverse_of(p)
+        if q is not None:
+            return self.subjects(q, s)
         self.load([s])
         if p in self.spatial:
             self._spatial_of(s)
@@ -107,6 +115,9 @@ class View:
     def subjects(self, p: str, o: str) -> set[str]:
         """Subjects of ``p`` with object ``o``: those of the ontology, the loaded ones, and the
         stored ones (one query; situation facts are read by subject only)."""
+        q = self._inverse_of(p)
+        if q is not None:
+            return self.objects(o, q)
         if (p, o) not in self._asked:
             self._asked.add((p, o))
             self.load(s for _g, s in self.store.subjects(p, o))

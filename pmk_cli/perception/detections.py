@@ -67,10 +67,10 @@ class _Sensor:
             if self.mount else set()
         self.process = view.value(term, t.pmk("usesProcess"))
         self.min_range, self.max_range = view.number(term, t.pmk("minRange")), view.number(term, t.pmk("maxRange"))
-        region = view.value(term, t.pmk("observedRegion"))
-        self.region = t.local_name(region) if region else None
-        pose, size = (view.pose(region), view.size(region)) if region else (None, None)
-        self.region_box = aabb(pose[0], size, pose[1]) if pose and size else None
+        regions = view.values(term, t.pmk("observedRegion"))  # every surface it observes
+        self.region = " or ".join(t.local_name(r) for r in regions) if regions else None
+        boxes = [(view.pose(r), view.size(r)) for r in regions]
+        self.region_boxes = [aabb(pose[0], size, pose[1]) for pose, size in boxes if pose and size]
 
 
 class Interpreter:
@@ -159,10 +159,11 @@ class Interpreter:
         position, orientation = compose(pose, local)
         # one sign for one rotation (w >= 0), and no negative zeros in what is stored
         orientation = tuple((-v if orientation[3] < 0 else v) + 0.0 for v in orientation)  # type: ignore[assignment]
-        box = sensor.region_box
-        if box and not self.opts.force and not (box[0][0] - 0.01 <= position[0] <= box[1][0] + 0.01
-                                                and box[0][1] - 0.01 <= position[1] <= box[1][1] + 0.01):
-            report.skip(msg, det, f"at ({position[0]:.2f}, {position[1]:.2f}), outside {sensor.region}, the region {sensor.id} observes")
+        inside = [box for box in sensor.region_boxes if box[0][0] - 0.01 <= position[0] <= box[1][0] + 0.01
+                  and box[0][1] - 0.01 <= position[1] <= box[1][1] + 0.01]
+        if sensor.region_boxes and not self.opts.force and not inside:
+            what = "the regions" if " or " in str(sensor.region) else "the region"
+            report.skip(msg, det, f"at ({position[0]:.2f}, {position[1]:.2f}), outside {sensor.region}, {what} {sensor.id} observes")
             return None
         source = Provenance(sensor.term, sensor.process, msg.stamp, f"{msg.source} #{msg.index} {det.field}")
         covariance = None

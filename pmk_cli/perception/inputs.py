@@ -58,5 +58,8 @@ def read(files: list[str], fmt: str = "auto", topics: list[str] | None = None,
         except InputError as exc:
             problems.extend(exc.problems)
     if problems:
-        raise InputError(problems, hint="fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
+        unread = all(p.message.startswith(("cannot read the file", "no such file")) for p in problems)
+        hint = ("check the path (relative to the working directory, or absolute); `-` reads standard input" if unread else
+                "fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
+        raise InputError(problems, hint=hint)
     return out

@@ -43,21 +43,24 @@ def describe(world: World, s: str) -> dict[str, object]:
     foi = v.value(s, t.pmk("hasFeatureOfInterest"))
     observes = sorted(v.label(p) for p in v.values(foi, t.pmk("hasObservableProperty"))) if foi else []
     low, high = v.number(s, t.pmk("minRange")), v.number(s, t.pmk("maxRange"))
-    region = v.value(s, t.pmk("observedRegion"))
+    regions = v.values(s, t.pmk("observedRegion"))  # a sensor may observe several surfaces: every one counts
     return {"sensor": t.local_name(s), "mounted_on": t.local_name(on) if on else None, "fixed": on is None,
             "process": t.local_name(process) if process else None,
             "implementation": t.value(v.value(process, t.pmk("implementation"))) if process and v.value(process, t.pmk("implementation")) else None,
             "feature_of_interest": v.label(foi) if foi else None, "observes": observes,
             "range": [low, high] if low is not None or high is not None else None,
-            "region": t.local_name(region) if region else None}
+            "region": ", ".join(t.local_name(r) for r in regions) if regions else None,
+            "regions": [t.local_name(r) for r in regions]}
 
 
 def _why_not(world: World, s: str, desc: dict[str, object], obj: str, above: set[tuple[str, str]]) -> str | None:
     """None when sensor s can observe obj, else why not."""
-    region = world.view.value(s, t.pmk("observedRegion"))
+    regions = world.view.values(s, t.pmk("observedRegion"))
     name = t.local_name(obj)
-    if region and obj != region and (obj, region) not in above:
-        return f"{name} is not on or above {t.local_name(region)}, the region {desc['sensor']} observes"
+    if regions and obj not in regions and not any((obj, region) in above for region in regions):
+        shown = " or ".join(t.local_name(r) for r in regions)
+        what = "the region" if len(regions) == 1 else "the regions"
+        return f"{name} is not on or above {shown}, {what} {desc['sensor']} observes"
     pose, centre = world.view.pose(s), world.centre(obj)
     low, high = desc["range"] or (None, None)
     if pose and centre and desc["fixed"]:

@@ -66,6 +66,8 @@ def reach_object(path: KB, obj: str, robot: str | None = None, prob=None) -> Res
             raise NotFoundError(f"{obj} has no pose in the knowledge base",
                                 hint=f"assert a scene that gives {obj} a pose, e.g. `pmk assert scene.yaml`")
         rows = []
+        if not world.robot_terms():
+            world.robot(None)  # no robot: the error that says how to describe one (as `feasible` says it)
         for r in world.robots(robot):
             for arm in r.arms:  # the same decision as the PDDL problem's and feasibility's
                 rows.append((arm.id, r.id, arm_reaches_object(world, arm, term) is None, arm.reaches(centre)))

@@ -104,7 +104,8 @@ def _read(doc: Document) -> Goal:
         doc.bad(("pmk-goal",), f"must be the integer 1, got {kind(data.get('pmk-goal'))}")
     items = data.get("goal")
     if not isinstance(items, list) or not items:
-        doc.bad(("goal",), f"must be a non-empty list of goal items, got {kind(items)}")
+        got = "an empty list: there is nothing to plan for" if items == [] else kind(items)
+        doc.bad(("goal",), f"must be a non-empty list of goal items ([mug1, on, tray1], {{object: mug1, region: PR5}}...), got {got}")
         items = []
     for k, item in enumerate(items):
         path = ("goal", k)
