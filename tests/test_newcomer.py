@@ -71,7 +71,7 @@ def test_ctrl_c_is_heard_while_a_fifos_writer_keeps_it_open(kit, tmp_path):
     fifo = tmp_path / "stream.fifo"
     os.mkfifo(fifo)
     proc = subprocess.Popen([sys.executable, "-m", "pmk_cli", "assert", "--follow", str(fifo), "--kb", str(kit.kb)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)  # the installed pmk, not the tree's
     writer = os.open(fifo, os.O_WRONLY)  # the writer stays: the stream has not ended
     try:
         os.write(writer, b'{"pmk": 1, "objects": [{"id": "bearing01", "pose": {"position": [0.62, 0.5, 0.8075]}}]}\n')
