@@ -89,13 +89,16 @@ def test_probabilities_are_calibrated_and_beat_the_crisp_answer(tmp_path, scenes
     assert got["brier"] <= 0.85 * got["crisp"], got
 
 
+UNCERTAIN = ("pmk: 1\nlab: ioc-lab\nobjects:\n"
+             "  - {id: mugA, class: Cup, pose: {position: [0.40, 0.10, 0.05], sigma: [0.01, 0.01, 0.0], sigma_yaw: 0.1}}\n"
+             "  - {id: mugB, class: Cup, pose: {position: [0.40, 0.19, 0.05], sigma: 0.01}}\n"
+             "  - {id: mugF, class: Cup, pose: {position: [0.74, -0.3, 0.05], sigma: [0.02, 0.02, 0.0]}}\n")
+
+
 @pytest.fixture
 def uncertain(tmp_path) -> Run:
     scene = tmp_path / "s.yaml"
-    scene.write_text("pmk: 1\nlab: ioc-lab\nobjects:\n"
-                     "  - {id: mugA, class: Cup, pose: {position: [0.40, 0.10, 0.05], sigma: [0.01, 0.01, 0.0], sigma_yaw: 0.1}}\n"
-                     "  - {id: mugB, class: Cup, pose: {position: [0.40, 0.19, 0.05], sigma: 0.01}}\n"
-                     "  - {id: mugF, class: Cup, pose: {position: [0.74, -0.3, 0.05], sigma: [0.02, 0.02, 0.0]}}\n")
+    scene.write_text(UNCERTAIN)
     run = Run(tmp_path / "u.kb")
     assert run("assert", str(scene)).exit_code == 0
     return run
@@ -240,9 +243,7 @@ def test_feasible_and_placement_with_probabilities(far_glass):
 @pytest.mark.long_on("virtuoso")
 def test_a_server_kb_keeps_the_uncertainty_and_answers_alike(url, tmp_path):
     scene = tmp_path / "s.yaml"
-    scene.write_text("pmk: 1\nlab: ioc-lab\nobjects:\n"
-                     "  - {id: mugA, class: Cup, pose: {position: [0.40, 0.10, 0.05], sigma: [0.01, 0.01, 0.0], sigma_yaw: 0.1}}\n"
-                     "  - {id: mugF, class: Cup, pose: {position: [0.74, -0.3, 0.05], sigma: [0.02, 0.02, 0.0]}}\n")
+    scene.write_text(UNCERTAIN)
     file_kb = Run(tmp_path / "f.kb")
     runner = CliRunner()
 

@@ -36,12 +36,10 @@ from pmk_cli.storage import terms as t
 from pmk_cli.storage.backends import kb_path
 from pmk_cli.storage.integrity import inconsistencies
 from pmk_cli.storage.protocol import Backend, G, KBAppeared
-from pmk_cli.storage.reader import HAS_POSE, HAS_SIZE, Reader
+from pmk_cli.storage.reader import ASSERTED_IN, HAS_POSE, HAS_SIZE, Reader
 
 Triple = tuple[str, str, str]
 MASS, FILLED = t.pmk("mass"), t.pmk("filled")
-ASSERTED_IN = t.pmk("assertedIn")
-COVARIANCE = t.pmk("poseCovariance")
 REASONERS = ("incremental", "owlrl")
 
 
@@ -105,7 +103,7 @@ def _object_triples(x: str, obj: scenes.SceneObject, cls: str | None, stamp: flo
     out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("x", "y", "z"), position)]
     out += [(pose_node, t.pmk(k), t.double(v)) for k, v in zip(("qx", "qy", "qz", "qw"), orientation)]
     if obj.covariance is not None:  # uncertainty.md: kept in the world frame, as the pose is
-        from pmk_cli.situation.uncertain import encode, rotated
+        from pmk_cli.situation.uncertain import COVARIANCE, encode, rotated
 
         cov = rotated(obj.covariance, pose[1]) if pose else obj.covariance
         out.append((pose_node, COVARIANCE, t.string(encode(cov))))

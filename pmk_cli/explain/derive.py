@@ -187,8 +187,3 @@ def _needed(search: Search, goal: Triple, best, exclude: frozenset[Triple]) -> D
         else:
             essential.add(leaf)
     return found
-
-
-def instances_of(view: View, goal: Triple, rules: list[Rules]) -> list[Instance]:
-    """The rule instances that conclude ``goal`` directly (for what a missing fact would need)."""
-    return [i for rule in [instances, *rules] for i in rule(view, goal)]

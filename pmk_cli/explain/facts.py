@@ -9,6 +9,7 @@ ontology's terms. A number is compared as a number with the subject's values of 
 from __future__ import annotations
 
 from collections import defaultdict
+from functools import cached_property
 
 from pmk_cli.errors import NotFoundError, UsageError
 from pmk_cli.explain.view import View
@@ -57,7 +58,7 @@ class Names:
                 return t.iri(self.prefixes[prefix] + local)
             raise NotFoundError(f"unknown prefix '{prefix}:' in '{word}'", hint=f"known prefixes: {', '.join(sorted(self.prefixes))}")
         if role == "class":  # as a scene's `class:` is read: a declared class's name wins (pmk:Artifact, not sumo-cora's)
-            cls, _why = self._classes().find(word)
+            cls, _why = self._classes.find(word)
             if cls is not None:
                 return cls
         found = self.view.store.lookup(word) if role != "property" else []
@@ -82,6 +83,7 @@ class Names:
                 "`pmk list objects` lists the objects; classes and properties are the ontology's (`pmk query sparql 'SELECT ?c WHERE { ?c a owl:Class }'`)")
         raise NotFoundError(f"unknown {role} '{word}': the knowledge base has no term of that name", hint=hint)
 
+    @cached_property
     def _classes(self):
         from pmk_cli.reasoning.classes import Classes
         from pmk_cli.reasoning.tbox import TBox

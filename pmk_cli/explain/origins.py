@@ -14,10 +14,10 @@ from pathlib import Path
 
 from pmk_cli.explain.view import View
 from pmk_cli.storage import terms as t
-from pmk_cli.storage.protocol import G
+from pmk_cli.storage.reader import ASSERTED_IN
 
 Triple = tuple[str, str, str]
-ASSERTED_IN, ORIGIN = t.pmk("assertedIn"), t.pmk("origin")
+ORIGIN = t.pmk("origin")
 # scene keys of the asserted predicates (scene-format.md)
 SCENE_KEYS = {t.TYPE: ("class",), t.pmk("hasPose"): ("pose",), t.pmk("hasSize"): ("size",), t.pmk("mass"): ("mass",),
               t.pmk("filled"): ("filled",), t.pmk("tagId"): ("tag",), ASSERTED_IN: ("id",)}
@@ -84,7 +84,7 @@ class Origins:
         elif line is not None:
             out["line"] = line
             if keys and not self._has_key(file, int(index), keys):
-                out["note"] = f"not in the file: the default ({'.'.join(keys)} not given)"
+                out["note"] = f"not in the file: {'.'.join(keys)} is not given, so the default"
         return out
 
     def _scene_keys(self, fact: Triple, x: str) -> tuple[str, ...]:
@@ -152,7 +152,7 @@ class Origins:
         if line:
             out["line"] = line
             if kind == "lab" and t.local_name(fact[1]) in ("qx", "qy", "qz", "qw") and not self._lab_has_orientation(str(path), fact[0]):
-                out["note"] = "not in the file: the default (no orientation given: the identity)"
+                out["note"] = "not in the file: no orientation is given, so the identity"
         elif not path.is_file():
             out["note"] = f"{path} cannot be read here: no line"
         return out
@@ -273,5 +273,3 @@ def _first(lines: list[str], start: int, end: int, predicate: list[str], obj: li
             return k + 1
     return None
 
-
-__all__ = ["Origins", "G"]

@@ -31,6 +31,7 @@ FUNCTIONAL, INV_FUNCTIONAL = f"<{_O}FunctionalProperty>", f"<{_O}InverseFunction
 CLASS_KINDS = (f"<{_O}Class>", f"<{_R}Class>")
 PROPERTY_KINDS = (f"<{_O}ObjectProperty>", f"<{_O}DatatypeProperty>", f"<{t.RDF}Property>")
 SCHEMA = {SUB, EQC, SUBP, EQP, DOMAIN, RANGE}
+EQUIVALENCES = {EQC: (SUB, "scm-eqc2", CLASS_KINDS, "scm-cls"), EQP: (SUBP, "scm-eqp2", PROPERTY_KINDS, "scm-op")}
 
 
 @dataclass(frozen=True)
@@ -47,18 +48,14 @@ def instances(v: View, fact: Triple) -> Iterator[Instance]:
         yield from _type(v, s, o)
     elif p == SUB:
         yield from _subclass(v, s, o)
-    elif p == EQC:
-        if s != o and v.holds((s, SUB, o)) and v.holds((o, SUB, s)):
-            yield Instance("scm-eqc2", ((s, SUB, o), (o, SUB, s)))
+    elif p in EQUIVALENCES:  # scm-eqc2 / scm-eqp2: both subsumptions; c equivalentClass c: its declaration
+        sub, rule, kinds, declared = EQUIVALENCES[p]
+        if s != o and v.holds((s, sub, o)) and v.holds((o, sub, s)):
+            yield Instance(rule, ((s, sub, o), (o, sub, s)))
         if s == o:
-            yield from _declared(v, s, CLASS_KINDS, "scm-cls")
+            yield from _declared(v, s, kinds, declared)
     elif p == SUBP:
         yield from _subproperty(v, s, o)
-    elif p == EQP:
-        if s != o and v.holds((s, SUBP, o)) and v.holds((o, SUBP, s)):
-            yield Instance("scm-eqp2", ((s, SUBP, o), (o, SUBP, s)))
-        if s == o:
-            yield from _declared(v, s, PROPERTY_KINDS, "scm-op")
     elif p in (DOMAIN, RANGE):
         kind = "dom" if p == DOMAIN else "rng"
         for c in v.subjects(SUB, o):  # scm-dom1 / scm-rng1: a narrower class, widened
@@ -75,10 +72,9 @@ def instances(v: View, fact: Triple) -> Iterator[Instance]:
         for s2 in v.objects(s, SAME) - {s}:  # eq-rep-s
             if v.holds((s2, p, o)):
                 yield Instance("eq-rep-s", ((s2, SAME, s), (s2, p, o)))
-        if True:  # a literal too: two values of a functional property are the same (generalised RDF)
-            for o2 in v.objects(o, SAME) - {o}:  # eq-rep-o
-                if v.holds((s, p, o2)):
-                    yield Instance("eq-rep-o", ((o2, SAME, o), (s, p, o2)))
+        for o2 in v.objects(o, SAME) - {o}:  # eq-rep-o (of a literal too: View.literal_same)
+            if v.holds((s, p, o2)):
+                yield Instance("eq-rep-o", ((o2, SAME, o), (s, p, o2)))
 
 
 def _declared(v: View, x: str, kinds: tuple[str, ...], rule: str) -> Iterator[Instance]:

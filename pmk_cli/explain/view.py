@@ -48,7 +48,6 @@ class View:
                 self.ontology.add((s, p, o))
                 self.told_spo[s][p].add(o)
                 self.told_pos[p][o].add(s)
-        self.supers_of = self.spo  # classes: the closure's subClassOf is complete (scm-sco, scm-cls)
 
     def _put(self, s: str, p: str, o: str) -> None:
         self.spo[s][p].add(o)

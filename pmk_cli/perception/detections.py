@@ -68,7 +68,7 @@ class _Sensor:
         self.process = view.value(term, t.pmk("usesProcess"))
         self.min_range, self.max_range = view.number(term, t.pmk("minRange")), view.number(term, t.pmk("maxRange"))
         regions = view.values(term, t.pmk("observedRegion"))  # every surface it observes
-        self.region = " or ".join(t.local_name(r) for r in regions) if regions else None
+        self.regions = [t.local_name(r) for r in regions]
         boxes = [(view.pose(r), view.size(r)) for r in regions]
         self.region_boxes = [aabb(pose[0], size, pose[1]) for pose, size in boxes if pose and size]
 
@@ -162,8 +162,9 @@ class Interpreter:
         inside = [box for box in sensor.region_boxes if box[0][0] - 0.01 <= position[0] <= box[1][0] + 0.01
                   and box[0][1] - 0.01 <= position[1] <= box[1][1] + 0.01]
         if sensor.region_boxes and not self.opts.force and not inside:
-            what = "the regions" if " or " in str(sensor.region) else "the region"
-            report.skip(msg, det, f"at ({position[0]:.2f}, {position[1]:.2f}), outside {sensor.region}, {what} {sensor.id} observes")
+            what = "the regions" if len(sensor.regions) > 1 else "the region"
+            report.skip(msg, det, f"at ({position[0]:.2f}, {position[1]:.2f}), outside {' or '.join(sensor.regions)}, "
+                        f"{what} {sensor.id} observes")
             return None
         source = Provenance(sensor.term, sensor.process, msg.stamp, f"{msg.source} #{msg.index} {det.field}")
         covariance = None

@@ -66,12 +66,13 @@ def reach_object(path: KB, obj: str, robot: str | None = None, prob=None) -> Res
             raise NotFoundError(f"{obj} has no pose in the knowledge base",
                                 hint=f"assert a scene that gives {obj} a pose, e.g. `pmk assert scene.yaml`")
         rows = []
-        if not world.robot_terms():
+        robots = world.robots(robot)  # kept while the KB is open (a server asks again and again)
+        if not robots:
             world.robot(None)  # no robot: the error that says how to describe one (as `feasible` says it)
-        for r in world.robots(robot):
+        for r in robots:
             for arm in r.arms:  # the same decision as the PDDL problem's and feasibility's
                 rows.append((arm.id, r.id, arm_reaches_object(world, arm, term) is None, arm.reaches(centre)))
-        chances = _chances(reader.store, world, term, centre, prob) if prob is not None else None
+        chances = _chances(world, term, prob) if prob is not None else None
     if chances is None:
         arms = sorted(a for a, _r, ok, _areas in rows if ok)
     else:
@@ -86,7 +87,7 @@ def reach_object(path: KB, obj: str, robot: str | None = None, prob=None) -> Res
     return Result(data, [table])
 
 
-def _chances(store, world: World, term: str, centre, prob) -> dict[str, float]:
+def _chances(world: World, term: str, prob) -> dict[str, float]:
     """Each arm's chance of reaching the object."""
     why = prob.problem()
     if why:
@@ -99,10 +100,11 @@ def reach_chance(world: World, arm: Arm, term: str, prob) -> float:
     its drawn centres the arm reaches (1 or 0 for a certain pose: the answer at the mean).
     `reach --prob`, the PDDL problem's reaches facts at --min-prob and the plan's reasons ask
     it here, of draws made once per object while the knowledge base is open."""
-    from pmk_cli.situation.likely import centres
+    from pmk_cli.situation.likely import centres, covariances
 
+    known = world.memo("covariances", lambda: covariances(world.view.store))  # read once, not once per object
     drawn = world.memo(("drawn centres", term, prob.samples, prob.seed),
-                       lambda: centres(world.view.store, term, world.centre(term), prob.samples, prob.seed))
+                       lambda: centres(known.get(term), world.centre(term), prob.samples, prob.seed))
     if drawn is None:
         return 1.0 if arm_reaches_object(world, arm, term) is None else 0.0
     return round(sum(1 for c in drawn if arm.reaches(c)) / len(drawn), 4)

@@ -8,12 +8,11 @@ from __future__ import annotations
 
 from pmk_cli.situation.layout import boxes
 from pmk_cli.situation.relations import _COMPUTED, _block
-from pmk_cli.situation.uncertain import decode, draws, generator
+from pmk_cli.situation.uncertain import COVARIANCE, decode, draws, generator
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend, winners
 from pmk_cli.storage.reader import HAS_POSE
 
-COVARIANCE = t.pmk("poseCovariance")
 CONVERSE = {"right": "left", "below": "above", "contains": "inside", "in_front_of": "behind"}  # r(A,B) is c(B,A)
 CHUNK = 256  # pairs per block: draws x pairs x 3 doubles stay small
 
@@ -33,9 +32,9 @@ def covariances(store: Backend) -> dict[str, tuple[float, ...]]:
     return out
 
 
-def centres(store: Backend, term: str, centre, samples: int, seed: int | None) -> list[tuple[float, float, float]] | None:
-    """``samples`` draws of one object's centre about ``centre``, None for a certain pose."""
-    cov = covariances(store).get(term)
+def centres(cov: tuple[float, ...] | None, centre, samples: int, seed: int | None) -> list[tuple[float, float, float]] | None:
+    """``samples`` draws of one object's centre about ``centre`` (its pose's covariance ``cov``,
+    from :func:`covariances`), None for a certain pose."""
     if cov is None:
         return None
     positions, _quats = draws(centre, (0.0, 0.0, 0.0, 1.0), cov, samples, generator(seed))

@@ -16,8 +16,10 @@ from collections.abc import Sequence
 
 from pmk_cli.bounds import SIGMA, SIGMA_ANGLE, check
 from pmk_cli.situation.geometry import Quat
+from pmk_cli.storage import terms as t
 
 Cov = tuple[float, ...]  # 36 numbers, row-major
+COVARIANCE = t.pmk("poseCovariance")  # on the pose node, in the world frame (encode)
 DEFAULT_SAMPLES = 1000
 DEFAULT_SEED = 0
 DEFAULT_MIN_PROB = 0.05
@@ -62,7 +64,10 @@ def rotated(cov: Cov, q: Quat) -> Cov:
     """The covariance in a frame turned by ``q`` from the one it was given in (a scene's frame,
     a camera's): J cov J^T with J = diag(R, R)."""
     r = _matrix(q)
-    j = [[(r[a][b] if (i < 3) == (k < 3) else 0.0) for k in range(6) for b in [k % 3]] for i in range(6) for a in [i % 3]]
+    j = [[0.0] * 6 for _ in range(6)]
+    for a in range(3):
+        for b in range(3):
+            j[a][b] = j[a + 3][b + 3] = r[a][b]  # the position's block and the rotation's
     m = [list(cov[6 * i:6 * i + 6]) for i in range(6)]
     jm = [[sum(j[i][k] * m[k][c] for k in range(6)) for c in range(6)] for i in range(6)]
     out = [[sum(jm[i][k] * j[c][k] for k in range(6)) for c in range(6)] for i in range(6)]

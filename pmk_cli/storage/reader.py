@@ -21,6 +21,7 @@ from pmk_cli.storage.protocol import Backend, G, winners
 
 HAS_POSE = t.pmk("hasPose")
 HAS_SIZE = t.pmk("hasSize")
+ASSERTED_IN = t.pmk("assertedIn")  # a scene object's file and entry (`pmk why` reads its lines)
 POSE_KEYS = ("x", "y", "z", "qx", "qy", "qz", "qw")
 SIZE_KEYS = ("dx", "dy", "dz")
 WSUBJECT = t.pmk("WSubject")
