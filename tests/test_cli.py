@@ -58,10 +58,16 @@ def test_spatial_filters(run, scene_file):
 
 def test_spatial_eps_recomputes(run, scene_file):
     run("assert", scene_file("serve-wineglass"))
-    # with a 3 cm tolerance the glass (bottom at 0.02 m) counts as resting on the main table
-    facts = run.json("query", "spatial", "--subject", "wineglass01", "--eps", "0.03")
-    assert {"subject": "wineglass01", "relation": "on", "object": "mainTable"} in facts
-    assert {"subject": "wineglass01", "relation": "on", "object": "mainTable"} not in run.json("query", "spatial")
+    # with a 3 cm tolerance box01's side meets can01's: box01 is no longer right of it
+    right = {"subject": "box01", "relation": "right", "object": "can01"}
+    assert right in run.json("query", "spatial", "--subject", "box01")
+    assert right not in run.json("query", "spatial", "--subject", "box01", "--eps", "0.03")
+    # and the glass's bottom (0.02 m up) is within it of the main table's top, yet the glass
+    # rests in box01, which stands on the table (relations.md: what rests in a container)
+    assert {"subject": "wineglass01", "relation": "inside", "object": "box01"} in \
+        run.json("query", "spatial", "--subject", "wineglass01", "--eps", "0.03")
+    assert {"subject": "wineglass01", "relation": "on", "object": "mainTable"} not in \
+        run.json("query", "spatial", "--subject", "wineglass01", "--eps", "0.03")
 
 
 def test_ndjson_is_one_object_per_line(run, scene_file):

@@ -92,3 +92,51 @@ def test_an_empty_goal_says_it_is_empty(kit, tmp_path):
     goal.write_text("pmk-goal: 1\ngoal: []\n")
     result = kit("plan", "--goal", str(goal))
     assert result.exit_code == 2 and "an empty list: there is nothing to plan for" in result.output, result.output
+
+
+TRAYS = (f"pmk: 1\nlab: {LAB}\nobjects:\n"
+         "  - {id: tray01, class: Tray, pose: {position: [0.45, -0.5, 0.825]}}\n"   # on STAGING, partsBench
+         "  - {id: tray02, class: Tray, pose: {position: [0.6, 0.5, 0.825]}}\n"     # on KIT_OUT, kitTable
+         "  - {id: bearing05, class: Bearing, pose: {position: [0.6, 0.5, 0.8125]}}\n"  # in tray02, on its 5 mm floor
+         "  - {id: bearing01, class: Bearing, pose: {position: [0.75, -0.5, 0.8075]}}\n")
+
+
+@pytest.fixture
+def trays(tmp_path) -> Run:
+    scene = tmp_path / "trays.yaml"
+    scene.write_text(TRAYS)
+    run = Run(tmp_path / "trays.kb")
+    assert run("assert", str(scene)).exit_code == 0
+    return run
+
+
+def test_a_part_in_a_tray_is_not_on_the_table_the_tray_stands_on(trays, tmp_path):
+    """bearing05 lies in tray02 on a 5 mm floor: its bottom is within eps of kitTable's top, yet
+    it is in the tray, not on the table, and the tray, not the part, occupies KIT_OUT. Moving
+    the tray away (an incremental write) puts the part on the table; `why --not` says why not."""
+    on = {(f["subject"], f["object"]) for f in trays.json("query", "spatial", "--relation", "on")}
+    assert ("tray02", "kitTable") in on and ("bearing05", "kitTable") not in on, on
+    assert ("bearing05", "tray02") in {(f["subject"], f["object"]) for f in trays.json("query", "spatial", "--relation", "inside")}
+    regions = {r["region"]: r["occupied_by"] for r in trays.json("query", "placement", "tray01")["regions"]}
+    assert regions["KIT_OUT"] == ["tray02"], regions
+    why = trays("why", "--not", "bearing05", "on", "kitTable")
+    assert why.exit_code == 0 and "bearing05 is inside tray02, which is on kitTable" in why.output, why.output
+    # a dozen more parts, so that moving the tray is an incremental write
+    more = tmp_path / "more.yaml"
+    more.write_text(f"pmk: 1\nobjects:\n" + "".join(
+        f"  - {{id: part{k}, class: Bearing, pose: {{position: [{0.35 + 0.06 * k:.2f}, -0.35, 0.8075]}}}}\n" for k in range(10)))
+    assert trays("assert", str(more)).exit_code == 0
+    away = tmp_path / "away.yaml"
+    away.write_text("pmk: 1\nobjects:\n  - {id: tray02, class: Tray, pose: {position: [0.6, 0.42, 0.9]}}\n")  # lifted off
+    assert trays("assert", str(away)).exit_code == 0
+    assert ("bearing05", "kitTable") in {(f["subject"], f["object"]) for f in trays.json("query", "spatial", "--relation", "on")}
+    assert trays.json("kb", "check")["ok"] is True  # the delta equals a fresh computation
+
+
+def test_a_blocker_that_is_not_movable_is_named_so_not_untagged(trays):
+    """tray01 (a Container, not a MovableObject) stands on STAGING and is tagged STAGING and
+    KIT_OUT: the no-plan reason says it is not movable, not that it has no tagged region."""
+    result = trays("plan", "kitBearing", "bearing01", "--to", "STAGING")
+    assert result.exit_code == 1, result.output
+    assert "tray01, which is not a MovableObject (a Tray)" in result.output, result.output
+    assert "no placement region is tagged" not in result.output, result.output

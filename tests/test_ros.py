@@ -227,7 +227,7 @@ def _stamped(tmp_path, name, stamp, position):
 
 def test_episodes_over_stamped_scenes(run, tmp_path):
     assert run("assert", _stamped(tmp_path, "a", 10.0, "[0.40, -0.06, 0.175]")).exit_code == 0  # on smallTable
-    assert run("assert", _stamped(tmp_path, "b", 20.0, "[0.30, 0.40, 0.075]")).exit_code == 0   # on mainTable
+    assert run("assert", _stamped(tmp_path, "b", 20.0, "[0.30, 0.20, 0.075]")).exit_code == 0   # on mainTable
     episodes = run.json("query", "temporal")
     on = {(e["object"], e["start"], e["end"]): e["id"] for e in episodes if e["subject"] == "can01" and e["relation"] == "on"}
     assert set(on) == {("smallTable", 10.0, 20.0), ("mainTable", 20.0, None)}

@@ -88,6 +88,59 @@ def test_sweep_equals_dense_on_1000_objects():
         assert _as_set(sweep) == _as_set(dense) and len(_as_set(dense)) > 1000
 
 
+@st.composite
+def nested(draw):
+    """Boxes on a coarse grid, some standing on others, some inside others (trays, floors a
+    few millimetres thick): where the resting rule decides."""
+    n = draw(st.integers(3, 9))
+    grid = st.sampled_from([0.0, 0.1, 0.2])
+    out = []
+    for i in range(n):
+        w, h = draw(st.sampled_from([0.06, 0.25, 0.5])), draw(st.sampled_from([0.02, 0.05, 0.1]))
+        z = draw(st.sampled_from([0.0, 0.003, 0.05, 0.1, 0.105])) + h / 2
+        out.append(Box(f"b{i}", (draw(grid), draw(grid), z), (w, w, h), (0.0, 0.0, 0.0, 1.0)))
+    return out
+
+
+def _table1(lo, hi, eps):
+    """relations.md's on and inside, pair by pair, from the text (not pmk's arrays)."""
+    n = len(lo)
+
+    def within(a, b, k):
+        return lo[a][k] >= lo[b][k] - eps and hi[a][k] <= hi[b][k] + eps
+
+    on = {(a, b) for a in range(n) for b in range(n) if a != b and within(a, b, 0) and within(a, b, 1)
+          and abs(lo[a][2] - hi[b][2]) <= eps}
+    inside = {(a, b) for a in range(n) for b in range(n) if a != b and within(a, b, 0) and within(a, b, 1)
+              and min(hi[a][2], hi[b][2]) - max(lo[a][2], lo[b][2]) > eps}
+    return on, inside
+
+
+@settings(max_examples=200, deadline=None)
+@given(nested(), st.sampled_from([0.0, 0.01]))
+def test_on_is_table_1_less_what_rests_in_a_container_over_it(boxes, eps):
+    """on(A,B) is Table 1's unless some third C holds A (A inside C, C not inside A, A's bottom
+    above C's) and C is on B (Table 1's), both in the whole computation and re-computed for a
+    few boxes against the rest."""
+    import numpy as np
+
+    from pmk_cli.situation.relations import aabbs, pairs_against, pairs_of
+
+    lo, hi = aabbs(boxes)
+    lo, hi = lo.tolist(), hi.tolist()
+    on, inside = _table1(lo, hi, eps)
+    def holds(c, a):
+        return (a, c) in inside and (c, a) not in inside and lo[a][2] - lo[c][2] > 1e-6
+
+    expected = {(a, b) for a, b in on if not any(holds(c, a) and (c, b) in on for c in range(len(boxes)) if c not in (a, b))}
+    lo, hi = np.array(lo), np.array(hi)
+    whole = pairs_of(lo, hi, eps)
+    assert set(zip(*(x.tolist() for x in whole["on"]))) == expected
+    rows = np.array([0, len(boxes) - 1])
+    part = pairs_against(lo, hi, rows, eps)
+    assert set(zip(*(x.tolist() for x in part["on"]))) == {(a, b) for a, b in expected if a in rows or b in rows}
+
+
 # ---- the stored situation under random edits: deltas against a fresh computation -----------
 _CLASSES = ["Wineglass", "Can", "Cup", "Box"]
 
@@ -97,8 +150,14 @@ def _placed(draw):
     """(class, position, size): half the objects stand on the main table (its top is z = 0 in
     ioc-lab), where they are `on` it and may occupy its placement regions."""
     h = draw(st.sampled_from([0.06, 0.1, 0.15]))
+    kind = draw(st.sampled_from(["stand", "float", "tray", "in a tray"]))
+    if kind in ("tray", "in a tray"):  # trays on a coarse grid, parts on their 4 mm floors
+        x, y = draw(st.sampled_from([0.3, 0.55])), draw(st.sampled_from([-0.4, 0.0, 0.4]))
+        if kind == "tray":
+            return "Box", [x, y, 0.025], [0.24, 0.24, 0.05]
+        return draw(st.sampled_from(_CLASSES)), [x + draw(st.sampled_from([-0.05, 0.05])), y, 0.004 + h / 2], [0.08, 0.08, h]
     x, y = draw(st.integers(20, 70)) / 100, draw(st.integers(-70, 70)) / 100
-    z = h / 2 if draw(st.booleans()) else draw(st.integers(0, 30)) / 100
+    z = h / 2 if kind == "stand" else draw(st.integers(0, 30)) / 100
     return draw(st.sampled_from(_CLASSES)), [x, y, z], [0.08, 0.08, h]
 
 

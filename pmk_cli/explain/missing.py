@@ -146,9 +146,11 @@ def _spatial(view: View, fact: Triple, shown) -> Iterator[dict[str, object]]:
     if not box_s or not box_o:
         return
     eps = spatial.eps_of(view)
-    conds = spatial.conditions(relation, t.local_name(s), t.local_name(o), box_s, box_o, eps)
+    conds = spatial.conditions(relation, t.local_name(s), t.local_name(o), box_s, box_o, eps, spatial.named_boxes(view))
     for c in conds:
-        if not c.holds:
+        if not c.holds and c.test == "rests_directly":
+            yield {"rule": f"pmk:{relation}", "test": c.test, "text": c.text}
+        elif not c.holds:
             by = f"fails by {-c.margin:.3f} m" if -c.margin >= 5e-4 else f"fails by {-c.margin:.2g} m, at the tolerance's edge (relations.md: a tie may fall either way)"
             yield {"rule": f"pmk:{relation}", "test": c.test, "margin": c.margin, "failing_by": -c.margin, "text": f"{c.text}: {by}"}
     if all(c.holds for c in conds):

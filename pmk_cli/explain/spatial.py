@@ -47,10 +47,17 @@ def box_of(v: View, x: str):
     return v.boxes.get(x)
 
 
-def conditions(relation: str, a: str, b: str, box_a, box_b, eps: float) -> list[Condition]:
-    """The tests relations.md makes for relation(a, b), each with its margin."""
+def named_boxes(v: View) -> dict:
+    """Every box by its local name, as the situation was computed from it."""
+    box_of(v, "")
+    return {t.local_name(x): box for x, box in (v.boxes or {}).items()}
+
+
+def conditions(relation: str, a: str, b: str, box_a, box_b, eps: float, others: dict | None = None) -> list[Condition]:
+    """The tests relations.md makes for relation(a, b), each with its margin; ``others`` (name
+    -> box: every box) adds on's last one, that a rests in no container over b."""
     if relation in CONVERSE:
-        return conditions(CONVERSE[relation], b, a, box_b, box_a, eps)
+        return conditions(CONVERSE[relation], b, a, box_b, box_a, eps, others)
     (alo, ahi), (blo, bhi) = box_a, box_b
 
     def r(v: float) -> str:
@@ -84,7 +91,8 @@ def conditions(relation: str, a: str, b: str, box_a, box_b, eps: float) -> list[
         return Condition(f"{'beyond' if low_side else 'before'}_{AXES[k]}", margin >= 0, margin, said)
 
     if relation == "on":
-        return [within(0), within(1), contiguous()]
+        table = [within(0), within(1), contiguous()]
+        return table + [_rests(a, b, box_a, box_b, eps, others)] if others is not None and all(c.holds for c in table) else table
     if relation == "inside":
         return [within(0), within(1), overlap(2)]
     if relation == "left":
@@ -101,6 +109,23 @@ def conditions(relation: str, a: str, b: str, box_a, box_b, eps: float) -> list[
             return on
         return [overlap(0), overlap(1), beyond(2, True)]
     raise ValueError(relation)
+
+
+def _rests(a: str, b: str, box_a, box_b, eps: float, others: dict) -> Condition:
+    """on's last test (relations._resting): no third box c that holds a (inside(a, c), not
+    inside(c, a), a's bottom above c's) and is on b."""
+    from pmk_cli.situation.relations import FLOOR, _block
+
+    def holds(name: str, x, y) -> bool:
+        (xl, xh), (yl, yh) = x, y
+        return bool(next(h for _n, h in _block(xl, xh, yl, yh, eps, (name,))))
+
+    held = sorted(c for c, box in others.items() if c not in (a, b) and holds("inside", box_a, box)
+                  and not holds("inside", box, box_a) and box_a[0][2] - box[0][2] > FLOOR and holds("on", box, box_b))
+    if held:
+        return Condition("rests_directly", False, 0.0, f"{a} is inside {' and '.join(held)}, which {'is' if len(held) == 1 else 'are'} on {b}: "
+                         f"it rests in {held[0]}, not on {b} (a container's floor is between them)")
+    return Condition("rests_directly", True, 0.0, f"{a} is inside no box that is on {b}: nothing is between them")
 
 
 def _box_facts(v: View, x: str) -> list[Triple]:
@@ -130,7 +155,7 @@ def pmk_rules(v: View, fact: Triple) -> Iterator[Instance]:
         box_s, box_o = box_of(v, s), box_of(v, o)
         if box_s and box_o:
             eps = eps_of(v)
-            conds = conditions(relation, t.local_name(s), t.local_name(o), box_s, box_o, eps)
+            conds = conditions(relation, t.local_name(s), t.local_name(o), box_s, box_o, eps, named_boxes(v))
             if all(c.holds for c in conds):
                 premises = tuple(_box_facts(v, s) + _box_facts(v, o))
                 yield Instance(f"pmk:{relation}", premises, (), figures_of(conds, eps, t.local_name(s), box_s, t.local_name(o), box_o))

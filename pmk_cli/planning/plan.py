@@ -24,6 +24,7 @@ from pmk_cli.planning.pushes import PATH_FREE, PushPath
 
 DEFAULT_TIMEOUT = 60.0  # s: a goal search that runs longer is cut off, and says so
 from pmk_cli.results import Result, Table, Vector
+from pmk_cli.storage import terms as t
 from pmk_cli.storage.reader import KB, opened
 from pmk_cli.world.model import Robot, World, metres
 from pmk_cli.world.objects import target
@@ -79,9 +80,16 @@ def _blocked(world: World, robot: Robot, blocker: str) -> str | None:
     return f"can be neither picked ({why(holds)}) nor pushed ({why(pushes)})"
 
 
-def _nowhere(problem: Problem, robot: Robot, blocker: str) -> str | None:
+def _nowhere(world: World, problem: Problem, robot: Robot, blocker: str) -> str | None:
     """Why ``blocker``, which some arm can move, still cannot leave where it stands in one
-    step, from the problem's own facts (so the reason agrees with the planner); None when it can."""
+    step, from the problem's own facts (so the reason agrees with the planner); None when it can.
+    A blocker the problem leaves out is not a MovableObject: that is the reason, whatever its
+    tagged regions (the problem has facts of its movables only)."""
+    if blocker not in problem.objects.get("movable", []):
+        classes = world.view.asserted_types(world.resolve(blocker))
+        said = f" (a {', '.join(sorted(map(t.local_name, classes)))})" if classes else ""
+        return (f"is not a MovableObject{said}: a plan moves movable objects only; give its class the parent "
+                "MovableObject (or [Container, MovableObject]) in the lab file (docs/lab-format.md)")
     facts = set(problem.init)
     at = next((f[2] for f in problem.init if f[0] == "at" and f[1] == blocker), None)
     arms = [a.id for a in robot.arms]
@@ -168,7 +176,7 @@ def explain(world: World, problem: Problem) -> list[str]:
     occupied = problem.notes.get("occupied_by", {})
     for other in occupied.get(goal, []):  # type: ignore[union-attr]
         if other != obj:
-            why = _blocked(world, robot, other) or _nowhere(problem, robot, other)
+            why = _blocked(world, robot, other) or _nowhere(world, problem, robot, other)
             if why:
                 reasons.append(f"{goal} is occupied by {other}, which {why}")
     if not reasons:  # the asked region could be cleared: a push with something in its way, what blocks the way there (a hand-over's region)
@@ -176,7 +184,7 @@ def explain(world: World, problem: Problem) -> list[str]:
         for region in tagged:
             for other in occupied.get(region, []) if region != goal else []:  # type: ignore[union-attr]
                 if other != obj:
-                    why = _blocked(world, robot, other) or _nowhere(problem, robot, other)
+                    why = _blocked(world, robot, other) or _nowhere(world, problem, robot, other)
                     if why:
                         reasons.append(f"{region}, on the way, is occupied by {other}, which {why}")
     if not reasons:

@@ -7,7 +7,7 @@ A pair of certain objects gets 1 or 0, the stored answer's; the others a share o
 from __future__ import annotations
 
 from pmk_cli.situation.layout import boxes
-from pmk_cli.situation.relations import _COMPUTED, _block
+from pmk_cli.situation.relations import _COMPUTED, FLOOR, _block
 from pmk_cli.situation.uncertain import COVARIANCE, decode, draws, generator
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend, winners
@@ -95,9 +95,42 @@ def probabilities(store: Backend, eps: float, samples: int, seed: int | None) ->
             share = holds.mean(axis=0)
             for k in np.nonzero(share)[0].tolist():
                 out.append((iris[ids[int(a[k])]], name, iris[ids[int(b[k])]], float(share[k])))
+    # on: less the draws where the subject rests in a container over the object (relations._resting)
+    at = {iris[x]: k for k, x in enumerate(ids)}
+    out = [(s, r, o, float(on_draws(lo, hi, at[s], at[o], eps).mean()) if r == "on" else p) for s, r, o, p in out]
+    out = [row for row in out if row[3] > 0]
     by_converse = {c: r for r, c in CONVERSE.items()}
     out += [(o, by_converse[r], s, p) for s, r, o, p in out if r in by_converse]
     return out
+
+
+def on_draws(lo, hi, a: int, b: int, eps: float):
+    """Per draw (lo, hi: (draws, boxes, 3)): whether box a is on box b (relations.md, with
+    relations._resting's rule: not when a third box that holds a is on b)."""
+    import numpy as np
+
+    def axis_first(x, rows):
+        return np.moveaxis(x[:, rows], -1, 0)
+
+    on = next(h for _n, h in _block(axis_first(lo, a), axis_first(hi, a), axis_first(lo, b), axis_first(hi, b), eps, ("on",)))
+    if not on.any():
+        return on
+    # containers: the boxes whose envelope over the draws holds a's somewhere (x and y)
+    lo_min, hi_max = lo.min(0), hi.max(0)
+    near = (lo_min[:, 0] <= hi_max[a, 0] + eps) & (hi_max[:, 0] >= lo_min[a, 0] - eps) & \
+        (lo_min[:, 1] <= hi_max[a, 1] + eps) & (hi_max[:, 1] >= lo_min[a, 1] - eps)
+    near[[a, b]] = False
+    c = np.nonzero(near)[0]
+    if not len(c):
+        return on
+    a_lo, a_hi = (np.moveaxis(np.broadcast_to(x[:, [a]], (len(x), len(c), 3)), -1, 0) for x in (lo, hi))
+    b_lo, b_hi = (np.moveaxis(np.broadcast_to(x[:, [b]], (len(x), len(c), 3)), -1, 0) for x in (lo, hi))
+    c_lo, c_hi = axis_first(lo, c), axis_first(hi, c)
+    inside = next(h for _n, h in _block(a_lo, a_hi, c_lo, c_hi, eps, ("inside",)))
+    inside &= ~next(h for _n, h in _block(c_lo, c_hi, a_lo, a_hi, eps, ("inside",)))
+    inside &= a_lo[2] - c_lo[2] > FLOOR
+    held = next(h for _n, h in _block(c_lo, c_hi, b_lo, b_hi, eps, ("on",)))
+    return on & ~(inside & held).any(axis=1)
 
 
 def _decided(lo, hi, ii, jj, eps: float):
@@ -160,9 +193,7 @@ def free_chances(store: Backend, exclude: str, eps: float, samples: int, seed: i
         for i, name in enumerate(ids):
             if i == s or name == exclude:
                 continue
-            a_lo, a_hi = np.moveaxis(lo[:, i], 1, 0), np.moveaxis(hi[:, i], 1, 0)
-            b_lo, b_hi = np.moveaxis(lo[:, s], 1, 0), np.moveaxis(hi[:, s], 1, 0)
-            on = next(holds for _name, holds in _block(a_lo, a_hi, b_lo, b_hi, eps, ("on",)))
+            on = on_draws(lo, hi, i, s, eps)
             ox = np.minimum(hi[:, i, 0], rect.max_x) - np.maximum(lo[:, i, 0], rect.min_x)
             oy = np.minimum(hi[:, i, 1], rect.max_y) - np.maximum(lo[:, i, 1], rect.min_y)
             occupied |= on & (ox > eps) & (oy > eps)

@@ -15,6 +15,7 @@ from pmk_cli.situation.geometry import Quat, Vec3
 
 RELATIONS = ("above", "behind", "below", "contains", "in_front_of", "inside", "left", "on", "right")
 DEFAULT_EPS = 0.01
+FLOOR = 1e-6  # m: the least floor between a container's bottom and its content's (below it, float noise)
 _BLOCK = 64  # subjects per block: 64 x N x 3 doubles stay in cache (measured: 256 is 15% slower)
 
 
@@ -136,9 +137,83 @@ def pairs_of(lo, hi, eps: float = DEFAULT_EPS, max_distance: float | None = None
     empty = np.zeros(0, dtype=np.int64)
     pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty)
              for name, (i, j) in found.items()}
+    if n >= 3:  # every inside pair is here: each on pair's subject's containers
+        pairs["on"] = _resting(lo, hi, pairs["on"], pairs["inside"], eps)
     for name, converse in _CONVERSES.items():
         pairs[name] = pairs[converse][::-1]
     return pairs
+
+
+def _resting(lo, hi, on, inside, eps: float):
+    """The ``on`` pairs (i, j) less those where i rests in a container over j: some third box c
+    that holds i (inside(i, c), not inside(c, i), i's bottom above c's bottom: a floor between
+    them) and is on j. A bearing in a tray on the table is in the tray, not on the table, though
+    a thin floor puts its bottom within eps of the table's top. ``inside`` must hold every
+    inside pair of each on pair's subject. on(c, j) is Table 1's, so the rule reads the boxes
+    only, one level deep: a stored fact depends on no other stored fact."""
+    import numpy as np
+
+    on_i, on_j = on
+    in_i, in_c = inside
+    if not len(on_i) or not len(in_i):
+        return on
+    order = np.argsort(on_i, kind="stable")
+    subjects = on_i[order]
+    start = np.searchsorted(subjects, in_i, side="left")
+    counts = np.searchsorted(subjects, in_i, side="right") - start
+    if not counts.sum():
+        return on
+    # (on pair, container) candidates: every on pair of i, with every container c of i
+    k = order[np.repeat(start, counts) + (np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts))]
+    c = np.repeat(in_c, counts)
+    j = on_j[k]
+    k, c, j = k[c != j], c[c != j], j[c != j]
+    L, H = _axis_first(lo, hi)
+    i = on_i[k]
+    held = next(holds for _name, holds in _block(_at(L, c), _at(H, c), _at(L, j), _at(H, j), eps, ("on",)))
+    # c holds i, not merely shares its place: two boxes inside each other (an equality's
+    # borrowed box, a duplicate) are not a container and its content
+    held &= ~next(holds for _name, holds in _block(_at(L, c), _at(H, c), _at(L, i), _at(H, i), eps, ("inside",)))
+    held &= L[2][i] - L[2][c] > FLOOR  # and a floor between: i stands higher in c than c stands
+    keep = np.ones(len(on_i), dtype=bool)
+    keep[k[held]] = False
+    return on_i[keep], on_j[keep]
+
+
+def _inside_of(lo, hi, subjects, eps: float):
+    """(i, c) of every inside pair whose subject i is one of ``subjects`` (indexes), against
+    every box: what :func:`_resting` needs of subjects whose pairs were not all computed."""
+    import numpy as np
+
+    L, H = _axis_first(lo, hi)
+    out_i, out_c = [], []
+    for start in range(0, len(subjects), _BLOCK):
+        r = subjects[start:start + _BLOCK]
+        holds = next(h for _name, h in _block(L[:, r, None], H[:, r, None], L[:, None, :], H[:, None, :], eps, ("inside",)))
+        a, c = np.nonzero(holds)
+        a = r[a]
+        out_i.append(a[a != c])
+        out_c.append(c[a != c])
+    empty = np.zeros(0, dtype=np.int64)
+    return (np.concatenate(out_i) if out_i else empty), (np.concatenate(out_c) if out_c else empty)
+
+
+def contents(lo, hi, containers_lo, containers_hi, among, eps: float):
+    """The indexes of ``among`` inside (relations.md) any of the boxes ``containers_lo``/
+    ``containers_hi``: whose `on` facts a container's move can change (:func:`_resting`)."""
+    import numpy as np
+
+    among = np.asarray(among, dtype=np.int64)
+    if not len(among) or not len(containers_lo):
+        return np.zeros(0, dtype=np.int64)
+    L, H = _axis_first(lo, hi)
+    CL, CH = _axis_first(np.asarray(containers_lo), np.asarray(containers_hi))
+    hit = np.zeros(len(among), dtype=bool)
+    for start in range(0, len(among), _BLOCK):
+        r = among[start:start + _BLOCK]
+        holds = next(h for _name, h in _block(L[:, r, None], H[:, r, None], CL[:, None, :], CH[:, None, :], eps, ("inside",)))
+        hit[start:start + len(r)] = holds.any(axis=1)
+    return among[hit]
 
 
 def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS, max_distance: float | None = None) -> Pairs:
@@ -171,6 +246,14 @@ def pairs_against(lo, hi, rows, eps: float = DEFAULT_EPS, max_distance: float | 
                 found[name][1].append(j[distinct])
     empty = np.zeros(0, dtype=np.int64)
     pairs = {name: (np.concatenate(i) if i else empty, np.concatenate(j) if j else empty) for name, (i, j) in found.items()}
+    if n >= 3 and len(pairs["on"][0]):
+        # the containers of the on pairs' subjects: the moved ones' are all here, the others'
+        # (something on a moved box) are found against every box
+        others = np.setdiff1d(pairs["on"][0], rows)
+        extra = _inside_of(lo, hi, others, eps)
+        mine = moving[pairs["inside"][0]]
+        inside = (np.concatenate([pairs["inside"][0][mine], extra[0]]), np.concatenate([pairs["inside"][1][mine], extra[1]]))
+        pairs["on"] = _resting(lo, hi, pairs["on"], inside, eps)
     for name, converse in _CONVERSES.items():
         pairs[name] = pairs[converse][::-1]
     return pairs

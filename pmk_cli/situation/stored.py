@@ -16,6 +16,7 @@ from pmk_cli.situation.relations import (
     DEFAULT_EPS,
     RELATIONS,
     aabbs,
+    contents,
     occupancy,
     pairs_against,
     pairs_of,
@@ -190,9 +191,16 @@ def _moved(store: Backend, known: tuple[list[str], bytes], changed: set[str], ep
         f_lo, f_hi = aabbs(fresh)
     else:
         f_lo = f_hi = np.zeros((0, 3))
-    lo = np.concatenate([old[keep, :3], f_lo])
-    hi = np.concatenate([old[keep, 3:], f_hi])
-    box_terms = [old_terms[k] for k in keep] + [iris[b.id] for b in fresh]
+    # What was or is inside a changed box is recomputed too, though it did not move: whether it
+    # is on what the container stands on depends on the container (relations._resting).
+    went = np.array([k for k, x in enumerate(old_terms) if x in changed], dtype=np.int64)
+    held = contents(old[:, :3], old[:, 3:], np.concatenate([old[went, :3], f_lo]), np.concatenate([old[went, 3:], f_hi]), keep, eps)
+    if len(held):
+        changed.update(old_terms[k] for k in held.tolist())
+        keep = np.setdiff1d(keep, held)
+    lo = np.concatenate([old[keep, :3], old[held, :3], f_lo])
+    hi = np.concatenate([old[keep, 3:], old[held, 3:], f_hi])
+    box_terms = [old_terms[k] for k in keep] + [old_terms[k] for k in held.tolist()] + [iris[b.id] for b in fresh]
     pairs = pairs_against(lo, hi, np.arange(len(keep), len(box_terms)), eps, max_distance)
     return box_terms, lo, hi, pairs, len(keep)
 
