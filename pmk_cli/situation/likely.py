@@ -115,10 +115,12 @@ def on_draws(lo, hi, a: int, b: int, eps: float):
     on = next(h for _n, h in _block(axis_first(lo, a), axis_first(hi, a), axis_first(lo, b), axis_first(hi, b), eps, ("on",)))
     if not on.any():
         return on
-    # containers: the boxes whose envelope over the draws holds a's somewhere (x and y)
-    lo_min, hi_max = lo.min(0), hi.max(0)
+    # containers: the boxes whose envelope over the draws meets a's (x and y), with a bottom
+    # that may lie below a's by at most 2 eps (a and it both touching b's top)
+    lo_min, lo_max, hi_max = lo.min(0), lo.max(0), hi.max(0)
     near = (lo_min[:, 0] <= hi_max[a, 0] + eps) & (hi_max[:, 0] >= lo_min[a, 0] - eps) & \
-        (lo_min[:, 1] <= hi_max[a, 1] + eps) & (hi_max[:, 1] >= lo_min[a, 1] - eps)
+        (lo_min[:, 1] <= hi_max[a, 1] + eps) & (hi_max[:, 1] >= lo_min[a, 1] - eps) & \
+        (lo_min[:, 2] < lo_max[a, 2]) & (lo_min[a, 2] - lo_max[:, 2] <= 2 * eps)
     near[[a, b]] = False
     c = np.nonzero(near)[0]
     if not len(c):

@@ -199,8 +199,9 @@ def _inside_of(lo, hi, subjects, eps: float):
 
 
 def contents(lo, hi, containers_lo, containers_hi, among, eps: float):
-    """The indexes of ``among`` inside (relations.md) any of the boxes ``containers_lo``/
-    ``containers_hi``: whose `on` facts a container's move can change (:func:`_resting`)."""
+    """The indexes of ``among`` whose `on` facts one of the boxes ``containers_lo``/
+    ``containers_hi`` can decide (:func:`_resting`): inside it, the bottom above its bottom by at
+    most 2 eps (both must touch the top of what the container stands on)."""
     import numpy as np
 
     among = np.asarray(among, dtype=np.int64)
@@ -212,7 +213,8 @@ def contents(lo, hi, containers_lo, containers_hi, among, eps: float):
     for start in range(0, len(among), _BLOCK):
         r = among[start:start + _BLOCK]
         holds = next(h for _name, h in _block(L[:, r, None], H[:, r, None], CL[:, None, :], CH[:, None, :], eps, ("inside",)))
-        hit[start:start + len(r)] = holds.any(axis=1)
+        rise = L[2][r, None] - CL[2][None, :]
+        hit[start:start + len(r)] = (holds & (rise > FLOOR) & (rise <= 2 * eps)).any(axis=1)
     return among[hit]
 
 
