@@ -140,3 +140,33 @@ def test_a_blocker_that_is_not_movable_is_named_so_not_untagged(trays):
     assert result.exit_code == 1, result.output
     assert "tray01, which is not a MovableObject (a Tray)" in result.output, result.output
     assert "no placement region is tagged" not in result.output, result.output
+
+
+def test_five_problems_are_named_at_once_the_class_typo_too(kit, tmp_path):
+    """A scene with four field problems and a class typo: one refusal names all five, in the
+    file's order, and the knowledge base is as it was."""
+    scene = tmp_path / "five.yaml"
+    scene.write_text("pmk: 1\nobjects:\n"
+                     "  - {id: bearing03, class: Bearing, pose: {position: [0.6, 0.5]}}\n"
+                     "  - {id: bearing04, class: Bearing, pose: {position: [0.6, -0.5, 0.8075], rpy: [0, 0]}}\n"
+                     "  - {id: bearing05, class: Bearing, mass: -1, pose: {position: [0.5, 0.5, 0.8075]}}\n"
+                     "  - {id: bearing06, class: Bearing, colour: red, pose: {position: [0.7, 0.5, 0.8075]}}\n"
+                     "  - {id: bearing07, class: Bearng, pose: {position: [0.4, 0.5, 0.8075]}}\n")
+    before = kit.json("kb", "check")
+    result = kit("assert", str(scene))
+    assert result.exit_code == 2, result.output
+    lines = [line for line in result.output.splitlines() if line.strip().startswith("- ") and "five.yaml: object" in line]
+    assert [line.split("object '")[1].split("'")[0] for line in lines] == [f"bearing0{k}" for k in range(3, 8)], result.output
+    assert "got a list of 2" in lines[0] and "unknown class 'Bearng' (did you mean 'Bearing'?)" in lines[4], result.output
+    assert kit.json("kb", "check") == before
+
+
+def test_five_problems_in_a_first_assert_leave_no_knowledge_base(tmp_path):
+    scene = tmp_path / "five.yaml"
+    scene.write_text(f"pmk: 1\nlab: {LAB}\nobjects:\n"
+                     "  - {id: bearing01, class: Bearing, pose: {position: [0.6, 0.5]}}\n"
+                     "  - {id: bearing02, class: Bearng, pose: {position: [0.4, 0.5, 0.8075]}}\n")
+    run = Run(tmp_path / "new.kb")
+    result = run("assert", str(scene))
+    assert result.exit_code == 2 and "unknown class 'Bearng'" in result.output and "got a list of 2" in result.output, result.output
+    assert not (tmp_path / "new.kb").exists()

@@ -209,6 +209,7 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
     return plan
 
 
+SCENE_HINT = "fix the listed fields; nothing was written (the scene format is docs/scene-format.md in pmk's repository)"
 BIG_INPUT = 1 << 18  # bytes of scene input worth a progress display (about 2,500 objects as JSON)
 BIG_PLAN = 200  # individuals
 
@@ -269,12 +270,11 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
     if progress and size > BIG_INPUT:
         progress(Step("parsing", 1, 4, len(sources), "files" if len(sources) != 1 else "file"))
     for name, data in sources:
-        try:
-            parsed.append(scenes.parse_scene(name, data))
-        except InputError as exc:
-            problems.extend(exc.problems)
-    if problems:
-        raise InputError(problems, hint="fix the listed fields; the scene format is docs/scene-format.md in pmk's repository")
+        sc = scenes.parse_scene(name, data, problems)
+        if sc is not None:
+            parsed.append(sc)
+    if problems and not any(sc.objects for sc in parsed):  # nothing the knowledge base could add to
+        raise InputError(problems, hint=SCENE_HINT)
     if max_distance is not KEEP and max_distance is not None and not (0 <= max_distance < float("inf")):  # type: ignore[operator]
         raise UsageError(f"--max-distance must be a finite number >= 0 or 'none', got {max_distance}")
     given = read_sources(ontology_files, labs)
@@ -282,7 +282,7 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         if sc.lab and not any(s.name == sc.lab for s in given):
             where = Path(sc.file).parent if sc.file not in ("<stdin>", "-", "<request>") else None
             given += [s for s in read_sources(labs=[sc.lab], base=where) if s.name not in {g.name for g in given}]
-    job = _Job(parsed, list(messages), perception or Options(), given, progress, engine, max_distance, refuse_inconsistent)
+    job = _Job(parsed, list(messages), perception or Options(), given, progress, engine, max_distance, refuse_inconsistent, problems)
     target = kb_path(path)
 
     def attempt() -> AssertResult:
@@ -311,6 +311,7 @@ class _Job:
     engine: str
     max_distance: object = KEEP
     refuse_inconsistent: bool = False
+    problems: list[Problem] = field(default_factory=list)  # the scene files' own, told with the KB's (one refusal)
 
 
 def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
@@ -353,7 +354,7 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
             write_ontology(store, closure, listing)
         tb = load_tbox(store)
         view = Reader(store)
-        problems: list[Problem] = []
+        problems: list[Problem] = list(job.problems)
         timeline: list = []
         all_scenes = list(job.scenes)  # the job may be retried: it is not changed
         if job.messages:
@@ -363,7 +364,7 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
         for sc in all_scenes:
             plan.update(_plan_scene(view, tb, sc, problems))
         if problems:
-            raise InputError(problems, hint="fix the listed fields; nothing was written")
+            raise InputError(problems, hint=SCENE_HINT if job.problems else "fix the listed fields; nothing was written")
         if closure and not creating:  # the TBox changed: re-reason what was asserted before
             for src in store.sources(G.ASSERTED):
                 for iri in store.lookup(src):

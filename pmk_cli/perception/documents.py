@@ -59,7 +59,7 @@ def kind(value: object) -> str:
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
-        return "a list"
+        return f"a list of {len(value)}" if value else "an empty list"
     if isinstance(value, str):
         return f"'{value}'"
     return repr(value)

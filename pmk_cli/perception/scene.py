@@ -12,7 +12,7 @@ import json
 import math
 import re
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -82,15 +82,22 @@ def read_bytes(path: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
     return data
 
 
-def parse_scene(name: str, data: bytes) -> Scene:
-    """Parse and validate one scene document; raises InputError listing every problem."""
-    problems: list[Problem] = []
-    doc = _load(name, data, problems)
-    if problems:
-        raise InputError(problems)
-    scene = _validate(name, doc, problems)
-    if problems or scene is None:
-        raise InputError(problems)
+def parse_scene(name: str, data: bytes, problems: list[Problem] | None = None) -> Scene | None:
+    """Parse and validate one scene document; raises InputError listing every problem. Given
+    ``problems``, adds them there instead and returns what could be read (the objects with no
+    problem of their own, None for no document), so that what the knowledge base must say of
+    them (a class's name) is told in the same refusal, not after these are fixed."""
+    found: list[Problem] = []
+    doc = _load(name, data, found)
+    scene = None if found else _validate(name, doc, found)
+    if problems is None:
+        if found or scene is None:
+            raise InputError(found)
+        return scene
+    problems.extend(found)
+    if scene is not None and found:
+        bad = {p.where for p in found}
+        scene = replace(scene, objects=tuple(o for o in scene.objects if f"object '{o.id}'" not in bad and f"objects[{o.index}]" not in bad))
     return scene
 
 
