@@ -170,3 +170,43 @@ def test_five_problems_in_a_first_assert_leave_no_knowledge_base(tmp_path):
     result = run("assert", str(scene))
     assert result.exit_code == 2 and "unknown class 'Bearng'" in result.output and "got a list of 2" in result.output, result.output
     assert not (tmp_path / "new.kb").exists()
+
+
+MILLIMETRES = ("pmk: 1\nobjects:\n"
+               "  - {id: bearing03, class: Bearing, mass: 120, pose: {position: [450, -300, 7.5]}, size: [52, 52, 15]}\n"
+               "  - {id: bearing04, class: Bearing, pose: {position: [0.6, 0.45, 0.8075], rpy: [0, 0, 90]}}\n"
+               "  - {id: bearing05, class: Bearing, pose: {position: [0.4, 0.5, 0.8075]}}\n"
+               "  - {id: bearing06, class: Bearing, pose: {position: [0.41, 0.505, 0.8075]}}\n")
+
+
+def test_likely_mistakes_are_warned_of_naming_the_object_and_field(kit, tmp_path):
+    """A scene in millimetres, rpy in degrees, two bearings in one place: accepted, each with a
+    warning that names the object and the field; a plain scene (the fixture's) has none."""
+    scene = tmp_path / "mm.yaml"
+    scene.write_text(MILLIMETRES)
+    result = kit("assert", str(scene))
+    assert result.exit_code == 0, result.output
+    warned = [line for line in result.stderr.splitlines() if line.startswith("pmk: warning:")]
+    fields = [(w.split("object '")[1].split("'")[0], w.split("field '")[1].split("'")[0]) for w in warned]
+    assert fields == [("bearing03", "pose.position"), ("bearing03", "size"), ("bearing04", "pose.rpy"), ("bearing05", "pose.position")], warned
+    assert "positions are in metres (is the scene in millimetres?)" in warned[0]
+    assert "52 m across, larger than any furniture (the largest, kitTable, is 0.8 m)" in warned[1]
+    assert "90 rad is more than a full turn (2π): rpy is in radians (90° would be 1.571)" in warned[2]
+    assert "its box and bearing06's share" in warned[3] and "--refuse-doubtful makes this an error" in warned[0]
+
+
+def test_refuse_doubtful_makes_them_errors_and_changes_nothing(kit, tmp_path):
+    scene = tmp_path / "mm.yaml"
+    scene.write_text(MILLIMETRES)
+    before = kit.json("kb", "check")
+    result = kit("assert", str(scene), "--refuse-doubtful")
+    assert result.exit_code == 2 and "refused: 4 problems found, nothing was changed" in result.output, result.output
+    assert kit.json("kb", "check") == before
+
+
+def test_no_doubt_of_a_part_in_a_tray_or_a_plain_scene(trays, tmp_path):
+    """A Container's content shares its box, and things side by side on a bench share none."""
+    scene = tmp_path / "again.yaml"
+    scene.write_text(TRAYS.replace(f"lab: {LAB}\n", ""))
+    result = trays("assert", str(scene), "--refuse-doubtful")
+    assert result.exit_code == 0 and "warning" not in result.stderr, result.output

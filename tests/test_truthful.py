@@ -275,7 +275,7 @@ def test_a_conflicting_default_is_told_once_with_names(kb, tmp_path):
     onto = tmp_path / "cupcan.ttl"
     onto.write_text(PREFIXES + "<https://example.org/cc#CupCan> a owl:Class ; rdfs:subClassOf ioc:Cup , ioc:Can .\n")
     scene = tmp_path / "cc.yaml"
-    scene.write_text("pmk: 1\nobjects:\n  - {id: b1, class: CupCan, pose: {position: [0.4, 0, 0.1]}}\n")
+    scene.write_text("pmk: 1\nobjects:\n  - {id: b1, class: CupCan, pose: {position: [0.3, 0.25, 0.3]}}\n")
     warned = pmk("assert", "--ontology", str(onto), str(scene), "--kb", str(kb)).stderr.splitlines()
     assert len(warned) == len(set(warned)) == 4, warned
     assert "pmk: warning: b1: hasMaterial: classes give Ceramic, Metal; using Ceramic" in warned

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pmk_cli.assertion.closure import close, refusal
+from pmk_cli.assertion.doubts import doubts
 from pmk_cli.assertion.ontologies import closure_of, default_labs, plan_ontology, read_sources, unknown_terms, write_ontology
 from pmk_cli.bounds import POSITION, check
 from pmk_cli.errors import InputError, Problem, UsageError
@@ -209,6 +210,17 @@ def _plan_scene(view: Reader, tb: TBox, sc: scenes.Scene, problems: list[Problem
     return plan
 
 
+SHOWN_DOUBTS = 5  # warnings about likely mistakes shown one by one; the rest are counted
+
+
+def told_doubts(doubtful: list[Problem]) -> list[str]:
+    """Likely mistakes as warnings: the first few each on a line, then how many more."""
+    out = [f"{d}; --refuse-doubtful makes this an error" if k == 0 else str(d) for k, d in enumerate(doubtful[:SHOWN_DOUBTS])]
+    if len(doubtful) > SHOWN_DOUBTS:
+        out.append(f"and {len(doubtful) - SHOWN_DOUBTS} more likely mistakes of the same kinds (--refuse-doubtful lists them all)")
+    return out
+
+
 SCENE_HINT = "fix the listed fields; nothing was written (the scene format is docs/scene-format.md in pmk's repository)"
 BIG_INPUT = 1 << 18  # bytes of scene input worth a progress display (about 2,500 objects as JSON)
 BIG_PLAN = 200  # individuals
@@ -218,7 +230,8 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
                  max_bytes: int = scenes.DEFAULT_MAX_BYTES, progress: Progress | None = None,
                  engine: str = "incremental", fmt: str = "auto", topics: Sequence[str] = (),
                  perception: Options | None = None, max_distance: object = KEEP,
-                 refuse_inconsistent: bool = False, parents: bool = False, labs: Sequence[str] = ()) -> AssertResult:
+                 refuse_inconsistent: bool = False, parents: bool = False, labs: Sequence[str] = (),
+                 refuse_doubtful: bool = False) -> AssertResult:
     """Assert scene files, ROS echo dumps and bags (see :mod:`inputs`); ``parents``: create the
     missing directories of a new file KB (else they are refused, :func:`backends.prepare_new`)."""
     from pmk_cli.perception import inputs
@@ -230,20 +243,20 @@ def assert_files(path: str | None, files: Sequence[str], ontology_files: Sequenc
     if progress and sum(len(m) for _, m in read.messages) > 1000:
         progress(f"interpreting {sum(len(m) for _, m in read.messages)} messages...")
     return assert_data(path, read.scenes, ontology_files, progress, engine, read.messages, perception or Options(), max_distance,
-                       refuse_inconsistent, labs=labs)
+                       refuse_inconsistent, labs=labs, refuse_doubtful=refuse_doubtful)
 
 
 def assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str] = (),
                 progress: Progress | None = None, engine: str = "incremental",
                 messages: Sequence[tuple[str, list]] = (), perception: Options | None = None,
                 max_distance: object = KEEP, refuse_inconsistent: bool = False, parents: bool = False,
-                labs: Sequence[str] = ()) -> AssertResult:
+                labs: Sequence[str] = (), refuse_doubtful: bool = False) -> AssertResult:
     """Assert scene documents given as (name, YAML or JSON bytes), and perceived messages;
     ``labs`` (bundled names or paths) and the scenes' own `lab:` join the knowledge base."""
     backends.prepare_new(path, parents)
     with _collector_paused():
         return _assert_data(path, sources, ontology_files, progress, engine, messages, perception, max_distance, refuse_inconsistent,
-                            labs)
+                            labs, refuse_doubtful)
 
 
 @contextmanager
@@ -263,7 +276,7 @@ def _collector_paused() -> Iterator[None]:
 def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontology_files: Sequence[str],
                  progress: Progress | None, engine: str, messages: Sequence[tuple[str, list]],
                  perception: Options | None, max_distance: object, refuse_inconsistent: bool = False,
-                 labs: Sequence[str] = ()) -> AssertResult:
+                 labs: Sequence[str] = (), refuse_doubtful: bool = False) -> AssertResult:
     problems: list[Problem] = []
     parsed: list[scenes.Scene] = []
     size = sum(len(data) for _, data in sources)
@@ -282,7 +295,8 @@ def _assert_data(path: str | None, sources: Sequence[tuple[str, bytes]], ontolog
         if sc.lab and not any(s.name == sc.lab for s in given):
             where = Path(sc.file).parent if sc.file not in ("<stdin>", "-", "<request>") else None
             given += [s for s in read_sources(labs=[sc.lab], base=where) if s.name not in {g.name for g in given}]
-    job = _Job(parsed, list(messages), perception or Options(), given, progress, engine, max_distance, refuse_inconsistent, problems)
+    job = _Job(parsed, list(messages), perception or Options(), given, progress, engine, max_distance, refuse_inconsistent, problems,
+               refuse_doubtful)
     target = kb_path(path)
 
     def attempt() -> AssertResult:
@@ -312,6 +326,7 @@ class _Job:
     max_distance: object = KEEP
     refuse_inconsistent: bool = False
     problems: list[Problem] = field(default_factory=list)  # the scene files' own, told with the KB's (one refusal)
+    refuse_doubtful: bool = False  # likely mistakes (assertion.doubts) are problems, not warnings
 
 
 def _perceive(view: Reader, tb: TBox, job: _Job, problems: list[Problem], warnings: list[str]):
@@ -392,6 +407,14 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
                           (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None, errors)
         else:  # the scene says what the knowledge base holds already: its closure and situation stand
             facts = int((store.meta("situation", {}) or {}).get("facts", 0))  # type: ignore[union-attr]
+        iri_of = {t.local_name(x): x for x in scene_plan}
+        order = {(sc.file, f"object '{o.id}'"): k for sc in all_scenes for k, o in enumerate(sc.objects)}
+        doubtful = sorted([d for sc in all_scenes for d in sc.doubts] + doubts(store, {
+            iri_of[o.id]: (sc.file, o.id) for sc in all_scenes for o in sc.objects if o.id in iri_of}),
+            key=lambda d: order.get((d.file, d.where), -1))  # each file's in its order (sorted is stable)
+        if doubtful and job.refuse_doubtful:  # raised inside the transaction: nothing of the write stays
+            raise InputError(doubtful, hint="fix them, or assert without --refuse-doubtful to take the scene as it is")
+        warnings += told_doubts(doubtful)
         found = inconsistencies(store)  # the KB's after this write: the ontology's and every asserted individual's
         if found and job.refuse_inconsistent:  # raised inside the transaction: nothing of the write stays
             raise refusal(found)

@@ -108,6 +108,7 @@ def assert_(
                                                     "owlrl: owlrl's full closure of the whole KB (the slow reference).")] = Reasoner.incremental,
     parents: ParentsOpt = False,
     refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the KB would be inconsistent after the assert (its ontology or its scenes: disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
+    refuse_doubtful: Annotated[bool, typer.Option("--refuse-doubtful", help="Exit 2 and change nothing for likely mistakes the format accepts (a scene in millimetres: positions far from all furniture, sizes above it; rpy in degrees; two solid boxes in one place); without it they are warnings.")] = False,
     follow: Annotated[Optional[str], typer.Option("--follow", metavar="FILE|-", help="A stream: scenes or echo documents separated by '---' lines, or one JSON object per line; one write per document until the stream ends or Ctrl-C. A refused document is reported and skipped (exit 1 at the end).")] = None,
     rate: Annotated[Optional[float], typer.Option("--rate", metavar="HZ", help="With --follow: at most HZ writes per second; the documents that arrive meanwhile are written together.")] = None,
 ):
@@ -133,7 +134,8 @@ def assert_(
     use_package_path(package_path)
     if follow is not None or rate is not None:
         return _follow(follow, files, kb, lab, ontology, fmt.value, reasoner.value, max_distance, refuse_inconsistent, parents, rate,
-                       Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose)))
+                       Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose)),
+                       refuse_doubtful)
     if not files and not lab and not ontology:
         from pmk_cli.errors import UsageError
 
@@ -148,7 +150,7 @@ def assert_(
 
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
     done = assert_files(kb, files or [], ontology or [], max_bytes, progress, reasoner.value, fmt.value, topic or [], opts, limit,
-                        refuse_inconsistent, parents, lab or [])
+                        refuse_inconsistent, parents, lab or [], refuse_doubtful)
     if done.created and not kb and not os.environ.get("PMK_KB"):  # a new ./pmk.kb here: perhaps not the one meant
         warn(f"created {done.kb} in {os.getcwd()} (a new knowledge base; "
              "--kb or PMK_KB=/path/to/lab.kb keeps one KB whatever the directory)")
@@ -175,7 +177,8 @@ def _distance_option(text: str) -> float:
 
 
 def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str], lab: Optional[list[str]], ontology: Optional[list[str]],
-            fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts):
+            fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts,
+            refuse_doubtful: bool = False):
     """assert --follow: the stream's writes, a line on stderr per write at a terminal, the tally as the answer."""
     from pmk_cli.assertion.follow import follow_stream
     from pmk_cli.errors import UsageError
@@ -198,7 +201,7 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
                 warn(w)
 
     done = follow_stream(stream, kb, report, rate=rate, ontology=ontology or [], labs=lab or [], fmt=fmt, engine=reasoner,
-                         perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents)
+                         perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents, refuse_doubtful=refuse_doubtful)
     data = {"documents": done.documents, "writes": done.writes, "refused": done.refused, "kb": done.kb,
             "interrupted": done.interrupted}
     if done.interrupted:

@@ -61,6 +61,7 @@ class Scene:
     stamp: float | None
     objects: tuple[SceneObject, ...]
     lab: str | None = None  # the lab this scene is of: a bundled lab's name or a path relative to the file
+    doubts: tuple[Problem, ...] = ()  # likely mistakes the format accepts (rpy in degrees): assertion.doubts
 
 
 def read_bytes(path: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
@@ -196,6 +197,10 @@ def _vector(value: object, n: int, bound: Bound | None, positive: bool = False) 
     return tuple(float(v) for v in value), None
 
 
+def _num(v: float) -> str:
+    return f"{v:g}"
+
+
 def _uncertainty(pose: dict, where: str, bad) -> tuple[float, ...] | None:
     """pose.sigma (metres: one number, or x, y, z), pose.sigma_yaw (radians) or pose.covariance
     (36 numbers, 6x6 row-major) as one covariance; None for a certain pose."""
@@ -298,15 +303,21 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
         return None
     out: list[SceneObject] = []
     seen: dict[str, int] = {}
+    doubts: list[Problem] = []
+
+    def doubt(where: str, field: str, message: str) -> None:
+        doubts.append(Problem(name, where, field, message))
+
     for index, item in enumerate(objects):
-        obj = _object(index, item, seen, bad)
+        obj = _object(index, item, seen, bad, doubt)
         if obj is not None:
             out.append(obj)
     return Scene(name, scene_name if isinstance(scene_name, str) else None,
-                 frame if isinstance(frame, str) else "world", stamp, tuple(out), lab if isinstance(lab, str) else None)
+                 frame if isinstance(frame, str) else "world", stamp, tuple(out), lab if isinstance(lab, str) else None,
+                 tuple(doubts))
 
 
-def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject | None:
+def _object(index: int, item: object, seen: dict[str, int], bad, doubt) -> SceneObject | None:
     where = f"objects[{index}]"
     if not isinstance(item, dict):
         bad(where, "", f"must be a mapping with id and pose, got {kind(item)}")
@@ -360,6 +371,10 @@ def _object(index: int, item: object, seen: dict[str, int], bad) -> SceneObject 
                 bad(where, "pose.rpy", why)
             elif rpy is not None:
                 orientation = quat_from_rpy(*rpy)
+                wide = [v for v in rpy if abs(v) > 2 * math.pi]
+                if wide:  # 90 for a quarter turn: degrees, which the quaternion would silently wrap
+                    doubt(where, "pose.rpy", f"{_num(wide[0])} rad is more than a full turn (2π): rpy is in radians "
+                          f"({_num(wide[0])}° would be {math.radians(wide[0]):.4g})")
         covariance = _uncertainty(pose, where, bad)
     size = None
     if "size" in item:
