@@ -11,11 +11,9 @@ was decided on), so the figures agree with `pmk query spatial` and `pmk why`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 from pmk_cli.errors import Problem
-from pmk_cli.situation.query import stored_boxes
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend
 
@@ -25,83 +23,109 @@ SHARED = 0.5  # of the smaller box's volume: two solid boxes sharing more of it 
 
 
 def doubts(store: Backend, objects: Mapping[str, tuple[str, str]]) -> list[Problem]:
-    """The likely mistakes of ``objects`` (IRI -> (file, id): what this write asserted)."""
-    boxes = stored_boxes(store)
-    mine = [x for x in objects if x in boxes]
-    if not mine:
+    """The likely mistakes of ``objects`` (IRI -> (file, id): what this write changed)."""
+    import numpy as np
+
+    kept = store.boxes()
+    if not kept or not objects:
         return []
-    furniture = {s for _g, s in store.subjects(t.TYPE, FURNITURE) if s in boxes}
-    out: list[Problem] = []
-    if furniture:
-        out += _far_or_large(boxes, furniture, mine, objects)
-    containers = {s for _g, s in store.subjects(t.TYPE, CONTAINER)}
-    out += _interpenetrating(boxes, mine, containers, objects)
-    return out
+    terms, blob = kept
+    flat = np.frombuffer(blob, dtype="<f8").reshape(-1, 6)
+    lo, hi = flat[:, :3], flat[:, 3:]
+    at = {x: k for k, x in enumerate(terms)}
+    rows = np.array([at[x] for x in objects if x in at], dtype=np.int64)
+    if not len(rows):
+        return []
+    furniture = np.zeros(len(terms), dtype=bool)
+    furniture[[at[s] for _g, s in store.subjects(t.TYPE, FURNITURE) if s in at]] = True
+    solid = np.ones(len(terms), dtype=bool)
+    solid[[at[s] for _g, s in store.subjects(t.TYPE, CONTAINER) if s in at]] = False
+    out = _far_or_large(terms, lo, hi, furniture, rows, objects) if furniture.any() else []
+    return out + _interpenetrating(terms, lo, hi, solid, rows, objects)
 
 
-def _far_or_large(boxes, furniture: set[str], mine: list[str], objects) -> list[Problem]:
-    lo = [min(boxes[f][0][k] for f in furniture) for k in range(3)]
-    hi = [max(boxes[f][1][k] for f in furniture) for k in range(3)]
-    near = max(NEAR, math.dist(lo, hi))
-    largest = max(furniture, key=lambda f: max(_extent(boxes[f])))
-    widest = max(_extent(boxes[largest]))
+_BLOCK = 256  # rows per block against every piece of furniture: bounded memory
+FEW = 64  # rows tested against every box; more are swept
+
+
+def _far_or_large(terms, lo, hi, furniture, rows, objects) -> list[Problem]:
+    import numpy as np
+
+    f_lo, f_hi = lo[furniture], hi[furniture]
+    f_names = [terms[k] for k in np.nonzero(furniture)[0].tolist()]
+    span = float(np.linalg.norm(f_hi.max(0) - f_lo.min(0)))
+    near = max(NEAR, span)
+    extents = f_hi - f_lo
+    largest = int(np.argmax(extents.max(1)))
+    widest = float(extents[largest].max())
+    rows = rows[~furniture[rows]]
+    # Only an object farther than near - span from the furniture's bounding box can be farther
+    # than near from all of it (any two points of that box lie within span): in a scene as it
+    # should be, none, and the furniture is not searched.
+    u_lo, u_hi = f_lo.min(0), f_hi.max(0)
+    outside = np.sqrt((np.maximum(0.0, np.maximum(lo[rows] - u_hi, u_lo - hi[rows])) ** 2).sum(axis=1))
+    size_all = (hi[rows] - lo[rows]).max(axis=1)
+    rows = rows[(outside > near - span) | (size_all > widest)]
     out = []
-    for x in mine:
-        if x in furniture:
-            continue
-        file, ident = objects[x]
-        where = f"object '{ident}'"
-        gap, closest = min((_gap(boxes[x], boxes[f]), f) for f in furniture)
-        if gap > near:
-            out.append(Problem(file, where, "pose.position", f"{_m(gap)} m from the nearest furniture ({t.local_name(closest)}), "
-                               f"and all of it lies within {_m(math.dist(lo, hi))} m: positions are in metres (is the scene in millimetres?)"))
-        size = max(_extent(boxes[x]))
-        if size > widest:
-            out.append(Problem(file, where, "size", f"{_m(size)} m across, larger than any furniture (the largest, {t.local_name(largest)}, "
-                               f"is {_m(widest)} m): sizes are in metres (is the scene in millimetres?)"))
+    for start in range(0, len(rows), _BLOCK):
+        r = rows[start:start + _BLOCK]
+        apart = np.maximum(0.0, np.maximum(lo[r, None, :] - f_hi[None], f_lo[None] - hi[r, None, :]))
+        gaps = np.sqrt((apart ** 2).sum(axis=2))  # (rows, furniture)
+        closest = gaps.argmin(axis=1)
+        gap = gaps[np.arange(len(r)), closest]
+        size = (hi[r] - lo[r]).max(axis=1)
+        for k in np.nonzero((gap > near) | (size > widest))[0].tolist():
+            file, ident = objects[terms[int(r[k])]]
+            where = f"object '{ident}'"
+            if gap[k] > near:
+                out.append(Problem(file, where, "pose.position", f"{_m(gap[k])} m from the nearest furniture "
+                                   f"({t.local_name(f_names[int(closest[k])])}), and all of it lies within {_m(span)} m: "
+                                   "positions are in metres (is the scene in millimetres?)"))
+            if size[k] > widest:
+                out.append(Problem(file, where, "size", f"{_m(size[k])} m across, larger than any furniture (the largest, "
+                                   f"{t.local_name(f_names[largest])}, is {_m(widest)} m): sizes are in metres (is the scene in millimetres?)"))
     return out
 
 
-def _interpenetrating(boxes, mine: list[str], containers: set[str], objects) -> list[Problem]:
+def _interpenetrating(terms, lo, hi, solid, rows, objects) -> list[Problem]:
     """Pairs of solid boxes (neither a Container) that share more than SHARED of the smaller's
-    volume; identical boxes are one individual's (an equality's borrowed box) and are left be."""
+    volume; identical boxes are one individual's (an equality's borrowed box) and are left be.
+    A few rows are tested against every box; many (a whole scene) by the sweep on x that the
+    relations use (relations._sweep), which finds only the pairs whose x ranges meet."""
     import numpy as np
 
     from pmk_cli.situation.relations import _sweep
 
-    terms = list(boxes)
-    lo = np.array([boxes[x][0] for x in terms], dtype=float).reshape(-1, 3)
-    hi = np.array([boxes[x][1] for x in terms], dtype=float).reshape(-1, 3)
-    at = {x: k for k, x in enumerate(terms)}
     asked = np.zeros(len(terms), dtype=bool)
-    asked[[at[x] for x in mine]] = True
-    solid = np.array([x not in containers for x in terms], dtype=bool)
+    asked[rows] = True
+    if len(rows) <= FEW:  # a few moved among many: each against every box
+        every = np.arange(len(terms))
+        chunks = ((np.repeat(r, len(terms)), np.tile(every, len(r))) for r in (rows[a:a + 16] for a in range(0, len(rows), 16)))
+    else:
+        chunks = _sweep(lo, hi, 0, 0.0)
+    L, H = np.ascontiguousarray(lo.T), np.ascontiguousarray(hi.T)  # an axis of every box: one row
     out, told = [], set()
-    for i, j in _sweep(lo, hi, 0, 0.0):
-        keep = (asked[i] | asked[j]) & solid[i] & solid[j]
+    for i, j in chunks:
+        keep = (asked[i] | asked[j]) & solid[i] & solid[j] & (i != j)
+        common = np.ones(int(keep.sum()))
         i, j = i[keep], j[keep]
-        common = np.prod(np.clip(np.minimum(hi[i], hi[j]) - np.maximum(lo[i], lo[j]), 0, None), axis=1)
+        for k in (1, 2, 0):  # y first: the sweep's pairs meet on x already
+            side = np.minimum(H[k][i], H[k][j]) - np.maximum(L[k][i], L[k][j])
+            meet = side > 0
+            i, j, common = i[meet], j[meet], common[meet] * side[meet]
         smaller = np.minimum(np.prod(hi[i] - lo[i], axis=1), np.prod(hi[j] - lo[j], axis=1))
         same = np.all(lo[i] == lo[j], axis=1) & np.all(hi[i] == hi[j], axis=1)
         hit = (common > SHARED * smaller) & (smaller > 0) & ~same
         for a, b, share in zip(i[hit].tolist(), j[hit].tolist(), (common[hit] / smaller[hit]).tolist()):
             x, y = (terms[a], terms[b]) if terms[a] in objects else (terms[b], terms[a])
-            if (x, y) in told or (y, x) in told:
+            if frozenset((x, y)) in told:
                 continue
-            told.add((x, y))
+            told.add(frozenset((x, y)))
             file, ident = objects[x]
             out.append(Problem(file, f"object '{ident}'", "pose.position",
                                f"its box and {t.local_name(y)}'s share {share:.0%} of the smaller's volume: solid boxes cannot "
                                f"(if {t.local_name(y)} holds things, give its class the parent Container)"))
     return out
-
-
-def _extent(box) -> list[float]:
-    return [box[1][k] - box[0][k] for k in range(3)]
-
-
-def _gap(a, b) -> float:
-    return math.sqrt(sum(max(0.0, a[0][k] - b[1][k], b[0][k] - a[1][k]) ** 2 for k in range(3)))
 
 
 def _m(v: float) -> str:

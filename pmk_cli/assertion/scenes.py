@@ -407,7 +407,7 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
                           (lambda n: shown(Step("situation", 3, 4, n, "objects"))) if shown else None, errors)
         else:  # the scene says what the knowledge base holds already: its closure and situation stand
             facts = int((store.meta("situation", {}) or {}).get("facts", 0))  # type: ignore[union-attr]
-        iri_of = {t.local_name(x): x for x in scene_plan}
+        iri_of = {t.local_name(x): x for x in plan}  # what this write changed: an unchanged re-assert is not doubted again
         order = {(sc.file, f"object '{o.id}'"): k for sc in all_scenes for k, o in enumerate(sc.objects)}
         doubtful = sorted([d for sc in all_scenes for d in sc.doubts] + doubts(store, {
             iri_of[o.id]: (sc.file, o.id) for sc in all_scenes for o in sc.objects if o.id in iri_of}),
