@@ -210,3 +210,51 @@ def test_no_doubt_of_a_part_in_a_tray_or_a_plain_scene(trays, tmp_path):
     scene.write_text(TRAYS.replace(f"lab: {LAB}\n", ""))
     result = trays("assert", str(scene), "--refuse-doubtful")
     assert result.exit_code == 0 and "warning" not in result.stderr, result.output
+
+
+def test_tail_follows_a_log_that_grows_until_ctrl_c(kit, tmp_path):
+    """`pmk assert --follow LOG --tail`: documents appended after the start are written, as
+    `tail -F` would show them, a line written in two parts once whole; Ctrl-C ends it."""
+    import json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    log = tmp_path / "detections.log"
+    log.write_text(json.dumps({"pmk": 1, "objects": [{"id": "bearing01", "pose": {"position": [0.61, 0.5, 0.8075]}}]}) + "\n")
+
+    def x_of(name: str) -> float:
+        return kit.json("query", "features", name)["position"][0]
+
+    def waits_for(name: str, x: float) -> None:
+        deadline = time.monotonic() + 20
+        while abs(x_of(name) - x) > 1e-9:
+            assert time.monotonic() < deadline and proc.poll() is None, proc.communicate(timeout=5)
+            time.sleep(0.2)
+
+    proc = subprocess.Popen([sys.executable, "-m", "pmk_cli", "assert", "--follow", str(log), "--tail", "--kb", str(kit.kb)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    try:
+        waits_for("bearing01", 0.61)
+        line = json.dumps({"pmk": 1, "objects": [{"id": "bearing02", "pose": {"position": [0.63, -0.5, 0.8075]}}]}) + "\n"
+        with log.open("a") as f:  # the log grows after the end was reached, half a line at a time
+            f.write(line[:20])
+            f.flush()
+            time.sleep(0.5)
+            f.write(line[20:])
+        waits_for("bearing02", 0.63)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=10)
+        assert proc.returncode in (0, 130), (proc.returncode, err)
+        assert "stopped by Ctrl-C after 2 writes" in err, err
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert os.path.exists(log)
+
+
+def test_tail_needs_a_file(kit):
+    result = kit("assert", "--follow", "-", "--tail")
+    assert result.exit_code == 2 and "--tail reads a file as it grows" in result.output, result.output

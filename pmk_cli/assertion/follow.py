@@ -47,9 +47,11 @@ class Followed:
 
 
 def follow_stream(stream: str, path: str | None, report: Callable[[Written], None], rate: float | None = None,
-                  ontology: Sequence[str] = (), labs: Sequence[str] = (), fmt: str = "auto", **options: object) -> Followed:
-    """`pmk assert --follow STREAM`: ``stream`` a file or '-' (standard input); ``options``
-    those of :func:`scenes.assert_data`."""
+                  ontology: Sequence[str] = (), labs: Sequence[str] = (), fmt: str = "auto", tail: bool = False,
+                  **options: object) -> Followed:
+    """`pmk assert --follow STREAM`: ``stream`` a file or '-' (standard input); ``tail``: a
+    regular file is read on as it grows (`tail -F`), until Ctrl-C; ``options`` those of
+    :func:`scenes.assert_data`."""
     import sys
 
     from pmk_cli.assertion.scenes import assert_data
@@ -68,6 +70,9 @@ def follow_stream(stream: str, path: str | None, report: Callable[[Written], Non
             kept.append({"documents": written.documents, "error": written.error})
         report(written)
 
+    if tail and stream == "-":
+        raise UsageError("--tail reads a file as it grows; standard input waits for its writer already",
+                         hint="pmk assert --follow detections.log --tail")
     if stream == "-":
         done = follow(sys.stdin.buffer, write, noted, rate)
     else:
@@ -75,11 +80,56 @@ def follow_stream(stream: str, path: str | None, report: Callable[[Written], Non
             handle = open(stream, "rb")
         except OSError as exc:
             raise explain_os_error(exc, "read") from None
-        done = follow(handle, write, noted, rate)
+        done = follow(Growing(stream, handle) if tail else handle, write, noted, rate)  # type: ignore[arg-type]
         if not done.interrupted:  # an interrupt leaves the reading thread blocked in a read of it: closing would
             handle.close()        # wait for that read (a FIFO whose writer keeps it open: forever), so it is left
     done.refused, done.kb = kept, str(kb_path(path))
     return done
+
+
+class Growing:
+    """A regular file read as it grows, as `tail -F` reads it: at its end, readline waits for
+    the rest of the line; a file truncated (a log restarted) is read again from its start,
+    and one replaced (rotated: another file at the path) is reopened. It never ends: Ctrl-C
+    does. A YAML document is written when the '---' line after it arrives; a JSON line at its
+    newline."""
+
+    POLL = 0.1  # s between looks at the file's end: a tenth of a second of latency, no busy loop
+
+    def __init__(self, path: str, handle: BinaryIO) -> None:
+        import os
+
+        self.path, self.handle = path, handle
+        self.inode = os.fstat(handle.fileno()).st_ino
+
+    def readline(self) -> bytes:
+        import os
+
+        line = b""
+        while True:
+            part = self.handle.readline()
+            line += part
+            if line.endswith(b"\n"):
+                return line
+            if part:
+                continue  # the line's end has not been written yet
+            try:
+                now = os.stat(self.path)
+            except OSError:  # moved away and not yet replaced: wait for the new one
+                now = None
+            if now is not None and now.st_ino != self.inode:
+                self.handle.close()
+                self.handle = open(self.path, "rb")
+                self.inode = os.fstat(self.handle.fileno()).st_ino
+                continue
+            if now is not None and now.st_size < self.handle.tell():
+                self.handle.seek(0)  # truncated: the log starts again
+                line = b""
+                continue
+            time.sleep(self.POLL)
+
+    def close(self) -> None:
+        self.handle.close()
 
 
 def documents(stream: BinaryIO) -> Iterator[bytes]:

@@ -110,6 +110,7 @@ def assert_(
     refuse_inconsistent: Annotated[bool, typer.Option("--refuse-inconsistent", help="Exit 2 and change nothing when the KB would be inconsistent after the assert (its ontology or its scenes: disjoint classes, an irreflexive property on itself...); without it they are warnings.")] = False,
     refuse_doubtful: Annotated[bool, typer.Option("--refuse-doubtful", help="Exit 2 and change nothing for likely mistakes the format accepts (a scene in millimetres: positions far from all furniture, sizes above it; rpy in degrees; two solid boxes in one place); without it they are warnings.")] = False,
     follow: Annotated[Optional[str], typer.Option("--follow", metavar="FILE|-", help="A stream: scenes or echo documents separated by '---' lines, or one JSON object per line; one write per document until the stream ends or Ctrl-C. A refused document is reported and skipped (exit 1 at the end).")] = None,
+    tail: Annotated[bool, typer.Option("--tail", help="With --follow FILE: read the file on as it grows (tail -F: a log being written), until Ctrl-C; without it the stream ends at the file's end.")] = False,
     rate: Annotated[Optional[float], typer.Option("--rate", metavar="HZ", help="With --follow: at most HZ writes per second; the documents that arrive meanwhile are written together.")] = None,
 ):
     """Assert what perception saw: scene files, ROS message dumps or bags; all or nothing.
@@ -121,7 +122,8 @@ def assert_(
     metaontology and the labs it is given, nothing else.
 
     --follow FILE|- writes a stream of documents, one write per document, each all or
-    nothing, every reader seeing the last one (rostopic echo /tags | pmk assert --follow -).
+    nothing, every reader seeing the last one (rostopic echo /tags | pmk assert --follow -);
+    --tail reads a log file on as it grows (pmk assert --follow detections.log --tail).
 
     Example: pmk assert scenes/serve-wineglass.yaml --json; pmk assert --lab my-lab.yaml scene.yaml
     """
@@ -132,10 +134,10 @@ def assert_(
     from pmk_cli.results import Result, Table
 
     use_package_path(package_path)
-    if follow is not None or rate is not None:
+    if follow is not None or rate is not None or tail:
         return _follow(follow, files, kb, lab, ontology, fmt.value, reasoner.value, max_distance, refuse_inconsistent, parents, rate,
                        Options(sensor=sensor, min_score=min_score, strict=strict, force=force, mount_pose=_pose_option(mount_pose)),
-                       refuse_doubtful)
+                       refuse_doubtful, tail)
     if not files and not lab and not ontology:
         from pmk_cli.errors import UsageError
 
@@ -178,7 +180,7 @@ def _distance_option(text: str) -> float:
 
 def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str], lab: Optional[list[str]], ontology: Optional[list[str]],
             fmt: str, reasoner: str, max_distance: Optional[str], refuse: bool, parents: bool, rate: Optional[float], opts,
-            refuse_doubtful: bool = False):
+            refuse_doubtful: bool = False, tail: bool = False):
     """assert --follow: the stream's writes, a line on stderr per write at a terminal, the tally as the answer."""
     from pmk_cli.assertion.follow import follow_stream
     from pmk_cli.errors import UsageError
@@ -186,7 +188,8 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
     from pmk_cli.situation.stored import KEEP
 
     if stream is None:
-        raise UsageError("--rate goes with --follow", hint="pmk assert --follow - --rate 10 < detections.yaml")
+        raise UsageError(f"{'--tail' if tail else '--rate'} goes with --follow",
+                         hint="pmk assert --follow detections.log --tail" if tail else "pmk assert --follow - --rate 10 < detections.yaml")
     if files:
         raise UsageError("give the stream (--follow FILE|-) or files to assert, not both",
                          hint="assert the files first, then follow: pmk assert scene.yaml && tail -f log.yaml | pmk assert --follow -")
@@ -201,7 +204,8 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
                 warn(w)
 
     done = follow_stream(stream, kb, report, rate=rate, ontology=ontology or [], labs=lab or [], fmt=fmt, engine=reasoner,
-                         perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents, refuse_doubtful=refuse_doubtful)
+                         perception=opts, max_distance=limit, refuse_inconsistent=refuse, parents=parents, refuse_doubtful=refuse_doubtful,
+                         tail=tail)
     data = {"documents": done.documents, "writes": done.writes, "refused": done.refused, "kb": done.kb,
             "interrupted": done.interrupted}
     if done.interrupted:
