@@ -123,7 +123,7 @@ def test_a_part_in_a_tray_is_not_on_the_table_the_tray_stands_on(trays, tmp_path
     assert why.exit_code == 0 and "bearing05 is inside tray02, which is on kitTable" in why.output, why.output
     # a dozen more parts, so that moving the tray is an incremental write
     more = tmp_path / "more.yaml"
-    more.write_text(f"pmk: 1\nobjects:\n" + "".join(
+    more.write_text("pmk: 1\nobjects:\n" + "".join(
         f"  - {{id: part{k}, class: Bearing, pose: {{position: [{0.35 + 0.06 * k:.2f}, -0.35, 0.8075]}}}}\n" for k in range(10)))
     assert trays("assert", str(more)).exit_code == 0
     away = tmp_path / "away.yaml"
@@ -258,3 +258,79 @@ def test_tail_follows_a_log_that_grows_until_ctrl_c(kit, tmp_path):
 def test_tail_needs_a_file(kit):
     result = kit("assert", "--follow", "-", "--tail")
     assert result.exit_code == 2 and "--tail reads a file as it grows" in result.output, result.output
+
+
+def _ur10_lab(tmp_path, urdf: str) -> Path:
+    lab = tmp_path / "ur10-cell.yaml"
+    lab.write_text(f"pmk-lab: 1\nlab: ur10-cell\nrobots:\n  ur10:\n    arms:\n      ur10_arm:\n        urdf: {urdf}\n"
+                   "        base_link: base_link\n        tip_link: tool0\n        payload: 10.0\n        resolution: 0.2\n")
+    return lab
+
+
+def test_an_unfound_package_names_the_folder_it_is_installed_in(tmp_path, monkeypatch):
+    """The UR10 of example-robot-data (pip), named package://: with no package path given, the
+    refusal names PMK_PACKAGE_PATH and the cmeel.prefix/share folder that holds it."""
+    import site
+
+    share = next((Path(r) / "cmeel.prefix" / "share" for r in site.getsitepackages()
+                  if (Path(r) / "cmeel.prefix" / "share" / "example-robot-data").is_dir()), None)
+    if share is None:
+        pytest.skip("example-robot-data is not installed (the test extra has it)")
+    monkeypatch.delenv("PMK_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    lab = _ur10_lab(tmp_path, "package://example-robot-data/robots/ur_description/urdf/ur10_robot.urdf")
+    result = _lab_check(lab)
+    assert result.exit_code == 2, result.output
+    assert f"it is installed in {share}: give --package-path {share} (or PMK_PACKAGE_PATH={share})" in result.output, result.output
+    monkeypatch.setenv("PMK_PACKAGE_PATH", str(share))
+    assert _lab_check(lab).exit_code == 0
+
+
+def test_a_xacro_file_with_no_macros_is_read_as_the_urdf_it_is(tmp_path, monkeypatch):
+    import site
+
+    urdf = next((Path(r) / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / "ur_description" / "urdf" / "ur10_robot.urdf"
+                 for r in site.getsitepackages()
+                 if (Path(r) / "cmeel.prefix" / "share" / "example-robot-data").is_dir()), None)
+    if urdf is None:
+        pytest.skip("example-robot-data is not installed (the test extra has it)")
+    plain = tmp_path / "ur10.urdf.xacro"
+    plain.write_bytes(urdf.read_bytes())
+    result = _lab_check(_ur10_lab(tmp_path, str(plain)))
+    assert result.exit_code == 0, result.output
+    macros = tmp_path / "macro.urdf.xacro"
+    macros.write_text('<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property name="a" value="1"/></robot>')
+    refused = _lab_check(_ur10_lab(tmp_path, str(macros)))
+    assert refused.exit_code == 2 and "expand it first: `xacro" in refused.output, refused.output
+
+
+def _lab_check(lab: Path):
+    from typer.testing import CliRunner
+
+    from pmk_cli.cli import app
+
+    return CliRunner().invoke(app, ["lab", "check", str(lab)], catch_exceptions=False)
+
+
+def test_target_scene_matching_says_which_objects_their_regions_rule_out(kit, tmp_path):
+    """Two unnamed bearings in a target scene; of the KB's two, bearing01 has a tagged region
+    (the lab's `regions: [STAGING]`): the refusal names it and why, not only 'the KB 1'."""
+    target = tmp_path / "target.yaml"
+    target.write_text("pmk: 1\nobjects:\n"
+                      "  - {id: part_a, class: Bearing, pose: {position: [0.5, 0.45, 0.8075]}}\n"
+                      "  - {id: part_b, class: Bearing, pose: {position: [0.7, 0.45, 0.8075]}}\n")
+    result = kit("plan", "--goal", str(target))
+    assert result.exit_code == 2, result.output
+    text = " ".join(result.output.split())
+    assert "and the KB 1 that may take their places: bearing02" in text, text
+    assert "bearing01 is of that class but placement regions are tagged for it (the class's `placement:` in the lab" in text, text
+
+
+def test_hints_name_this_labs_arms_and_objects(kit):
+    """`pmk reach --placement` without --arm, in the kitting cell: the hint names ur10_arm, not
+    the case study's yumi_left_arm."""
+    result = kit("reach", "--placement")
+    assert result.exit_code == 2 and "pmk reach --arm ur10_arm --placement" in result.output, result.output
+    assert "yumi" not in result.output
+    result = kit("reach")
+    assert result.exit_code == 2 and "pmk reach bearing01" in result.output and "wineglass01" not in result.output, result.output

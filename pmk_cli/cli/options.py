@@ -28,6 +28,20 @@ def names(kind: str):
     return complete
 
 
+def a_name(kb: str | None, kind: str, placeholder: str) -> str:
+    """One of the knowledge base's names of a kind, for a hint's example (so that a hint in a
+    user's lab names their arm, not the case study's); ``placeholder`` where it has none or
+    cannot be read (the command's own error says why, if it matters)."""
+    try:
+        from pmk_cli.storage.reader import opened
+
+        with opened(kb) as reader:
+            found = reader.names(kind)
+    except Exception:  # noqa: BLE001 - a hint never fails the command it helps
+        return placeholder
+    return found[0] if found else placeholder
+
+
 KbOpt = Annotated[Optional[str], typer.Option("--kb", envvar="PMK_KB", show_envvar=True, metavar="PATH|URL",
                                               help="Knowledge base: a file [default: ./pmk.kb], or a SPARQL 1.1 server's query "
                                                    "endpoint (http://host:7878/query), shared by every robot that points at it.")]

@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.commands import app, query_app
-from pmk_cli.cli.options import KbOpt, MinProbOpt, ProbOpt, SamplesOpt, SeedOpt, chance, command, missing, names
+from pmk_cli.cli.options import KbOpt, MinProbOpt, ProbOpt, SamplesOpt, SeedOpt, a_name, chance, command, missing, names
 
 RobotOpt = Annotated[Optional[str], typer.Option("--robot", help="The robot [default: the only one in the knowledge base].", autocompletion=names("robot"))]
 ObjArg = Annotated[str, typer.Argument(metavar="OBJ", help="Object id (`pmk list objects`), e.g. the case study's can01.", autocompletion=names("object"))]
@@ -70,10 +70,12 @@ def reach(
 
     if placement:
         if not arm or obj:
-            raise UsageError("--placement needs --arm ARM and no OBJ", hint="pmk reach --arm yumi_left_arm --placement")
+            raise UsageError("--placement needs --arm ARM and no OBJ",
+                             hint=f"pmk reach --arm {a_name(kb, 'arm', 'ARM')} --placement (`pmk list arms` names them)")
         return reach_placement(kb, arm)
     if not obj:
-        raise UsageError("give an object id, or --arm ARM --placement", hint="pmk reach wineglass01")
+        raise UsageError("give an object id, or --arm ARM --placement",
+                         hint=f"pmk reach {a_name(kb, 'object', 'OBJ')} (`pmk list objects` names them)")
     if arm:
         raise UsageError("--arm goes with --placement; to ask whether one arm can act on an object, use `pmk feasible OBJ --arm ARM`")
     return reach_object(kb, obj, robot, chance(prob, min_prob, samples, seed))
@@ -183,7 +185,7 @@ def plan(
             raise UsageError("--goal FILE plans to the goal alone: leave out TASK, OBJ and --to")
         if min_prob is not None:
             raise UsageError("--min-prob gates a task plan (TASK OBJ --to REGION); a goal's plan answers from the mean poses",
-                             hint="pmk plan serve wineglass01 --to PR5 --min-prob 0.9")
+                             hint=f"pmk plan {a_name(kb, 'task', 'TASK')} {a_name(kb, 'object', 'OBJ')} --to {a_name(kb, 'region', 'REGION')} --min-prob 0.9")
         from pmk_cli.planning.plan import plan_goal
 
         return plan_goal(kb, goal, robot, planner.value if planner else None, tolerance, match.value if match else None,

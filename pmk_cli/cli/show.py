@@ -8,7 +8,7 @@ from typing import Annotated, Optional
 import typer
 
 from pmk_cli.cli.commands import app
-from pmk_cli.cli.options import KbOpt, command, names
+from pmk_cli.cli.options import KbOpt, a_name, command, names
 
 
 class View(str, Enum):
@@ -45,7 +45,8 @@ def show(
     from pmk_cli.picture.show import show as run
 
     if (plan is None) != (to is None):
-        raise UsageError("--plan TASK OBJ and --to REGION go together", hint="pmk show --plan serve wineglass01 --to PR5 --out plan.svg")
+        raise UsageError("--plan TASK OBJ and --to REGION go together",
+                         hint=f"pmk show --plan {a_name(kb, 'task', 'TASK')} {a_name(kb, 'object', 'OBJ')} --to {a_name(kb, 'region', 'REGION')} --out plan.svg")
     if plan and goal:
         raise UsageError("draw a task's plan (--plan) or a goal's (--goal), not both")
     result = run(kb, out, view.value, obj, (plan[0], plan[1], to) if plan and to else None, robot, goal)

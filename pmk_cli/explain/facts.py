@@ -28,7 +28,7 @@ def split_words(words: list[str]) -> list[str]:
         words = words[0].split()
     if len(words) != 3:
         raise UsageError(f"a fact is three words, subject predicate object; got {len(words)}",
-                         hint="pmk why wineglass01 a Wineglass; pmk why wineglass01 inside box01; pmk why can01 mass 0.55")
+                         hint="pmk why OBJ a CLASS; pmk why OBJ inside OTHER; pmk why OBJ mass 0.55 (e.g. pmk why mug1 on table1)")
     return words
 
 

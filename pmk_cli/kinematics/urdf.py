@@ -113,8 +113,9 @@ def parse(file: str, data: bytes) -> Description:
     except ET.ParseError as exc:
         raise InputError([Problem(file, f"line {exc.position[0]}", "", f"not valid XML ({exc})")]) from None
     # xacro: its elements (an expanded file may still declare the namespace) or its ${...} in names
-    if file.endswith(".xacro") or any("xacro" in el.tag for el in root.iter()) or \
-            any("${" in (el.get("name") or "") + (el.get("link") or "") for el in root.iter()):
+    # (a file named .xacro with neither is a URDF already, and is read as one)
+    if any("xacro" in el.tag for el in root.iter()) or \
+            any("${" in value or "$(" in value for el in root.iter() for value in el.attrib.values()):
         raise InputError([Problem(file, "", "", "a xacro file (macros and ${...} to expand), not a URDF")],
                          hint=f"expand it first: `xacro {file} > robot.urdf` (ROS, or `pip install xacro`), then name robot.urdf")
     if root.tag != "robot":

@@ -50,6 +50,23 @@ def resolve(ref: str, beside: Path, extra: list[str] | tuple[str, ...] = ()) -> 
     return None
 
 
+def _package_hint(ref: str) -> str:
+    """How to make `package://NAME/...` found: the folder that holds NAME, given with
+    --package-path or $PMK_PACKAGE_PATH; pip-installed description packages (example-robot-data)
+    keep theirs under site-packages' cmeel.prefix/share, which is named when it holds the file."""
+    import site
+    import sys
+
+    package, _, rest = ref[len("package://"):].partition("/")
+    roots = [*site.getsitepackages(), site.getusersitepackages(), *sys.path]
+    found = next((share for root in roots if root for share in (Path(root) / "cmeel.prefix" / "share",)
+                  if (share / package / rest).is_file()), None)
+    if found is not None:
+        return f"; it is installed in {found}: give --package-path {found} (or PMK_PACKAGE_PATH={found})"
+    return (f"; give the folder that holds the package folder '{package}' with --package-path DIR or PMK_PACKAGE_PATH=DIR "
+            "(ROS_PACKAGE_PATH is read too; a pip-installed package keeps it under site-packages/cmeel.prefix/share)")
+
+
 def matrix(pose: Pose):
     import numpy as np
 
@@ -81,8 +98,8 @@ def described_arm(doc: Document, path: tuple, body: dict, robot_pose: Pose, pack
     file = resolve(ref, beside, package_path)
     if file is None:
         where = f"beside {beside}" if not ref.startswith("package://") else \
-            f"on the package paths ({', '.join(map(str, package_paths(package_path))) or 'none: --package-path DIR or ROS_PACKAGE_PATH'})"
-        doc.bad((*path, "urdf"), f"no file '{ref}' {where}")
+            f"on the package paths ({', '.join(map(str, package_paths(package_path))) or 'none given'})"
+        doc.bad((*path, "urdf"), f"no file '{ref}' {where}" + (_package_hint(ref) if ref.startswith("package://") else ""))
         return None
     data = file.read_bytes()
     depends = [(str(file.resolve()), hashlib.sha256(data).hexdigest())]

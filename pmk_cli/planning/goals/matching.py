@@ -63,17 +63,31 @@ def stand_ins(world: World, strangers: list[Stranger], listed: set[str], everyth
     for s in strangers:
         by_class.setdefault(s.cls, []).append(s)
     for cls, group in sorted(by_class.items()):
-        candidates = sorted(i for i in everything if i not in listed and i not in keep and i not in out.values()
-                            and cls.lower() in {t.local_name(c).lower() for c in world.view.types(world.resolve(i))}
-                            and not world.tagged_regions(world.resolve(i)))
+        of_class = sorted(i for i in everything if i not in listed and i not in out.values()
+                          and cls.lower() in {t.local_name(c).lower() for c in world.view.types(world.resolve(i))})
+        tagged = [i for i in of_class if world.tagged_regions(world.resolve(i))]
+        kept = [i for i in of_class if i in keep and i not in tagged]
+        candidates = [i for i in of_class if i not in tagged and i not in kept]
         if len(candidates) < len(group):
+            ruled = []
+            if tagged:
+                ruled.append(f"{_names(tagged)} {'is' if len(tagged) == 1 else 'are'} of that class but placement regions are tagged "
+                             f"for {'it' if len(tagged) == 1 else 'them'} (the class's `placement:` in the lab, or the object's "
+                             "`regions:`): a tagged object goes to its regions, not to a target scene's position")
+            if kept:
+                ruled.append(f"the goal keeps {_names(kept)}")
             problems.append((group[0].where, f"the target scene has {len(group)} {cls} object{'s' if len(group) > 1 else ''} "
                                              f"the knowledge base does not name ({', '.join(s.name for s in group)}), and the KB "
-                                             f"{len(candidates)} that may take their places{': ' + ', '.join(candidates) if candidates else ''}"))
+                                             f"{len(candidates)} that may take their places{': ' + ', '.join(candidates) if candidates else ''}"
+                                             + (f"; {'; '.join(ruled)}" if ruled else "")))
             continue
         chosen = assign(candidates, [s.centre for s in group], {i: everything[i].center for i in candidates})
         out.update({s.name: obj for s, obj in zip(group, chosen)})
     return out, problems
+
+
+def _names(items: list[str], shown: int = 5) -> str:
+    return ", ".join(items[:shown]) + (f" and {len(items) - shown} more" if len(items) > shown else "")
 
 
 def assign(objects: list[str], goals: list[tuple[float, float, float]], at: dict[str, tuple[float, float, float]]) -> list[str]:
