@@ -334,3 +334,62 @@ def test_hints_name_this_labs_arms_and_objects(kit):
     assert "yumi" not in result.output
     result = kit("reach")
     assert result.exit_code == 2 and "pmk reach bearing01" in result.output and "wineglass01" not in result.output, result.output
+
+
+def _svg_ids(path: Path) -> set[str]:
+    import xml.etree.ElementTree as ET
+
+    return {e.get("id") for e in ET.parse(path).getroot().iter() if e.get("id")}
+
+
+def test_show_around_a_bench_draws_that_part_of_the_cell(kit, tmp_path):
+    """A zoom: `--around partsBench` frames the bench (the UR10's 1.3 m reach no longer makes
+    it small): what stands on it is drawn and named, what stands on the kit table is not."""
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "bench.svg"
+    data = kit.json("show", "--around", "partsBench", "--out", str(out))
+    assert "partsBench" in data["elements"] and "bearing02" in data["elements"] and "bearing01" not in data["elements"], data
+    ids = _svg_ids(out)
+    assert {"partsBench", "bearing02", "bearing02.label"} <= ids and "bearing01" not in ids
+    typo = kit("show", "--around", "partsBnch", "--out", str(out))
+    assert typo.exit_code == 2 and "did you mean partsBench?" in typo.output, typo.output
+
+
+def test_a_box_stacked_on_another_is_outlined_and_named_from_above(tmp_path):
+    pytest.importorskip("matplotlib")
+    scene = tmp_path / "stack.yaml"
+    scene.write_text(f"pmk: 1\nlab: {LAB}\nobjects:\n"
+                     "  - {id: box1, class: Bearing, pose: {position: [0.5, 0.5, 0.8075]}, size: [0.1, 0.1, 0.015]}\n"
+                     "  - {id: box2, class: Bearing, pose: {position: [0.5, 0.5, 0.8225]}, size: [0.1, 0.1, 0.015]}\n")
+    run = Run(tmp_path / "stack.kb")
+    assert run("assert", str(scene)).exit_code == 0
+    out = tmp_path / "stack.svg"
+    assert run("show", "--out", str(out)).exit_code == 0
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(out).getroot()
+    label = next(e for e in root.iter() if e.get("id") == "box1.label")
+    assert "box1 (under box2)" in " ".join("".join(label.itertext()).split())
+    assert "box1.under" in _svg_ids(out) and "box2.under" not in _svg_ids(out)
+
+
+def test_a_crowded_picture_leaves_names_out_and_says_so(tmp_path, monkeypatch):
+    """Past LABELLED objects in the frame their names are left out (they would cover one
+    another; at 2,000 they were most of the 6.9 s), with a warning; every element keeps its id."""
+    pytest.importorskip("matplotlib")
+    from pmk_cli.picture import draw
+
+    monkeypatch.setattr(draw, "LABELLED", 10)
+    scene = tmp_path / "many.yaml"
+    scene.write_text(f"pmk: 1\nlab: {LAB}\nobjects:\n" + "".join(
+        f"  - {{id: part{k:02d}, class: Bearing, pose: {{position: [{0.35 + 0.1 * (k % 6):.2f}, {0.35 + 0.1 * (k // 6):.2f}, 0.8075]}}}}\n"
+        for k in range(12)))
+    run = Run(tmp_path / "many.kb")
+    assert run("assert", str(scene)).exit_code == 0
+    out = tmp_path / "many.svg"
+    result = run("show", "--out", str(out))
+    assert result.exit_code == 0 and "12 objects in the picture: their names are left out (more than 10" in result.stderr, result.output
+    ids = _svg_ids(out)
+    assert {f"part{k:02d}" for k in range(12)} <= ids and not {f"part{k:02d}.label" for k in range(12)} & ids
+    zoomed = run("show", "--around", "part00", "--margin", "0.02", "--out", str(out))
+    assert zoomed.exit_code == 0 and "left out" not in zoomed.stderr and "part00.label" in _svg_ids(out), zoomed.output

@@ -29,6 +29,8 @@ def show(
     goal: Annotated[Optional[str], typer.Option("--goal", metavar="FILE", help="Draw the plan to a goal (a goal file or a target scene, docs/goals.md).")] = None,
     robot: Annotated[Optional[str], typer.Option("--robot", help="Only this robot's arms and plan [default: every robot; the only one for a plan].",
                                                  autocompletion=names("robot"))] = None,
+    around: Annotated[Optional[list[str]], typer.Option("--around", metavar="NAME", help="Draw the frame around this object, piece of furniture, region, area, sensor or robot only (a zoom); repeatable: around all of them.")] = None,
+    margin: Annotated[float, typer.Option("--margin", metavar="M", help="With --around: metres of the scene shown about them.")] = 0.1,
     open_: Annotated[bool, typer.Option("--open", help="Hand the file to the desktop's viewer afterwards, where there is one.")] = False,
     kb: KbOpt = None,
 ):
@@ -39,7 +41,8 @@ def show(
     Needs the show extra (pip install "pmk-cli[show]", or ".[show]" in a clone). Exit 1 when --plan finds no plan (the
     picture is drawn all the same).
 
-    Example: pmk show --out scene.svg; pmk show --plan serve wineglass01 --to PR5 --out plan.png; pmk show --goal tidy.yaml --out goal.png
+    Example: pmk show --out scene.svg; pmk show --plan serve wineglass01 --to PR5 --out plan.png; pmk show --goal tidy.yaml --out goal.png;
+    pmk show --around partsBench --out bench.png (a zoom)
     """
     from pmk_cli.errors import UsageError
     from pmk_cli.picture.show import show as run
@@ -49,7 +52,7 @@ def show(
                          hint=f"pmk show --plan {a_name(kb, 'task', 'TASK')} {a_name(kb, 'object', 'OBJ')} --to {a_name(kb, 'region', 'REGION')} --out plan.svg")
     if plan and goal:
         raise UsageError("draw a task's plan (--plan) or a goal's (--goal), not both")
-    result = run(kb, out, view.value, obj, (plan[0], plan[1], to) if plan and to else None, robot, goal)
+    result = run(kb, out, view.value, obj, (plan[0], plan[1], to) if plan and to else None, robot, goal, around, margin)
     if open_:
         result.warnings.extend(_open(out))
     return result

@@ -86,13 +86,31 @@ def _draw(ax, picture: Picture, view: str) -> None:
         labels.add(((u0 + u1) / 2, max(v0, v1)), f"{r.id} ({', '.join(r.arms)})", r.id, color="#555555", va="top", ha="center")
     # furniture under objects; in the top view the lower under the higher, in the side view the farther under the nearer
     depth = {"top": lambda s: max(c[2] for c in s.corners), "side": lambda s: -s.center[1], "front": lambda s: -s.center[0]}[view]
-    for s in sorted(picture.solids, key=lambda s: (s.movable, depth(s))):
-        ax.add_patch(Polygon(_hull([P(c) for c in s.corners]), closed=True, facecolor=OBJECT if s.movable else FURNITURE,
-                             alpha=0.75 if s.movable else 0.45, edgecolor="#333333", linewidth=0.7, gid=s.id,
-                             zorder=4 if s.movable else 2))
-        if s.movable:
-            ax.text(*P(s.center), s.id, in_layout=False, ha="center", va="center", fontsize=6.5, zorder=7, gid=f"{s.id}.label", color="#0b2545")
-        else:  # inside the bottom edge: a table's centre is where what stands on it is
+    limits = _limits(picture, view)
+    shown = [s for s in picture.solids if _within(limits, [P(c) for c in s.corners])]
+    picture.shown_solids = [s.id for s in shown]
+    named = sum(s.movable for s in shown) <= LABELLED
+    if not named:
+        picture.warnings.append(f"{sum(s.movable for s in shown):,} objects in the picture: their names are left out (more than "
+                                f"{LABELLED} would cover one another); `pmk show --around NAME` draws a part of the scene with "
+                                "names (in SVG every object's element has its name as id all the same)")
+    for s in sorted(shown, key=lambda s: (s.movable, depth(s))):
+        outline = _hull([P(c) for c in s.corners])
+        # add_artist, not add_patch: the frame's limits are set from _limits, and add_patch's
+        # updating of the data limits was 0.9 s of a 2,000-object picture's 5.6 s (cProfile)
+        ax.add_artist(Polygon(outline, closed=True, facecolor=OBJECT if s.movable else FURNITURE,
+                              alpha=0.75 if s.movable else 0.45, edgecolor="#333333", linewidth=0.7, gid=s.id,
+                              zorder=4 if s.movable else 2))
+        over = picture.under.get(s.id) if view == "top" else None
+        if over:  # hidden from above by what stands on it: its outline over everything, its name under the other's
+            ax.add_patch(Polygon(outline, closed=True, fill=False, edgecolor="#0b2545", linewidth=0.9, linestyle=(0, (2, 2)),
+                                 gid=f"{s.id}.under", zorder=6))
+        if s.movable and named:
+            # the name of one under another a line below the other's, which is at the centre
+            ax.annotate(f"{s.id} (under {over})" if over else s.id, P(s.center), xytext=(0, -8 if over else 0),
+                        textcoords="offset points", in_layout=False, ha="center", va="center", fontsize=6.5, zorder=7,
+                        gid=f"{s.id}.label", color="#0b2545")
+        elif not s.movable:  # inside the bottom edge: a table's centre is where what stands on it is
             outline = [P(c) for c in s.corners]
             labels.add((P(s.center)[0], min(v for _u, v in outline)), s.id, s.id, ha="center", va="bottom", color="#5a4a2a")
     for p in picture.places:
@@ -233,19 +251,47 @@ def map_cells(reach_map, view: str, height: float) -> list[tuple]:
     return out
 
 
+LABELLED = 150  # objects named on the picture at most: more would write over one another
+
+
+def _limits(picture: Picture, view: str) -> tuple[float, float, float, float] | None:
+    """(u0, u1, v0, v1) of the frame: around the furniture, regions, areas, objects, bases and
+    reach maps (a sensor's range circle may leave it), or, with ``picture.around``, around
+    those individuals only, ``picture.margin`` about them."""
+    wanted = set(picture.around)
+
+    def asked(name: str) -> bool:
+        return not wanted or name in wanted
+
+    points = [project(view, c) for s in picture.solids if asked(s.id) for c in s.corners]
+    points += [project(view, p) for r in picture.reaches if asked(r.id) for p in (r.lo, r.hi)]
+    points += [project(view, (x, y, p.z)) for p in picture.places if asked(p.id) for x in p.x for y in p.y]
+    points += [project(view, e.position) for e in picture.eyes if asked(e.id)] + [project(view, b) for n, b in picture.bases if asked(n)]
+    points += [project(view, c) for a, m in picture.maps if asked(f"{a}.reach") for quad in map_cells(m, view, picture.working_height)
+               for c in quad]
+    if not points:
+        return None
+    us, vs = [p[0] for p in points], [p[1] for p in points]
+    pad = picture.margin if wanted else 0.05
+    return min(us) - pad, max(us) + pad, min(vs) - pad, max(vs) + pad
+
+
+def _within(limits, points: list[tuple[float, float]]) -> bool:
+    """Whether a shape with these corners shows in the frame (any part of it)."""
+    if limits is None:
+        return True
+    u0, u1, v0, v1 = limits
+    return max(u for u, _ in points) >= u0 and min(u for u, _ in points) <= u1 and \
+        max(v for _, v in points) >= v0 and min(v for _, v in points) <= v1
+
+
 def _frame(ax, picture: Picture, view: str) -> None:
-    """Axes in metres, equal scales, limits around the furniture, regions, areas, objects
-    and bases (a sensor's range circle may leave the frame)."""
-    points = [project(view, c) for s in picture.solids for c in s.corners]
-    points += [project(view, p) for r in picture.reaches for p in (r.lo, r.hi)]
-    points += [project(view, (x, y, p.z)) for p in picture.places for x in p.x for y in p.y]
-    points += [project(view, e.position) for e in picture.eyes] + [project(view, b) for _, b in picture.bases]
-    points += [project(view, c) for _a, m in picture.maps for quad in map_cells(m, view, picture.working_height) for c in quad]
-    if points:
-        us, vs = [p[0] for p in points], [p[1] for p in points]
-        pad = 0.05
-        ax.set_xlim(min(us) - pad, max(us) + pad) if view == "side" else ax.set_xlim(max(us) + pad, min(us) - pad)
-        ax.set_ylim(min(vs) - pad, max(vs) + pad)
+    """Axes in metres, equal scales, the limits of :func:`_limits`."""
+    limits = _limits(picture, view)
+    if limits:
+        u0, u1, v0, v1 = limits
+        ax.set_xlim(u0, u1) if view == "side" else ax.set_xlim(u1, u0)
+        ax.set_ylim(v0, v1)
     ax.set_aspect("equal")
     ax.grid(True, linewidth=0.3, alpha=0.5)
     ax.set_xlabel("x (m): forward" if view == "side" else "y (m): to the robot's left")

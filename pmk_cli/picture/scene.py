@@ -88,6 +88,10 @@ class Picture:
     working_height: float = 0.0  # where the top view cuts the reach maps: the placement regions' surfaces
     arrows: list[Arrow] = field(default_factory=list)
     marks: list[tuple[str, Vec3, str]] = field(default_factory=list)  # (id, where, label): a plan's picks
+    around: list[str] = field(default_factory=list)  # the individuals the frame is drawn around (`pmk show --around`), none: all
+    margin: float = 0.1  # m about them
+    under: dict[str, str] = field(default_factory=dict)  # a movable object -> the one standing over it (hidden from above)
+    shown_solids: list[str] | None = None  # the solids drawn in the frame, once drawn
     plan: dict[str, object] | None = None  # `pmk plan`'s answer, when one was asked for
     planned: bool | None = None  # whether `pmk plan` found one (an empty plan, when the goal holds, is one)
     warnings: list[str] = field(default_factory=list)
@@ -96,6 +100,15 @@ class Picture:
     def answer(self) -> bool | None:
         """None without a plan asked for; else whether there is one (exit 1 when not)."""
         return None if self.plan is None else self.planned
+
+    @property
+    def drawn(self) -> list[str]:
+        """The individuals the picture shows: all of :meth:`ids`, but with ``around`` only those
+        drawn in its frame (draw.py fills ``shown_solids`` when it draws)."""
+        if self.shown_solids is None:
+            return self.ids()
+        hidden = {s.id for s in self.solids} - set(self.shown_solids)
+        return [i for i in self.ids() if i not in hidden]
 
     def ids(self) -> list[str]:
         """Every drawn individual's name (an arm's reach map is `ARM.reach`)."""
@@ -111,6 +124,7 @@ def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None =
         world = World.of(reader)
         picture = Picture()
         picture.solids = [_solid(world, b) for b in boxes(reader.store)]
+        picture.under = covered(picture.solids)
         occupied = occupants(world)
         picture.places = [Place(r.id, r.surface, (r.min_x, r.max_x), (r.min_y, r.max_y), r.z if r.z is not None else 0.0,
                                 tuple(occupied.get(r.id, []))) for r in world.regions()]
@@ -127,6 +141,32 @@ def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None =
         elif goal:
             goal_steps(world, picture, goal, robot)
     return picture
+
+
+def covered(solids: list[Solid], share: float = 0.5) -> dict[str, str]:
+    """Each movable object over which another stands, covering more than ``share`` of its
+    footprint (a box stacked on an equal box): seen from above it would be hidden, so the top
+    view outlines it and names both. The lowest of those over it is named."""
+    import numpy as np
+
+    movable = [s for s in solids if s.movable]
+    if len(movable) < 2:
+        return {}
+    c = np.array([s.corners for s in movable], dtype=float)  # (n, 8, 3)
+    lo, hi = c.min(axis=1), c.max(axis=1)
+    area = np.prod(hi[:, :2] - lo[:, :2], axis=1)
+    out: dict[str, str] = {}
+    at = {m.id: k for k, m in enumerate(movable)}
+    for start in range(0, len(movable), 256):  # bounded memory: 256 x n
+        a = slice(start, start + 256)
+        common = np.prod(np.clip(np.minimum(hi[a, None, :2], hi[None, :, :2]) - np.maximum(lo[a, None, :2], lo[None, :, :2]), 0, None), axis=2)
+        over = (common > share * area[a, None]) & (lo[None, :, 2] >= hi[a, None, 2] - 0.01)  # (below, above) pairs
+        for i, j in zip(*np.nonzero(over)):
+            k = start + int(i)
+            best = out.get(movable[k].id)
+            if best is None or lo[int(j), 2] < lo[at[best], 2]:
+                out[movable[k].id] = movable[int(j)].id
+    return out
 
 
 def _solid(world: World, box) -> Solid:

@@ -88,7 +88,7 @@ def _show(kb: Any, a: Args) -> Result:
         raise UsageError("'plan' is {\"task\": ..., \"object\": ..., \"to\": ...}")
     data, picture = picture_bytes(kb, str(a.get("view", "top")), "svg", a.get("object"),
                                   (plan["task"], plan["object"], plan["to"]) if plan else None, a.get("robot"), goal)
-    out: dict[str, object] = {"svg": data.decode("utf-8"), "elements": picture.ids()}
+    out: dict[str, object] = {"svg": data.decode("utf-8"), "elements": picture.drawn}
     if picture.plan is not None:
         out["plan"] = picture.plan.get("plan", [])
     return Result(out, answer=picture.answer, warnings=picture.warnings)
