@@ -245,10 +245,14 @@ def test_tail_follows_a_log_that_grows_until_ctrl_c(kit, tmp_path):
             time.sleep(0.5)
             f.write(line[20:])
         waits_for("bearing02", 0.63)
+        with log.open("a") as f:  # a YAML document begun, its closing '---' not yet written
+            f.write("pmk: 1\nobjects:\n  - {id: bearing01, pose: {position: [0.65, 0.5, 0.8075]}}\n")
+        time.sleep(0.8)
         proc.send_signal(signal.SIGINT)
         out, err = proc.communicate(timeout=10)
         assert proc.returncode in (0, 130), (proc.returncode, err)
         assert "stopped by Ctrl-C after 2 writes" in err, err
+        assert "the last document had begun but not ended (no '---' line after it yet): it was not written" in err, err
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -393,3 +397,52 @@ def test_a_crowded_picture_leaves_names_out_and_says_so(tmp_path, monkeypatch):
     assert {f"part{k:02d}" for k in range(12)} <= ids and not {f"part{k:02d}.label" for k in range(12)} & ids
     zoomed = run("show", "--around", "part00", "--margin", "0.02", "--out", str(out))
     assert zoomed.exit_code == 0 and "left out" not in zoomed.stderr and "part00.label" in _svg_ids(out), zoomed.output
+
+
+RESTOCK = Path(__file__).parent / "data" / "restock"  # a newcomer's shelf cell (a crate, cans lying, boxes stacked)
+
+
+def test_a_set_aside_object_is_not_put_back_where_the_next_one_goes(tmp_path):
+    """The shelf cell's goal `can01 to P2` (snack03 retracted): snack01 goes aside to the upper
+    shelf's region, where can03 lies; can03 was set aside within that same place, so the plan
+    did not replay (exit 3). Now it is set aside outside it, and the plan replays."""
+    run = Run(tmp_path / "restock.kb")
+    assert run("assert", str(RESTOCK / "delivery.yaml")).exit_code == 0
+    assert run("retract", "snack03").exit_code == 0
+    goal = tmp_path / "g5.yaml"
+    goal.write_text("pmk-goal: 1\ngoal:\n  - {object: can01, region: P2}\n")
+    result = run("plan", "--goal", str(goal), "--json")
+    assert result.exit_code == 0, result.output
+    import json
+
+    steps = json.loads(result.stdout)["plan"]
+    assert steps[-1]["object"] == "can01" and steps[-1]["to"] == "P2", steps
+
+
+def test_a_quarter_pitch_reads_as_one_not_as_gimbal_noise():
+    """A box laid on its side by a quarter turn about y is rpy (0, pi/2, 0), not (pi, pi/2, pi):
+    the picture's legend said the latter (a newcomer's shelf)."""
+    import math
+    import random
+
+    from pmk_cli.situation.geometry import quat_from_rpy, rpy_of
+
+    assert [round(v, 6) for v in rpy_of((0.0, 0.707108, 0.0, 0.707105))] == [0.0, round(math.pi / 2, 6), 0.0]
+    rng = random.Random(7)
+    for _ in range(500):
+        rpy = (rng.uniform(-math.pi, math.pi), rng.choice([rng.uniform(-1.5, 1.5), math.pi / 2, -math.pi / 2]), rng.uniform(-math.pi, math.pi))
+        q = quat_from_rpy(*rpy)
+        back = quat_from_rpy(*rpy_of(q))
+        assert min(max(abs(a - b) for a, b in zip(q, back)), max(abs(a + b) for a, b in zip(q, back))) < 1e-9, rpy
+
+
+def test_a_class_typo_is_listed_where_its_object_is(kit, tmp_path):
+    """The knowledge base's problems (a class typo) and the file's own (a short position) in
+    the file's order, not the file's first."""
+    scene = tmp_path / "two.yaml"
+    scene.write_text("pmk: 1\nobjects:\n"
+                     "  - {id: bearing08, class: Bearng, pose: {position: [0.4, 0.5, 0.8075]}}\n"
+                     "  - {id: bearing09, class: Bearing, pose: {position: [0.6, 0.5]}}\n")
+    result = kit("assert", str(scene))
+    lines = [line for line in result.output.splitlines() if "two.yaml: object" in line]
+    assert result.exit_code == 2 and ["bearing08" in lines[0], "bearing09" in lines[1]] == [True, True], result.output

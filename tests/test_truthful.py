@@ -211,7 +211,7 @@ ex:SodaBand a pmk:PushRegion ; rdfs:label "band" .
 
 @pytest.mark.parametrize(("blocker", "cls", "reason"), [
     ("mycup", "Tumbler", "PR5 is occupied by mycup, which has nowhere to go: no placement region is tagged for it "
-                          "(pmk:hasPlacementRegion on it or its class)"),
+                          "(a lab gives them with the object's `regions:` or its class's `placement:`; an ontology with pmk:hasPlacementRegion)"),
     ("sodacan", "SodaCan", "PR5 is occupied by sodacan, which can be pushed but has nowhere to go: "
                            "its placement regions are PR5 (where it is)"),
 ])

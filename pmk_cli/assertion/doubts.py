@@ -18,7 +18,10 @@ from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend
 
 FURNITURE, CONTAINER = t.pmk("Furniture"), t.pmk("Container")
-NEAR = 2.0  # m: an object farther than this (or than the furniture's own extent) from all of it is doubtful
+# m: an object farther than this, or than WIDER times the furniture's own extent, from all of it
+# is doubtful. A unit mistake is a factor of 1,000 (a 0.45 m position written 450): hundreds of
+# metres; a floor of objects some metres beyond a lab's tables is no mistake.
+FAR, WIDER = 50.0, 10.0
 SHARED = 0.5  # of the smaller box's volume: two solid boxes sharing more of it are doubtful
 
 
@@ -54,14 +57,14 @@ def _far_or_large(terms, lo, hi, furniture, rows, objects) -> list[Problem]:
     f_lo, f_hi = lo[furniture], hi[furniture]
     f_names = [terms[k] for k in np.nonzero(furniture)[0].tolist()]
     span = float(np.linalg.norm(f_hi.max(0) - f_lo.min(0)))
-    near = max(NEAR, span)
+    near = max(FAR, WIDER * span)
     extents = f_hi - f_lo
     largest = int(np.argmax(extents.max(1)))
     widest = float(extents[largest].max())
     rows = rows[~furniture[rows]]
     # Only an object farther than near - span from the furniture's bounding box can be farther
     # than near from all of it (any two points of that box lie within span): in a scene as it
-    # should be, none, and the furniture is not searched.
+    # should be, none, and the furniture is not searched. (near >= 10 span: the bound is positive.)
     u_lo, u_hi = f_lo.min(0), f_hi.max(0)
     outside = np.sqrt((np.maximum(0.0, np.maximum(lo[rows] - u_hi, u_lo - hi[rows])) ** 2).sum(axis=1))
     size_all = (hi[rows] - lo[rows]).max(axis=1)
@@ -79,7 +82,7 @@ def _far_or_large(terms, lo, hi, furniture, rows, objects) -> list[Problem]:
             where = f"object '{ident}'"
             if gap[k] > near:
                 out.append(Problem(file, where, "pose.position", f"{_m(gap[k])} m from the nearest furniture "
-                                   f"({t.local_name(f_names[int(closest[k])])}), and all of it lies within {_m(span)} m: "
+                                   f"({t.local_name(f_names[int(closest[k])])}), in a lab whose furniture spans {_m(span)} m: "
                                    "positions are in metres (is the scene in millimetres?)"))
             if size[k] > widest:
                 out.append(Problem(file, where, "size", f"{_m(size[k])} m across, larger than any furniture (the largest, "

@@ -17,6 +17,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import BinaryIO
 
 from pmk_cli import commits
@@ -33,7 +34,7 @@ class Written:
     asserted: list[str] = field(default_factory=list)
     facts: int = 0
     warnings: list[str] = field(default_factory=list)
-    error: str | None = None  # why nothing was written, for a refused document
+    error: str | None = None  # why nothing was written, for a refused document (it names the document when a problem is its)
 
 
 @dataclass
@@ -43,6 +44,7 @@ class Followed:
     interrupted: bool = False
     in_flight: str | None = None  # what an interrupt during a write did to it
     refused: list[dict[str, object]] = field(default_factory=list)  # {"documents", "error"} of each refused write
+    unfinished: bool = False  # stopped with a document begun and not ended (no '---' after it yet): not written
     kb: str = ""
 
 
@@ -74,13 +76,13 @@ def follow_stream(stream: str, path: str | None, report: Callable[[Written], Non
         raise UsageError("--tail reads a file as it grows; standard input waits for its writer already",
                          hint="pmk assert --follow detections.log --tail")
     if stream == "-":
-        done = follow(sys.stdin.buffer, write, noted, rate)
+        done = follow(sys.stdin.buffer, write, noted, rate, "stdin")
     else:
         try:
             handle = open(stream, "rb")
         except OSError as exc:
             raise explain_os_error(exc, "read") from None
-        done = follow(Growing(stream, handle) if tail else handle, write, noted, rate)  # type: ignore[arg-type]
+        done = follow(Growing(stream, handle) if tail else handle, write, noted, rate, Path(stream).name)  # type: ignore[arg-type]
         if not done.interrupted:  # an interrupt leaves the reading thread blocked in a read of it: closing would
             handle.close()        # wait for that read (a FIFO whose writer keeps it open: forever), so it is left
     done.refused, done.kb = kept, str(kb_path(path))
@@ -132,21 +134,24 @@ class Growing:
         self.handle.close()
 
 
-def documents(stream: BinaryIO) -> Iterator[bytes]:
+def documents(stream: BinaryIO, pending: list[bytes] | None = None) -> Iterator[bytes]:
     """The stream's documents as they arrive: YAML documents between ``---`` lines, or one
-    JSON object per line. Comment-only or empty documents are skipped."""
-    buffer: list[bytes] = []
+    JSON object per line. Comment-only or empty documents are skipped. ``pending`` holds the
+    lines of the document begun and not yet ended (what an interrupt leaves unwritten)."""
+    buffer: list[bytes] = [] if pending is None else pending
     size = 0
     for line in iter(stream.readline, b""):
         text = line.strip()
         if text == b"---" or text.startswith(b"--- ") or text == b"...":
             if _content(buffer):
                 yield b"".join(buffer)
-            buffer, size = [], 0
+            buffer.clear()
+            size = 0
             continue
         if not _content(buffer) and text.startswith(b"{") and text.endswith(b"}"):
             yield line  # a JSON line: a document of its own
-            buffer, size = [], 0
+            buffer.clear()
+            size = 0
             continue
         buffer.append(line)
         size += len(line)
@@ -162,16 +167,17 @@ def _content(lines: list[bytes]) -> bool:
 
 
 def follow(stream: BinaryIO, write: Callable[[list[tuple[str, bytes]]], object], report: Callable[[Written], None],
-           rate: float | None = None) -> Followed:
+           rate: float | None = None, label: str = "stream") -> Followed:
     """Write each document of ``stream`` (``write`` takes [(name, bytes)] and returns an
     AssertResult); ``rate`` writes per second at most, batching what arrives meanwhile."""
     if rate is not None and not 0 < rate < 1e6:
         raise UsageError(f"--rate takes writes per second (a number > 0), got {rate}")
     arrived: queue.Queue[tuple[int, bytes] | BaseException | None] = queue.Queue()
+    pending: list[bytes] = []
 
     def read() -> None:
         try:
-            for number, data in enumerate(documents(stream), 1):
+            for number, data in enumerate(documents(stream, pending), 1):
                 arrived.put((number, data))
         except BaseException as exc:  # noqa: BLE001 - handed to the writing thread, which reports it
             arrived.put(exc)
@@ -201,17 +207,19 @@ def follow(stream: BinaryIO, write: Callable[[list[tuple[str, bytes]]], object],
                 continue
             done.documents += len(batch)
             last = time.monotonic()
-            _write(batch, write, report, done)
+            _write(batch, write, report, done, label)
     except KeyboardInterrupt:
         done.interrupted = True
+        done.unfinished = _content(list(pending))
     return done
 
 
-def _write(batch: list[tuple[int, bytes]], write: Callable, report: Callable[[Written], None], done: Followed) -> None:
+def _write(batch: list[tuple[int, bytes]], write: Callable, report: Callable[[Written], None], done: Followed,
+           label: str = "stream") -> None:
     numbers = [n for n, _ in batch]
     commits.reset()
     try:
-        result = write([(f"<stream document {n}>", data) for n, data in batch])
+        result = write([(f"{label} document {n}", data) for n, data in batch])
     except KeyboardInterrupt:
         done.in_flight = "written" if commits.outcomes() else "not written"
         if commits.outcomes():

@@ -379,6 +379,8 @@ def _assert_into(store: Backend, job: _Job, creating: bool, target: object = Non
         for sc in all_scenes:
             plan.update(_plan_scene(view, tb, sc, problems))
         if problems:
+            for sc in reversed(job.scenes):  # each file's problems in its order: a class typo where the object is
+                problems = sc.in_order(problems)
             raise InputError(problems, hint=SCENE_HINT if job.problems else "fix the listed fields; nothing was written")
         if closure and not creating:  # the TBox changed: re-reason what was asserted before
             for src in store.sources(G.ASSERTED):

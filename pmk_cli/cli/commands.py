@@ -196,8 +196,9 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
     limit = KEEP if max_distance is None else None if max_distance.lower() == "none" else _distance_option(max_distance)
 
     def report(written) -> None:
-        if written.error:
-            warn(f"document {', '.join(map(str, written.documents))}: {written.error}; nothing written, following on")
+        if written.error:  # a problem of the document names it ("detections.log document 3: object 'c1', ..."); others are prefixed
+            named = " document " in written.error.split(":", 1)[0]
+            warn(f"{'' if named else 'document ' + ', '.join(map(str, written.documents)) + ': '}{written.error}; nothing written, following on")
         else:
             progress(f"document {written.documents[-1]}: {len(written.asserted)} asserted, {written.facts:,} spatial facts")
             for w in written.warnings:
@@ -208,6 +209,8 @@ def _follow(stream: Optional[str], files: Optional[list[str]], kb: Optional[str]
                          tail=tail)
     data = {"documents": done.documents, "writes": done.writes, "refused": done.refused, "kb": done.kb,
             "interrupted": done.interrupted}
+    if done.interrupted and done.unfinished:
+        warn("the last document had begun but not ended (no '---' line after it yet): it was not written")
     if done.interrupted:
         warn(f"stopped by Ctrl-C after {done.writes} write{'s' if done.writes != 1 else ''}"
              + (f"; the write in progress was {done.in_flight}" if done.in_flight else "") + f"; {done.kb} holds every write above")

@@ -62,6 +62,12 @@ class Scene:
     objects: tuple[SceneObject, ...]
     lab: str | None = None  # the lab this scene is of: a bundled lab's name or a path relative to the file
     doubts: tuple[Problem, ...] = ()  # likely mistakes the format accepts (rpy in degrees): assertion.doubts
+    order: tuple[str, ...] = ()  # each object's place in a problem ("object 'c1'", "objects[3]"), in the file's order
+
+    def in_order(self, problems: list[Problem]) -> list[Problem]:
+        """This file's problems in the file's order (the whole file's first), others after."""
+        rank = {where: k for k, where in enumerate(self.order)}
+        return sorted(problems, key=lambda p: (p.file != self.file, rank.get(p.where, -1) if p.file == self.file else 0))
 
 
 def read_bytes(path: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
@@ -308,13 +314,16 @@ def _validate(name: str, doc: object, problems: list[Problem]) -> Scene | None:
     def doubt(where: str, field: str, message: str) -> None:
         doubts.append(Problem(name, where, field, message))
 
+    order = []
     for index, item in enumerate(objects):
+        ident = item.get("id") if isinstance(item, dict) else None
+        order.append(f"object '{ident}'" if isinstance(ident, str) and ID_RE.match(ident) else f"objects[{index}]")
         obj = _object(index, item, seen, bad, doubt)
         if obj is not None:
             out.append(obj)
     return Scene(name, scene_name if isinstance(scene_name, str) else None,
                  frame if isinstance(frame, str) else "world", stamp, tuple(out), lab if isinstance(lab, str) else None,
-                 tuple(doubts))
+                 tuple(doubts), tuple(order))
 
 
 def _object(index: int, item: object, seen: dict[str, int], bad, doubt) -> SceneObject | None:

@@ -30,7 +30,7 @@ def picture_bytes(path: KB, view: str = "top", fmt: str = "svg", obj: str | None
             raise UsageError(f"--around: '{unknown[0]}' is not drawn in this picture" + (f" (did you mean {' or '.join(close)}?)" if close else ""),
                              hint="name an object, a piece of furniture, a region, an area, a sensor or a robot (`pmk list objects`, `pmk list regions`)")
         if not 0 <= margin <= 100:
-            raise UsageError(f"--margin takes metres between 0 and 100, got {margin}")
+            raise UsageError(f"--margin takes metres between 0 and 100, got {margin}", hint="--margin 0.1 (the default)")
         picture.around, picture.margin = [lowered[a.lower()] for a in around], margin
     name = "knowledge base" if isinstance(path, Reader) else Path(str(kb_path(path))).name
     title = f"{name}: {view} view" + (f", relations of {obj}" if obj else "") + \

@@ -43,10 +43,10 @@ def query_placement(path: KB, obj: str, robot: str | None = None, prob=None) -> 
     regions.sort(key=lambda r: r["region"])
     data = {"object": name, "regions": regions}
     rows = [[r["region"], r["surface"], r["occupied_by"], "yes" if r["free"] else "no", r["arms"]] for r in regions]
-    columns = ["region", "surface", "occupied by", "free", "arms"]
+    columns = ["region", "surface", "occupied by", "free for it", "arms"]
     if prob is not None:
         columns.append("probability free")
         rows = [[*row, r["probability_free"]] for row, r in zip(rows, regions)]
     table = Table(columns, rows, title=f"placement regions of {name}")
-    warnings = [] if regions else [f"{name} has no tagged placement region (pmk:hasPlacementRegion)"]
+    warnings = [] if regions else [f"{name} has no tagged placement region (a lab gives them with the object's `regions:` or its class's `placement:`; an ontology with pmk:hasPlacementRegion)"]
     return Result(data, [table], warnings=warnings)

@@ -64,7 +64,12 @@ def _steps(world: World, problem: Problem, raw: list[tuple[str, ...]], ops) -> l
 
 
 def _blocked(world: World, robot: Robot, blocker: str) -> str | None:
-    """Why ``blocker`` cannot be moved by any arm of the robot; None when some arm can."""
+    """Why ``blocker`` cannot be moved by any arm of the robot; None when some arm can. What
+    rests on it or in it comes first: a task plan moves one object, never what it carries (the
+    problem's (clear ?o)), so that is why, whatever its grasps allow."""
+    on_it = not_clear(world, world.resolve(blocker))
+    if on_it:
+        return f"cannot be moved while {' and '.join(on_it)} (a task plan moves one object alone; `pmk plan --goal` moves what is on top first)"
     thing = target(world, blocker)
     holds = [can_hold(thing, a) for a in robot.arms]
     pushes = [can_push(thing, a) for a in robot.arms]
@@ -95,7 +100,7 @@ def _nowhere(world: World, problem: Problem, robot: Robot, blocker: str) -> str 
     arms = [a.id for a in robot.arms]
     tagged = sorted(f[2] for f in problem.init if f[0] == "tagged" and f[1] == blocker)
     if not tagged:
-        return "has nowhere to go: no placement region is tagged for it (pmk:hasPlacementRegion on it or its class)"
+        return "has nowhere to go: no placement region is tagged for it (a lab gives them with the object's `regions:` or its class's `placement:`; an ontology with pmk:hasPlacementRegion)"
     here = [a for a in arms if ("reaches", a, at) in facts]
     if not here:
         return f"is out of reach of every arm of {robot.id} where it stands ({problem.place(at)})"

@@ -22,9 +22,14 @@ def quat_from_rpy(roll: float, pitch: float, yaw: float) -> Quat:
 
 
 def rpy_of(q: Quat) -> Vec3:
-    """The roll, pitch, yaw of a quaternion, ROS's convention (quat_from_rpy's inverse)."""
+    """The roll, pitch, yaw of a quaternion, ROS's convention (quat_from_rpy's inverse). At a
+    pitch of +-90 degrees roll and yaw turn about one axis (gimbal lock): roll is then 0 and
+    yaw all of the turn, not the (pi, pi/2, pi) rounding would make of a plain quarter pitch."""
     x, y, z, w = q
-    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x)))),
+    sin_pitch = 2 * (w * y - z * x) / (x * x + y * y + z * z + w * w)
+    if abs(sin_pitch) > 1 - 1e-7:  # within 0.03 degrees of it: what is left of roll and yaw is noise
+        return (0.0, math.copysign(math.pi / 2, sin_pitch), math.atan2(-2 * (x * y - z * w), 1 - 2 * (x * x + z * z)))
+    return (math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), math.asin(sin_pitch),
             math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
 
 

@@ -230,8 +230,17 @@ class Reader:
 
 
 def close_names(name: str, candidates: list[str]) -> list[str]:
-    """Up to three candidates a typo away from ``name``, best first (letter case ignored)."""
+    """Up to three candidates a typo away from ``name``, best first (letter case ignored); else
+    those it begins (`in` for inside) or whose stem it shares (`can9` for can01, can02: the
+    numbering of a kind of object), shortest first."""
     import difflib
 
     lowered = {c.lower(): c for c in candidates}
-    return [lowered[c] for c in difflib.get_close_matches(name.lower(), list(lowered), n=3, cutoff=0.7)]
+    word = name.lower()
+    close = difflib.get_close_matches(word, list(lowered), n=3, cutoff=0.7)
+    if not close:
+        stem = word.rstrip("0123456789_-.")
+        close = sorted((c for c in lowered if c != word and ((len(word) >= 2 and c.startswith(word)) or
+                                                              (len(stem) >= 3 and stem != word and c.startswith(stem)))),
+                       key=lambda c: (len(c), c))[:3]
+    return [lowered[c] for c in close]

@@ -348,14 +348,15 @@ class Search:
         reasons = [r for a in self.robot.arms for r in can_hold(thing, a).reasons]
         return f"{obj} can be held by no arm of {self.robot.id} ({'; '.join(dict.fromkeys(reasons))})"
 
-    def _spot(self, obj: str, q: Quat, arms: list[Arm], near: Vec3, clearing: bool = True) -> tuple[Vec3, str] | None:
+    def _spot(self, obj: str, q: Quat, arms: list[Arm], near: Vec3, clearing: bool = True,
+              keep_clear: tuple[Extent, ...] = ()) -> tuple[Vec3, str] | None:
         """Where ``obj`` in orientation ``q`` may be put down on the way (set aside, a regrasp,
         a hand-over), reached by every one of ``arms`` and clear of every goal place: one of its
         tagged placement regions when the lab gives it some (where it may be placed, as the
         task plans keep it), emptied first if a movable object occupies it; else a free spot on
-        the nearest surfaces."""
+        the nearest surfaces; never in ``keep_clear`` (the place being emptied for another)."""
         half = half_of(self.sizes[obj], q)
-        avoid = self._reserved(obj)
+        avoid = [*self._reserved(obj), *keep_clear]
         tagged = self.world.tagged_regions(self.world.resolve(obj))
         if tagged:
             occupied = []
@@ -371,7 +372,7 @@ class Search:
                     return centre, r.surface
                 occupied.append((centre, r.surface, there))
             for centre, surface, there in occupied if clearing else []:
-                if self._clear(there, obj):
+                if self._clear(there, obj, Extent.at(centre, half)):
                     return centre, surface
             return None
         ok = lambda p: all(a.reaches(p) for a in arms)  # noqa: E731
@@ -384,19 +385,22 @@ class Search:
                 return spots[0], surface
         return None
 
-    def _clear(self, there: list[str], obj: str) -> bool:
-        """Set aside what occupies a place ``obj`` needs on the way; all of it, or nothing
-        (the search's state as it was)."""
+    def _clear(self, there: list[str], obj: str, place: Extent) -> bool:
+        """Set aside what occupies ``place``, which ``obj`` needs on the way; all of it, or
+        nothing (the search's state as it was). Each goes somewhere outside ``place``: set
+        aside within it, it would still be in the way (found by a newcomer's shelf, issue 39)."""
         saved = (self.state.copy(), len(self.steps), set(self.done), dict(self.aside), dict(self.places))
         for other in there:
             if other in self.keep or other not in self.state.movable or self.state.riders(other) or other in self.wants:
                 break
             q = self.state.boxes[other].orientation
-            spot = self._spot(other, q, self._holders(other) or list(self.robot.arms), self.state.boxes[other].center, clearing=False)
+            spot = self._spot(other, q, self._holders(other) or list(self.robot.arms), self.state.boxes[other].center, clearing=False,
+                              keep_clear=(place,))
             if spot is None or not self._transfer(other, spot[0], [q], spot[1], "on", "aside"):
                 break
         else:
-            return True
+            if not self.state.overlapping(place, {obj, *self.state.furniture}):
+                return True
         self.state, self.done, self.aside, self.places = saved[0], saved[2], saved[3], saved[4]
         del self.steps[saved[1]:]
         return False
