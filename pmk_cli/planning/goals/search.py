@@ -386,16 +386,14 @@ class Search:
         return None
 
     def _clear(self, there: list[str], obj: str, place: Extent) -> bool:
-        """Set aside what occupies ``place``, which ``obj`` needs on the way; all of it, or
-        nothing (the search's state as it was). Each goes somewhere outside ``place``: set
-        aside within it, it would still be in the way (found by a newcomer's shelf, issue 39)."""
+        """Set aside what occupies ``place``, which ``obj`` needs on the way, to somewhere outside
+        it; all of it, or nothing (the search's state as it was)."""
         saved = (self.state.copy(), len(self.steps), set(self.done), dict(self.aside), dict(self.places))
         for other in there:
             if other in self.keep or other not in self.state.movable or self.state.riders(other) or other in self.wants:
                 break
             q = self.state.boxes[other].orientation
-            spot = self._spot(other, q, self._holders(other) or list(self.robot.arms), self.state.boxes[other].center, clearing=False,
-                              keep_clear=(place,))
+            spot = self._spot(other, q, self._holders(other) or list(self.robot.arms), self.state.boxes[other].center, False, (place,))
             if spot is None or not self._transfer(other, spot[0], [q], spot[1], "on", "aside"):
                 break
         else:
