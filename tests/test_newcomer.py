@@ -446,3 +446,14 @@ def test_a_class_typo_is_listed_where_its_object_is(kit, tmp_path):
     result = kit("assert", str(scene))
     lines = [line for line in result.output.splitlines() if "two.yaml: object" in line]
     assert result.exit_code == 2 and ["bearing08" in lines[0], "bearing09" in lines[1]] == [True, True], result.output
+
+
+def test_a_push_weighs_what_slides_along(tmp_path):
+    """The shelf cell's crate holds two 0.4 kg cans: pushing it slides them too, so the force is
+    friction x (0.8 + 0.8 kg) x g, not the empty crate's (4.71 N, a newcomer's finding)."""
+    run = Run(tmp_path / "restock.kb")
+    assert run("assert", str(RESTOCK / "delivery.yaml")).exit_code == 0
+    push = next(a for a in run.json("feasible", "crate01")["actions"] if a["action"] == "push")
+    assert push["feasible"] and push["figures"] == ["9.42 N of the 20 N push force (0.8 kg + 0.8 kg on or in it)"], push
+    stacked = next(a for a in run.json("feasible", "snack01")["actions"] if a["action"] == "push")
+    assert stacked["figures"] == ["2.45 N of the 20 N push force (0.25 kg + 0.25 kg on or in it)"], stacked

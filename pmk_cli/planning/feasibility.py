@@ -121,17 +121,21 @@ def can_push(obj: Target, arm: Arm) -> ArmCheck:
     gripper = arm.gripper
     if not obj.push:
         check.reasons.append(f"{obj.id} has no push region")
-    if obj.friction is None or obj.mass is None:
-        check.reasons.append(f"{obj.id} has no known {'friction' if obj.friction is None else 'mass'}: the force to slide it is unknown")
+    if obj.friction is None or obj.mass is None or obj.carried is None:
+        what = "friction" if obj.friction is None else "mass" if obj.mass is None else "mass of what rests on or in it"
+        check.reasons.append(f"{obj.id} has no known {what}: the force to slide it is unknown")
     elif gripper is None or gripper.max_push_force is None:
         check.reasons.append("no gripper with a known push force")
     else:
-        # computed, not measured: rounded far below any push force's precision, so the JSON
-        # says 1.61865, not 1.6186500000000001
-        check.force = round(obj.friction * obj.mass * GRAVITY, 9)
-        check.figures.append(f"{check.force:.2f} N of the {fmt(gripper.max_push_force, 'N')} push force")
+        # what rests on it or in it slides along: its mass counts. Computed, not measured:
+        # rounded far below any push force's precision (1.61865, not 1.6186500000000001)
+        mass = obj.mass + obj.carried
+        check.force = round(obj.friction * mass * GRAVITY, 9)
+        load = f" + {fmt(obj.carried, 'kg')} on or in it" if obj.carried else ""
+        check.figures.append(f"{check.force:.2f} N of the {fmt(gripper.max_push_force, 'N')} push force" + (f" ({fmt(obj.mass, 'kg')}{load})" if load else ""))
         if check.force > gripper.max_push_force:
-            check.reasons.append(f"sliding it takes {check.force:.2f} N (friction {metres(obj.friction)} x {fmt(obj.mass, 'kg')} x {GRAVITY}), "
+            weighed = f"({fmt(obj.mass, 'kg')}{load})" if load else fmt(obj.mass, "kg")
+            check.reasons.append(f"sliding it takes {check.force:.2f} N (friction {metres(obj.friction)} x {weighed} x {GRAVITY}), "
                                  f"over the {fmt(gripper.max_push_force, 'N')} push force")
     check.feasible = not check.reasons
     return check

@@ -67,6 +67,7 @@ class Target:
     grasp: tuple[GraspPart, ...]
     push: tuple[PushRegion, ...]
     symmetry: str = SYMMETRIES[0]  # "box" (half-turns about its axes) or "cylinder" (any turn about z too): its class's pmk:symmetry
+    carried: float | None = 0.0  # kg resting on it or in it (what slides along when it is pushed); None: some of it has no known mass
 
 
 def target(world: World, name: str) -> Target:
@@ -83,11 +84,20 @@ def _target(world: World, name: str) -> Target:
                                v.label(approach) if approach else None, axis_of(v.value(p, t.pmk("closingAxis")))))
     push = [PushRegion(t.local_name(r), v.label(r)) for r in v.values(term, t.pmk("hasPushRegion"))]
     material = v.value(term, t.pmk("hasMaterial"))
+    carried: float | None = 0.0
+    seen, todo = {t.local_name(term)}, [term]
+    while todo:  # what rests on it or in it, and on or in that in turn; each once (two boxes may each hold the other)
+        for other, _how in resting_on(world, todo.pop()):
+            if other not in seen:
+                seen.add(other)
+                todo.append(world.object_term(other))
+                mass = v.number(todo[-1], t.pmk("mass"))
+                carried = None if carried is None or mass is None else carried + mass
     return Target(t.local_name(term), term, tuple(sorted(t.local_name(c) for c in v.types(term) if t.is_iri(c))),
                   v.number(term, t.pmk("mass")), v.number(term, t.pmk("friction")), v.number(term, t.pmk("damping")),
                   v.number(term, t.pmk("restitution")), v.label(material) if material else None,
                   tuple(sorted(parts, key=lambda g: g.id)), tuple(sorted(push, key=lambda r: r.id)),
-                  symmetry_of(v.value(term, t.pmk("symmetry"))) or SYMMETRIES[0])
+                  symmetry_of(v.value(term, t.pmk("symmetry"))) or SYMMETRIES[0], carried)
 
 
 def occupants(world: World) -> dict[str, list[str]]:

@@ -164,7 +164,8 @@ class Search:
             spots = self.state.free_spots(w.support, half, self.state.boxes[obj].center, 1, reach, avoid)
             found = (spots[0], q, w.support, "on") if spots else None
         if found is None:
-            self.why[obj] = f"{w.describe()}: no free spot {'in ' + w.region if w.region else 'on ' + str(w.support)} that an arm reaches"
+            where = f"{w.support} has no room left" if w.how == "inside" else f"no free spot {'in ' + w.region if w.region else 'on ' + str(w.support)} that an arm reaches"
+            self.why[obj] = f"{w.describe()}: {where} for {obj} turned as it is ({2 * half[0]:.2f} x {2 * half[1]:.2f} m across; pmk does not turn it to fit, a position item with rpy can)"
             return None
         self.places[obj] = found
         return found
@@ -348,8 +349,7 @@ class Search:
         reasons = [r for a in self.robot.arms for r in can_hold(thing, a).reasons]
         return f"{obj} can be held by no arm of {self.robot.id} ({'; '.join(dict.fromkeys(reasons))})"
 
-    def _spot(self, obj: str, q: Quat, arms: list[Arm], near: Vec3, clearing: bool = True,
-              keep_clear: tuple[Extent, ...] = ()) -> tuple[Vec3, str] | None:
+    def _spot(self, obj: str, q: Quat, arms: list[Arm], near: Vec3, clearing: bool = True, keep_clear: tuple[Extent, ...] = ()) -> tuple[Vec3, str] | None:
         """Where ``obj`` in orientation ``q`` may be put down on the way (set aside, a regrasp,
         a hand-over), reached by every one of ``arms`` and clear of every goal place: one of its
         tagged placement regions when the lab gives it some (where it may be placed, as the
