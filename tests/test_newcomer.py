@@ -457,3 +457,12 @@ def test_a_push_weighs_what_slides_along(tmp_path):
     assert push["feasible"] and push["figures"] == ["9.42 N of the 20 N push force (0.8 kg + 0.8 kg on or in it)"], push
     stacked = next(a for a in run.json("feasible", "snack01")["actions"] if a["action"] == "push")
     assert stacked["figures"] == ["2.45 N of the 20 N push force (0.25 kg + 0.25 kg on or in it)"], stacked
+
+
+def test_why_not_occupies_says_which_condition_fails(trays):
+    """`why --not bearing05 occupies KIT_OUT`: not "nothing asserts it" but the occupancy's own
+    conditions, down to the tray bearing05 rests in."""
+    result = trays("why", "--not", "bearing05", "occupies", "KIT_OUT")
+    assert result.exit_code == 0, result.output
+    assert "bearing05 is not on kitTable, the surface of KIT_OUT" in result.output, result.output
+    assert "bearing05 is inside tray02, which is on kitTable" in result.output and "nothing asserts" not in result.output, result.output

@@ -26,6 +26,8 @@ def why_not(view: View, fact: Triple, negate: bool) -> Result:
     ways: list[dict[str, object]] = []
     if p in spatial.SPATIAL:
         ways = list(_spatial(view, fact, shown))
+    elif p == spatial.OCCUPIES:
+        ways = list(_occupies(view, s, o, shown))
     elif p == TYPE:
         ways = list(_type(view, s, o, shown, origins))
     else:
@@ -131,6 +133,33 @@ def _property(view: View, s: str, p: str, o: str, shown, origins) -> Iterator[di
     if not view.is_leaf((s, p, o)):
         yield {"rule": None, "text": f"nothing asserts {name} {prop} {value}" + (f"; {_values(view, s, p, shown, origins)}"
                                                                                  if view.objects(s, p) and not view.holds((p, single, t.boolean(True))) else "")}
+
+
+def _occupies(view: View, x: str, region: str, shown) -> Iterator[dict[str, object]]:
+    """relations.md's occupancy, read backwards: the object is not on the region's surface (and
+    why not), or its footprint does not overlap the rectangle by more than eps."""
+    from pmk_cli.situation.layout import ON_SURFACE, RECT_KEYS
+
+    surfaces = sorted(view.objects(region, ON_SURFACE))
+    if not surfaces:
+        yield {"rule": "pmk:occupies", "text": f"{shown.name(region)} is no placement region (it has no pmk:onSurface)"}
+        return
+    for surface in surfaces:
+        on = (x, spatial.SPATIAL_IRI["on"], surface)
+        if not view.holds(on):
+            yield {"rule": "pmk:occupies", "text": f"{shown.name(x)} is not on {shown.name(surface)}, the surface of {shown.name(region)}"}
+            yield from _spatial(view, on, shown)
+            continue
+        box = spatial.box_of(view, x)
+        rect = {k: min(view.objects(region, t.pmk(k)), default=None) for k in RECT_KEYS}
+        if box is None or None in rect.values():
+            continue
+        eps, nums = spatial.eps_of(view), {k: t.number(v) for k, v in rect.items()}  # type: ignore[arg-type]
+        for axis, d in (("x", min(box[1][0], nums["maxX"]) - max(box[0][0], nums["minX"])),
+                        ("y", min(box[1][1], nums["maxY"]) - max(box[0][1], nums["minY"]))):
+            if d <= eps:
+                yield {"rule": "pmk:occupies", "test": f"overlap_{axis}", "margin": d - eps,
+                       "text": f"{shown.name(x)}'s footprint overlaps {shown.name(region)} by {d:.3f} m on {axis}, not more than {eps:g} m"}
 
 
 def _spatial(view: View, fact: Triple, shown) -> Iterator[dict[str, object]]:

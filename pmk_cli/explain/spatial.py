@@ -25,6 +25,7 @@ AXES = "xyz"
 OCCUPIES = t.pmk("occupies")
 MASS, CONTENT_MASS, FILLED = t.pmk("mass"), t.pmk("contentMass"), t.pmk("filled")
 SPATIAL = {t.pmk(r): r for r in RELATIONS}
+SPATIAL_IRI = {r: t.pmk(r) for r in RELATIONS}
 CONVERSE = {"below": "above", "contains": "inside"}  # below(A,B) is above(B,A)
 
 
