@@ -145,12 +145,15 @@ def test_scene_derivations_after_asserts_and_retracts(name, examples, ontology_k
             asserted = {(s, p, o) for _g, s, p, o, _src in store.quads((G.ASSERTED, G.ONTOLOGY))}
             here = {s for _g, s, _p, _o, _src in store.quads((G.ASSERTED,))}
             gone = {t.kb(i) for i in IDS} - here
+            told = {tuple(plain(x) for x in tr) for _g, *tr, _src in store.quads((G.ONTOLOGY,))}
             facts = derived(store, (G.INFERRED,), ("<https://w3id.org/pmk/kb#u",), SUBJECTS)
             for fact in rnd.sample(facts, min(3, len(facts))):
                 doc = explain(store, fact)
                 for leaf in leaves(doc):
                     assert fact_of(leaf) in {tuple(plain(x) for x in tr) for tr in asserted}, (fact, leaf)  # a retracted premise never appears
-                    assert not {nt(x) for x in leaf["fact"]} & gone, (fact, leaf)
+                    # no leaf of a scene names a retracted individual (the ontology may: the
+                    # pointing one's shelf1 holds u2, whether or not a scene asserts u2)
+                    assert fact_of(leaf) in told or not {nt(x) for x in leaf["fact"]} & gone, (fact, leaf)
                 assert check(doc) == [], (name, first, then, fact, json.dumps(doc, indent=1))
         finally:
             store.close()
