@@ -47,14 +47,27 @@ class Commit:
     refusal: KBError | None  # why
     refused: ServerError | None  # the commit request the server refused as too big
 
+    def _generation_rows(self) -> list[dict[str, str]]:
+        """The generation triples' solutions. Virtuoso, read while another client's commit
+        runs, may answer one with ?gen unbound (seen once in CI: a KeyError of `kb check`
+        beside three writers): such an answer is asked again, and its unbound rows dropped
+        (replica.listing's readers skip them too)."""
+        query = f"SELECT ?gen WHERE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?gen }} }}"
+        for _ in range(5):
+            rows = self.endpoint.rows(query)
+            if all("gen" in r for r in rows):
+                return rows
+            time.sleep(0.05)
+        return [r for r in rows if "gen" in r]
+
     def _generation_on_server(self) -> str | None:
-        rows = self.endpoint.rows(f"SELECT ?gen WHERE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?gen }} }}")
+        rows = self._generation_rows()
         return rows[0]["gen"] if rows else None
 
     def _generations_on_server(self) -> set[str]:
         """Every generation triple's value (two only while, or after, a commit request failed
         between its last two operations)."""
-        return {r["gen"] for r in self.endpoint.rows(f"SELECT ?gen WHERE {{ GRAPH <{PRIVATE}> {{ {KB_NODE} {GENERATION} ?gen }} }}")}
+        return {r["gen"] for r in self._generation_rows()}
 
     @staticmethod
     def _generation_is(value: str) -> str:
