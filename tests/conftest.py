@@ -76,6 +76,16 @@ class Run:
         return json.loads(result.stdout)
 
 
+def asserted(tmp_path: Path, name: str, scene: str) -> Run:
+    """A new knowledge base NAME.kb in tmp_path with the scene (YAML text) asserted."""
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(scene)
+    run = Run(tmp_path / f"{name}.kb")
+    result = run("assert", str(path))
+    assert result.exit_code == 0, result.output
+    return run
+
+
 @pytest.fixture
 def run(kb) -> Run:
     return Run(kb)

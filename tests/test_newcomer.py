@@ -8,21 +8,16 @@ from pathlib import Path
 
 import pytest
 
-from conftest import Run
+from conftest import Run, asserted
 
 LAB = Path(__file__).parent / "data" / "kitting" / "kit-lab.yaml"
 
 
 @pytest.fixture
 def kit(tmp_path) -> Run:
-    scene = tmp_path / "parts.yaml"
-    scene.write_text(f"pmk: 1\nlab: {LAB}\nobjects:\n"
-                     "  - {id: bearing01, class: Bearing, pose: {position: [0.6, 0.5, 0.8075]}}\n"
-                     "  - {id: bearing02, class: Bearing, pose: {position: [0.6, -0.5, 0.8075]}}\n")
-    run = Run(tmp_path / "kit.kb")
-    result = run("assert", str(scene))
-    assert result.exit_code == 0, result.output
-    return run
+    return asserted(tmp_path, "kit", f"pmk: 1\nlab: {LAB}\nobjects:\n"
+                    "  - {id: bearing01, class: Bearing, pose: {position: [0.6, 0.5, 0.8075]}}\n"
+                    "  - {id: bearing02, class: Bearing, pose: {position: [0.6, -0.5, 0.8075]}}\n")
 
 
 def test_a_sensor_that_observes_two_surfaces_sees_both(kit):
@@ -103,11 +98,7 @@ TRAYS = (f"pmk: 1\nlab: {LAB}\nobjects:\n"
 
 @pytest.fixture
 def trays(tmp_path) -> Run:
-    scene = tmp_path / "trays.yaml"
-    scene.write_text(TRAYS)
-    run = Run(tmp_path / "trays.kb")
-    assert run("assert", str(scene)).exit_code == 0
-    return run
+    return asserted(tmp_path, "trays", TRAYS)
 
 
 def test_a_part_in_a_tray_is_not_on_the_table_the_tray_stands_on(trays, tmp_path):

@@ -12,7 +12,7 @@ import random
 import pytest
 from typer.testing import CliRunner
 
-from conftest import Run
+from conftest import Run, asserted
 from pmk_cli.cli import app
 from pmk_cli.situation.likely import probabilities
 from pmk_cli.situation.relations import RELATIONS, Box, relations
@@ -97,11 +97,7 @@ UNCERTAIN = ("pmk: 1\nlab: ioc-lab\nobjects:\n"
 
 @pytest.fixture
 def uncertain(tmp_path) -> Run:
-    scene = tmp_path / "s.yaml"
-    scene.write_text(UNCERTAIN)
-    run = Run(tmp_path / "u.kb")
-    assert run("assert", str(scene)).exit_code == 0
-    return run
+    return asserted(tmp_path, "u", UNCERTAIN)
 
 
 def test_without_prob_every_answer_is_the_mean_poses(uncertain, tmp_path):

@@ -115,14 +115,9 @@ def conditions(relation: str, a: str, b: str, box_a, box_b, eps: float, others: 
 def _rests(a: str, b: str, box_a, box_b, eps: float, others: dict) -> Condition:
     """on's last test (relations._resting): no third box c that holds a (inside(a, c), not
     inside(c, a), a's bottom above c's) and is on b."""
-    from pmk_cli.situation.relations import FLOOR, _block
+    from pmk_cli.situation.relations import holds_over
 
-    def holds(name: str, x, y) -> bool:
-        (xl, xh), (yl, yh) = x, y
-        return bool(next(h for _n, h in _block(xl, xh, yl, yh, eps, (name,))))
-
-    held = sorted(c for c, box in others.items() if c not in (a, b) and holds("inside", box_a, box)
-                  and not holds("inside", box, box_a) and box_a[0][2] - box[0][2] > FLOOR and holds("on", box, box_b))
+    held = sorted(c for c, box in others.items() if c not in (a, b) and bool(holds_over(*box_a, *box, *box_b, eps)))
     if held:
         return Condition("rests_directly", False, 0.0, f"{a} is inside {' and '.join(held)}, which {'is' if len(held) == 1 else 'are'} on {b}: "
                          f"it rests in {held[0]}, not on {b} (a container's floor is between them)")

@@ -13,7 +13,7 @@ from __future__ import annotations
 import io
 
 from pmk_cli.errors import UsageError, install_hint
-from pmk_cli.picture.scene import Picture
+from pmk_cli.picture.scene import Picture, covered
 from pmk_cli.situation.geometry import Vec3
 
 FORMATS = ("svg", "png", "pdf")
@@ -89,6 +89,7 @@ def _draw(ax, picture: Picture, view: str) -> None:
     limits = _limits(picture, view)
     shown = [s for s in picture.solids if _within(limits, [P(c) for c in s.corners])]
     picture.shown_solids = [s.id for s in shown]
+    under = covered(shown) if view == "top" else {}  # seen from above only, and of what the frame shows
     named = sum(s.movable for s in shown) <= LABELLED
     if not named:
         picture.warnings.append(f"{sum(s.movable for s in shown):,} objects in the picture: their names are left out (more than "
@@ -101,7 +102,7 @@ def _draw(ax, picture: Picture, view: str) -> None:
         ax.add_artist(Polygon(outline, closed=True, facecolor=OBJECT if s.movable else FURNITURE,
                               alpha=0.75 if s.movable else 0.45, edgecolor="#333333", linewidth=0.7, gid=s.id,
                               zorder=4 if s.movable else 2))
-        over = picture.under.get(s.id) if view == "top" else None
+        over = under.get(s.id)
         if over:  # hidden from above by what stands on it: its outline over everything, its name under the other's
             ax.add_patch(Polygon(outline, closed=True, fill=False, edgecolor="#0b2545", linewidth=0.9, linestyle=(0, (2, 2)),
                                  gid=f"{s.id}.under", zorder=6))

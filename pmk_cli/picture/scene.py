@@ -90,7 +90,6 @@ class Picture:
     marks: list[tuple[str, Vec3, str]] = field(default_factory=list)  # (id, where, label): a plan's picks
     around: list[str] = field(default_factory=list)  # the individuals the frame is drawn around (`pmk show --around`), none: all
     margin: float = 0.1  # m about them
-    under: dict[str, str] = field(default_factory=dict)  # a movable object -> the one standing over it (hidden from above)
     shown_solids: list[str] | None = None  # the solids drawn in the frame, once drawn
     plan: dict[str, object] | None = None  # `pmk plan`'s answer, when one was asked for
     planned: bool | None = None  # whether `pmk plan` found one (an empty plan, when the goal holds, is one)
@@ -124,7 +123,6 @@ def gather(path: KB, obj: str | None = None, plan: tuple[str, str, str] | None =
         world = World.of(reader)
         picture = Picture()
         picture.solids = [_solid(world, b) for b in boxes(reader.store)]
-        picture.under = covered(picture.solids)
         occupied = occupants(world)
         picture.places = [Place(r.id, r.surface, (r.min_x, r.max_x), (r.min_y, r.max_y), r.z if r.z is not None else 0.0,
                                 tuple(occupied.get(r.id, []))) for r in world.regions()]

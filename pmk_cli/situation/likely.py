@@ -7,7 +7,7 @@ A pair of certain objects gets 1 or 0, the stored answer's; the others a share o
 from __future__ import annotations
 
 from pmk_cli.situation.layout import boxes
-from pmk_cli.situation.relations import _COMPUTED, FLOOR, _block
+from pmk_cli.situation.relations import _COMPUTED, _block, holds_over
 from pmk_cli.situation.uncertain import COVARIANCE, decode, draws, generator
 from pmk_cli.storage import terms as t
 from pmk_cli.storage.protocol import Backend, winners
@@ -128,11 +128,7 @@ def on_draws(lo, hi, a: int, b: int, eps: float):
     a_lo, a_hi = (np.moveaxis(np.broadcast_to(x[:, [a]], (len(x), len(c), 3)), -1, 0) for x in (lo, hi))
     b_lo, b_hi = (np.moveaxis(np.broadcast_to(x[:, [b]], (len(x), len(c), 3)), -1, 0) for x in (lo, hi))
     c_lo, c_hi = axis_first(lo, c), axis_first(hi, c)
-    inside = next(h for _n, h in _block(a_lo, a_hi, c_lo, c_hi, eps, ("inside",)))
-    inside &= ~next(h for _n, h in _block(c_lo, c_hi, a_lo, a_hi, eps, ("inside",)))
-    inside &= a_lo[2] - c_lo[2] > FLOOR
-    held = next(h for _n, h in _block(c_lo, c_hi, b_lo, b_hi, eps, ("on",)))
-    return on & ~(inside & held).any(axis=1)
+    return on & ~holds_over(a_lo, a_hi, c_lo, c_hi, b_lo, b_hi, eps).any(axis=1)
 
 
 def _decided(lo, hi, ii, jj, eps: float):

@@ -170,14 +170,24 @@ def _resting(lo, hi, on, inside, eps: float):
     k, c, j = k[c != j], c[c != j], j[c != j]
     L, H = _axis_first(lo, hi)
     i = on_i[k]
-    held = next(holds for _name, holds in _block(_at(L, c), _at(H, c), _at(L, j), _at(H, j), eps, ("on",)))
-    # c holds i, not merely shares its place: two boxes inside each other (an equality's
-    # borrowed box, a duplicate) are not a container and its content
-    held &= ~next(holds for _name, holds in _block(_at(L, c), _at(H, c), _at(L, i), _at(H, i), eps, ("inside",)))
-    held &= L[2][i] - L[2][c] > FLOOR  # and a floor between: i stands higher in c than c stands
+    held = holds_over(_at(L, i), _at(H, i), _at(L, c), _at(H, c), _at(L, j), _at(H, j), eps)
     keep = np.ones(len(on_i), dtype=bool)
     keep[k[held]] = False
     return on_i[keep], on_j[keep]
+
+
+def holds_over(a_lo, a_hi, c_lo, c_hi, b_lo, b_hi, eps: float):
+    """Whether box c holds box a over box b (:func:`_resting`'s test), elementwise on axis-first
+    coordinates (arrays of candidates, of draws, or one box's three numbers): a inside c, c not
+    inside a (two boxes in each other's place, an equality's borrowed box or a duplicate, are
+    not a container and its content), a's bottom above c's (a floor between them), c on b."""
+    import numpy as np
+
+    def test(name, x_lo, x_hi, y_lo, y_hi):  # numpy booleans even for plain numbers: ~ is "not"
+        return np.asarray(next(h for _n, h in _block(x_lo, x_hi, y_lo, y_hi, eps, (name,))))
+
+    return (test("inside", a_lo, a_hi, c_lo, c_hi) & ~test("inside", c_lo, c_hi, a_lo, a_hi)
+            & (a_lo[2] - c_lo[2] > FLOOR) & test("on", c_lo, c_hi, b_lo, b_hi))
 
 
 def _inside_of(lo, hi, subjects, eps: float):
